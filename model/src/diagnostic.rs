@@ -1,0 +1,202 @@
+//! Errors that point into a source file: file, line, column, what is wrong
+//! and how to fix it.
+
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// A source text together with the path it was read from.
+#[derive(Debug, Clone)]
+pub struct Source {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+impl Source {
+    pub fn new(path: impl Into<PathBuf>, text: impl Into<String>) -> Self {
+        Source {
+            path: path.into(),
+            text: text.into(),
+        }
+    }
+
+    /// Reads a file; an unreadable file becomes a diagnostic without a location.
+    pub fn read(path: &Path) -> Result<Self, Diagnostic> {
+        std::fs::read_to_string(path)
+            .map(|text| Source::new(path, text))
+            .map_err(|e| {
+                Diagnostic::without_location(path, format!("cannot read the file: {e}"))
+                    .with_help("check the path; it is relative to the current directory")
+            })
+    }
+
+    /// 1-based line and column (in characters) of a byte offset.
+    pub fn locate(&self, offset: usize) -> Location {
+        let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let column = self.text[line_start..offset].chars().count() + 1;
+        Location { line, column }
+    }
+
+    /// An error at a byte span of this source.
+    pub fn error(&self, span: Range<usize>, message: impl Into<String>) -> Diagnostic {
+        let location = self.locate(span.start);
+        let line_text = self.text.lines().nth(location.line - 1).unwrap_or("");
+        let span_chars = self
+            .text
+            .get(span.clone())
+            .map_or(1, |s| s.lines().next().unwrap_or("").chars().count().max(1));
+        Diagnostic {
+            file: self.path.clone(),
+            location: Some(location),
+            message: message.into(),
+            help: None,
+            snippet: Some(Box::new(Snippet {
+                line_text: line_text.to_string(),
+                width: span_chars,
+            })),
+        }
+    }
+}
+
+fn floor_char_boundary(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// 1-based line and column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    pub line: usize,
+    pub column: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Snippet {
+    line_text: String,
+    width: usize,
+}
+
+/// One error in a mechanism or modal-data file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    pub file: PathBuf,
+    /// `None` when the problem concerns the file as a whole (e.g. unreadable).
+    pub location: Option<Location>,
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it.
+    pub help: Option<String>,
+    snippet: Option<Box<Snippet>>,
+}
+
+impl Diagnostic {
+    pub fn without_location(file: &Path, message: impl Into<String>) -> Self {
+        Diagnostic {
+            file: file.to_path_buf(),
+            location: None,
+            message: message.into(),
+            help: None,
+            snippet: None,
+        }
+    }
+
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    /// `file:line:column: message` on one line, as compilers print it.
+    pub fn short(&self) -> String {
+        match self.location {
+            Some(l) => format!(
+                "{}:{}:{}: {}",
+                self.file.display(),
+                l.line,
+                l.column,
+                self.message
+            ),
+            None => format!("{}: {}", self.file.display(), self.message),
+        }
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "error: {}", self.message)?;
+        match self.location {
+            Some(l) => writeln!(f, "  --> {}:{}:{}", self.file.display(), l.line, l.column)?,
+            None => writeln!(f, "  --> {}", self.file.display())?,
+        }
+        if let (Some(l), Some(s)) = (self.location, &self.snippet) {
+            let gutter = l.line.to_string().len();
+            writeln!(f, "{:gutter$} |", "")?;
+            writeln!(f, "{} | {}", l.line, s.line_text)?;
+            writeln!(
+                f,
+                "{:gutter$} | {:pad$}{}",
+                "",
+                "",
+                "^".repeat(s.width),
+                pad = l.column - 1
+            )?;
+        }
+        if let Some(help) = &self.help {
+            writeln!(f, "  = help: {help}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Diagnostic {}
+
+/// Every error found in one load, in the order they were found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for d in &self.0 {
+            writeln!(f, "{d}")?;
+        }
+        let n = self.0.len();
+        write!(f, "{n} error{}", if n == 1 { "" } else { "s" })
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+impl From<Diagnostic> for Diagnostics {
+    fn from(d: Diagnostic) -> Self {
+        Diagnostics(vec![d])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locates_lines_and_unicode_columns() {
+        let s = Source::new("m.toml", "a = 1\nname = \"é\" # x\n");
+        assert_eq!(s.locate(0), Location { line: 1, column: 1 });
+        // `#` is the 12th character of line 2 although 'é' takes two bytes.
+        let off = s.text.find('#').unwrap();
+        assert_eq!(s.locate(off), Location { line: 2, column: 12 });
+    }
+
+    #[test]
+    fn renders_caret_under_span() {
+        let s = Source::new("m.toml", "axis = [0, 0, 2]\n");
+        let d = s.error(7..16, "not a unit vector").with_help("normalize it");
+        let text = d.to_string();
+        assert!(text.contains("--> m.toml:1:8"), "{text}");
+        assert!(text.contains("       ^^^^^^^^^"), "{text}");
+        assert!(text.contains("= help: normalize it"), "{text}");
+        assert_eq!(d.short(), "m.toml:1:8: not a unit vector");
+    }
+}

@@ -1,0 +1,87 @@
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, SymmetricEigen, Vector3};
+
+/// Modal data of one flexible body with n modes (paper Sec. II), body axes,
+/// integrals over the undeformed body about its origin O.
+///
+/// These are exactly the quantities the single-body equations need: the
+/// constant mass-matrix blocks M₂ = [∫r̃φ dm; ∫φ dm] (Eq. 13) and E (Eq. 7),
+/// G_q of Eq. 8 from ∫φ_k × φ_i dm, the remainder terms from ∫φ_k rᵀ dm
+/// (whose trace is ∫r·φ_k dm), and the elastic and damping forces of
+/// Eqs. 16–20 from K and C. Eq. 20 is written for mass-normalized modes
+/// (E = I, K = diag ω², C = diag 2ζω); here K and C are general, which is
+/// what Eq. 16 gives for P = ½qᵀKq and D = ½q̇ᵀCq̇.
+///
+/// The inertia-load-dependent geometric stiffness K_g of Eq. 17 is not
+/// modelled yet; it will join K here as a set of load-case matrices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalData {
+    /// E = ∫φᵀφ dm, n×n, symmetric positive definite.
+    pub modal_mass: DMatrix<f64>,
+    /// Modal stiffness K, n×n, symmetric positive semidefinite.
+    pub stiffness: DMatrix<f64>,
+    /// Modal damping C, n×n, symmetric positive semidefinite.
+    pub damping: DMatrix<f64>,
+    /// ∫φ dm, 3×n.
+    pub phi: Matrix3xX<f64>,
+    /// ∫r̃φ dm, 3×n.
+    pub r_cross_phi: Matrix3xX<f64>,
+    /// Component c of ∫φ_k × φ_i dm at `phi_cross_phi[c][(k, i)]`, so that
+    /// column c of G_q (Eq. 8) is `phi_cross_phi[c].transpose() * q`.
+    pub phi_cross_phi: [DMatrix<f64>; 3],
+    /// ∫φ_k rᵀ dm for each mode k.
+    pub phi_r: Vec<Matrix3<f64>>,
+    /// Optional description of each mode (e.g. "bending-y 1").
+    pub labels: Vec<String>,
+}
+
+impl ModalData {
+    /// No modes: a rigid body.
+    pub fn rigid() -> Self {
+        let empty = || DMatrix::zeros(0, 0);
+        ModalData {
+            modal_mass: empty(),
+            stiffness: empty(),
+            damping: empty(),
+            phi: Matrix3xX::zeros(0),
+            r_cross_phi: Matrix3xX::zeros(0),
+            phi_cross_phi: [empty(), empty(), empty()],
+            phi_r: Vec::new(),
+            labels: Vec::new(),
+        }
+    }
+
+    pub fn modes(&self) -> usize {
+        self.modal_mass.nrows()
+    }
+
+    /// ∫φ_k × φ_i dm.
+    pub fn phi_cross_phi(&self, k: usize, i: usize) -> Vector3<f64> {
+        Vector3::from_fn(|c, _| self.phi_cross_phi[c][(k, i)])
+    }
+
+    /// ∫r·φ_k dm, the trace of ∫φ_k rᵀ dm.
+    pub fn r_dot_phi(&self, k: usize) -> f64 {
+        self.phi_r[k].trace()
+    }
+
+    /// Undamped natural frequencies (rad/s), ascending: √ of the eigenvalues
+    /// of K x = ω² E x. Empty when E is not positive definite.
+    pub fn natural_frequencies(&self) -> Vec<f64> {
+        let Some(chol) = self.modal_mass.clone().cholesky() else {
+            return Vec::new();
+        };
+        // L⁻¹ K L⁻ᵀ has the same eigenvalues as E⁻¹K and is symmetric.
+        let l = chol.l();
+        let Some(l_inv) = l.try_inverse() else {
+            return Vec::new();
+        };
+        let a = &l_inv * &self.stiffness * l_inv.transpose();
+        let mut w: Vec<f64> = SymmetricEigen::new((&a + a.transpose()) * 0.5)
+            .eigenvalues
+            .iter()
+            .map(|l| l.max(0.0).sqrt())
+            .collect();
+        w.sort_by(f64::total_cmp);
+        w
+    }
+}

@@ -1,0 +1,19 @@
+//! Modal preprocessing: from a physical description to the modal data of a
+//! flexible body.
+//!
+//! One discrete [`MassModel`] per body (rigid slices with a translation and
+//! a small rotation per mode) yields the rigid mass properties and every
+//! modal integral, so they are mutually consistent by construction. The
+//! [`BeamSpec`] FE model builds that mass model for a clamped beam.
+
+mod beam;
+mod data;
+mod eigen;
+mod mass_model;
+mod section;
+
+pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
+pub use data::ModalData;
+pub use eigen::lowest_modes;
+pub use mass_model::{MassModel, Slice};
+pub use section::Section;

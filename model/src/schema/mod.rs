@@ -1,0 +1,67 @@
+//! The mechanism file as written: serde types that keep the source span of
+//! every value so that validation can point at it. Nothing here is checked
+//! beyond TOML syntax and value types; `validate` turns these into a `Model`.
+//!
+//! Enum-like choices with kind-specific fields are flat structs with optional
+//! fields (not serde-tagged enums): serde's tagged and untagged enums buffer
+//! their content and lose the spans, and a flat struct lets validation say
+//! "`axis` is not used by a spherical joint" instead of a generic serde error.
+
+mod body;
+mod force;
+mod joint;
+mod loop_joint;
+mod modal;
+
+pub use body::{RawBeam, RawBody, RawBodyInitial, RawSection, SectionShape};
+pub use force::{RawLoad, RawSpring};
+pub use joint::{JointKindName, RawJoint, RawJointInitial, RawJointSpring, ScalarOrList};
+pub use loop_joint::{LoopKindName, RawLoop};
+pub use modal::{RawModal, RawModalNode};
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+pub use toml::Spanned;
+
+/// Named points: `name = [x, y, z]`.
+pub type RawNodes = BTreeMap<Spanned<String>, Spanned<[f64; 3]>>;
+
+/// A whole mechanism file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMechanism {
+    pub name: Option<Spanned<String>>,
+    pub description: Option<String>,
+    pub gravity: Option<Spanned<[f64; 3]>>,
+    pub ground: Option<Spanned<RawGround>>,
+    #[serde(default, rename = "body")]
+    pub bodies: Vec<Spanned<RawBody>>,
+    #[serde(default, rename = "joint")]
+    pub joints: Vec<Spanned<RawJoint>>,
+    #[serde(default, rename = "loop")]
+    pub loops: Vec<Spanned<RawLoop>>,
+    #[serde(default, rename = "spring")]
+    pub springs: Vec<Spanned<RawSpring>>,
+    #[serde(default, rename = "load")]
+    pub loads: Vec<Spanned<RawLoad>>,
+}
+
+/// `[ground]`: named points fixed in the inertial frame.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGround {
+    #[serde(default)]
+    pub nodes: RawNodes,
+}
+
+/// A constant rotation, in exactly one of three forms.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRotation {
+    pub axis: Option<Spanned<[f64; 3]>>,
+    pub angle_deg: Option<Spanned<f64>>,
+    /// Rotation matrix, rows; maps child components to parent components.
+    pub matrix: Option<Spanned<[[f64; 3]; 3]>>,
+    /// Unit quaternion `[w, x, y, z]`.
+    pub quaternion: Option<Spanned<[f64; 4]>>,
+}

@@ -1,0 +1,56 @@
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// Modal data of one flexible body, inline (`[body.modal]`) or in a file
+/// (`modal_file = "..."`); `flexloop modal beam` writes this format.
+///
+/// Matrices are arrays of rows. All integrals are over the body's mass in
+/// the undeformed configuration, in body axes, about the body origin O.
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModal {
+    /// Number of modes n.
+    pub modes: Spanned<i64>,
+    pub mass: Spanned<f64>,
+    pub center_of_mass: Spanned<[f64; 3]>,
+    /// Second moment of inertia about O (not about the center of mass), 3×3.
+    pub inertia_origin: Spanned<[[f64; 3]; 3]>,
+    /// E = ∫φᵀφ dm, n×n.
+    pub modal_mass: Spanned<Vec<Vec<f64>>>,
+    /// Natural frequencies (Hz); requires a diagonal modal mass.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequencies_hz: Option<Spanned<Vec<f64>>>,
+    /// Modal damping ratios ζ (with `frequencies_hz`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_ratios: Option<Spanned<Vec<f64>>>,
+    /// Modal stiffness matrix K, n×n (instead of `frequencies_hz`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<Spanned<Vec<Vec<f64>>>>,
+    /// Modal damping matrix C, n×n (with `stiffness`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping: Option<Spanned<Vec<Vec<f64>>>>,
+    /// ∫φ dm, 3×n.
+    pub phi_dm: Spanned<Vec<Vec<f64>>>,
+    /// ∫ r̃ φ dm, 3×n.
+    pub r_cross_phi_dm: Spanned<Vec<Vec<f64>>>,
+    /// `[k][i]` = ∫ φ_k × φ_i dm, n×n×3.
+    pub phi_cross_phi_dm: Spanned<Vec<Vec<[f64; 3]>>>,
+    /// `[k]` = ∫ φ_k rᵀ dm, n×3×3.
+    pub phi_r_dm: Spanned<Vec<[[f64; 3]; 3]>>,
+    /// Optional description of each mode.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub labels: Vec<String>,
+    /// Mode shapes at named nodes.
+    #[serde(default)]
+    pub nodes: BTreeMap<Spanned<String>, Spanned<RawModalNode>>,
+}
+
+/// Position and mode shapes of one node: translation φ_Q and small rotation ψ_Q, 3×n each.
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModalNode {
+    pub position: Spanned<[f64; 3]>,
+    pub phi: Spanned<Vec<Vec<f64>>>,
+    pub psi: Spanned<Vec<Vec<f64>>>,
+}

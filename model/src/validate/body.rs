@@ -1,0 +1,392 @@
+//! Bodies: rigid mass properties, FE beams, modal data, nodes.
+
+use super::check::Checker;
+use super::modal::modal_data;
+use super::names::check_name;
+use crate::diagnostic::Source;
+use crate::mechanism::{BodySource, MassProperties, Node, ORIGIN_NODE};
+use crate::modal::{BeamSpec, Direction, MassModelKind, ModalData, Section, Slice};
+use crate::schema::{RawBeam, RawBody, RawNodes, RawSection, SectionShape};
+use nalgebra::{DVector, Matrix3, Matrix3xX, Vector3};
+use std::ops::Range;
+use std::path::Path;
+use toml::Spanned;
+
+/// Largest beam mesh accepted: 1200 dofs keep the dense eigen-solve at a few seconds.
+pub const MAX_ELEMENTS: usize = 200;
+
+/// A body without its joint.
+pub struct CheckedBody {
+    pub name: String,
+    pub mass: MassProperties,
+    pub modal: ModalData,
+    pub nodes: Vec<Node>,
+    pub source: BodySource,
+    pub initial_modal: DVector<f64>,
+    pub initial_modal_speeds: DVector<f64>,
+}
+
+pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<CheckedBody> {
+    let raw = b.get_ref();
+    let name = raw.name.get_ref().clone();
+    let at = raw.name.span();
+    let has_modal = raw.modal.is_some() || raw.modal_file.is_some();
+    if let (Some(_), Some(file)) = (&raw.modal, &raw.modal_file) {
+        ck.error(
+            file.span(),
+            "a body takes modal data inline or from a file, not both",
+            "remove `modal_file` or `[body.modal]`",
+        );
+        return None;
+    }
+    if let (Some(beam), true) = (&raw.beam, has_modal) {
+        ck.error(
+            beam.span(),
+            "a body is either a beam or has given modal data, not both",
+            "remove `[body.beam]` or the modal data",
+        );
+        return None;
+    }
+    let (mass, modal, nodes, source) = if let Some(beam) = &raw.beam {
+        beam_body(ck, raw, beam)?
+    } else if has_modal {
+        modal_body(ck, raw, dir)?
+    } else {
+        let mass = mass_properties(ck, raw, at.clone(), "a rigid body")?;
+        let nodes = rigid_nodes(ck, &raw.nodes, |_, _| {
+            Some((Matrix3xX::zeros(0), Matrix3xX::zeros(0)))
+        })?;
+        (mass, ModalData::rigid(), nodes, BodySource::Rigid)
+    };
+    let n = modal.modes();
+    let initial = raw.initial.as_ref().map(|i| i.get_ref());
+    let list = |ck: &mut Checker, v: Option<&Spanned<Vec<f64>>>, what| match v {
+        Some(v) => ck.list(v, what, n),
+        None => Some(DVector::zeros(n)),
+    };
+    let q0 = list(
+        ck,
+        initial.and_then(|i| i.modal.as_ref()),
+        "initial modal coordinates",
+    );
+    let s0 = list(
+        ck,
+        initial.and_then(|i| i.modal_speeds.as_ref()),
+        "initial modal speeds",
+    );
+    Some(CheckedBody {
+        name,
+        mass,
+        modal,
+        nodes,
+        source,
+        initial_modal: q0?,
+        initial_modal_speeds: s0?,
+    })
+}
+
+type Shapes = (Matrix3xX<f64>, Matrix3xX<f64>);
+type BodyParts = (MassProperties, ModalData, Vec<Node>, BodySource);
+
+/// Origin plus the declared nodes; `shapes` gives each node's mode shapes.
+fn rigid_nodes(
+    ck: &mut Checker,
+    raw: &Option<Spanned<RawNodes>>,
+    mut shapes: impl FnMut(&mut Checker, &Spanned<[f64; 3]>) -> Option<Shapes>,
+) -> Option<Vec<Node>> {
+    let origin = shapes(ck, &Spanned::new(0..0, [0.0; 3]))?;
+    let mut nodes = vec![Node {
+        name: ORIGIN_NODE.to_string(),
+        position: Vector3::zeros(),
+        phi: origin.0,
+        psi: origin.1,
+    }];
+    let mut ok = true;
+    for (name, pos) in raw.iter().flat_map(|t| t.get_ref()) {
+        ok &= node_name(ck, name);
+        let position = ck.vector(pos, "node position");
+        let shape = position.and_then(|_| shapes(ck, pos));
+        match (position, shape) {
+            (Some(position), Some((phi, psi))) => nodes.push(Node {
+                name: name.get_ref().clone(),
+                position,
+                phi,
+                psi,
+            }),
+            _ => ok = false,
+        }
+    }
+    ok.then_some(nodes)
+}
+
+pub fn node_name(ck: &mut Checker, name: &Spanned<String>) -> bool {
+    if !check_name(ck, name, "node") {
+        return false;
+    }
+    if name.get_ref() == ORIGIN_NODE {
+        ck.error(
+            name.span(),
+            "`origin` is reserved: it always names the body origin O",
+            "refer to the origin as the bare body name, or pick another node name",
+        );
+        return false;
+    }
+    true
+}
+
+/// mass, center_of_mass and one of inertia / principal_inertia (about the center of mass).
+fn mass_properties(
+    ck: &mut Checker,
+    raw: &RawBody,
+    at: Range<usize>,
+    context: &str,
+) -> Option<MassProperties> {
+    let mass = ck
+        .require(&raw.mass, "mass", context, at.clone())
+        .and_then(|m| ck.positive(m, "mass"));
+    let com = match &raw.center_of_mass {
+        Some(c) => ck.vector(c, "center_of_mass"),
+        None => Some(Vector3::zeros()),
+    };
+    let inertia = match (&raw.inertia, &raw.principal_inertia) {
+        (Some(_), Some(p)) => {
+            ck.error(
+                p.span(),
+                "give `inertia` or `principal_inertia`, not both",
+                "remove one of them",
+            );
+            None
+        }
+        (Some(i), None) => ck
+            .matrix(i, "inertia")
+            .and_then(|m| ck.inertia(i.span(), m, "inertia")),
+        (None, Some(p)) => ck
+            .vector(p, "principal_inertia")
+            .and_then(|v| ck.inertia(p.span(), Matrix3::from_diagonal(&v), "principal_inertia")),
+        (None, None) => {
+            ck.error(
+                at,
+                format!("{context} needs `inertia` (3×3) or `principal_inertia` (about the center of mass)"),
+                "add `principal_inertia = [Ixx, Iyy, Izz]`",
+            );
+            None
+        }
+    };
+    Some(MassProperties::from_center(mass?, com?, inertia?))
+}
+
+fn beam_body(ck: &mut Checker, raw: &RawBody, beam: &Spanned<RawBeam>) -> Option<BodyParts> {
+    let has_hub = raw.mass.is_some()
+        || raw.center_of_mass.is_some()
+        || raw.inertia.is_some()
+        || raw.principal_inertia.is_some();
+    let hub = if has_hub {
+        Some(mass_properties(
+            ck,
+            raw,
+            raw.name.span(),
+            "the rigid part of a beam body",
+        )?)
+    } else {
+        None
+    };
+    let spec = beam_spec(ck, beam)?;
+    let mut modes = match spec.solve() {
+        Ok(m) => m,
+        Err(e) => {
+            ck.error(
+                beam.span(),
+                format!("beam modal analysis failed: {e}"),
+                "check the section and material values",
+            );
+            return None;
+        }
+    };
+    if let Some(hub) = hub {
+        let n = spec.modes;
+        modes.mass_model.slices.push(Slice {
+            mass: hub.mass,
+            center: hub.center_of_mass,
+            inertia: hub.inertia_center(),
+            translation: Matrix3xX::zeros(n),
+            rotation: Matrix3xX::zeros(n),
+        });
+    }
+    let length = spec.length;
+    let nodes = rigid_nodes(ck, &raw.nodes, |ck, pos| {
+        match modes.node_shapes(&Vector3::from(*pos.get_ref())) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                ck.error(
+                pos.span(),
+                format!("node lies beyond the beam tip (station {} m, beam length {length} m)", e.station),
+                "nodes of a beam body lie on the beam (stations 0..length along its direction) or behind its root",
+            );
+                None
+            }
+        }
+    })?;
+    Some((
+        modes.mass_properties(),
+        modes.modal_data(),
+        nodes,
+        BodySource::Beam(spec),
+    ))
+}
+
+fn beam_spec(ck: &mut Checker, b: &Spanned<RawBeam>) -> Option<BeamSpec> {
+    let raw = b.get_ref();
+    let length = ck.positive(&raw.length, "beam length");
+    let elements = ck.count(&raw.elements, "beam elements", 1, MAX_ELEMENTS);
+    let modes = ck.count(&raw.modes, "beam modes", 0, 6 * elements.unwrap_or(MAX_ELEMENTS));
+    let density = ck.positive(&raw.density, "density");
+    let youngs = ck.positive(&raw.youngs_modulus, "youngs_modulus");
+    let shear = ck.positive(&raw.shear_modulus, "shear_modulus");
+    let section = section(ck, &raw.section);
+    let damping = match &raw.damping_ratio {
+        Some(z) => ck.non_negative(z, "damping_ratio"),
+        None => Some(0.0),
+    };
+    let (elements, modes) = (elements?, modes?);
+    if modes > 6 * elements {
+        ck.error(
+            raw.modes.span(),
+            format!(
+                "a beam of {elements} elements has {} modes; asked for {modes}",
+                6 * elements
+            ),
+            "use more elements or fewer modes",
+        );
+        return None;
+    }
+    Some(BeamSpec {
+        length: length?,
+        direction: raw.direction.as_ref().map_or(Direction::PlusX, |d| *d.get_ref()),
+        elements,
+        modes,
+        mass_model: raw
+            .mass_model
+            .as_ref()
+            .map_or(MassModelKind::Consistent, |m| *m.get_ref()),
+        density: density?,
+        youngs_modulus: youngs?,
+        shear_modulus: shear?,
+        section: section?,
+        damping_ratio: damping?,
+    })
+}
+
+fn section(ck: &mut Checker, s: &Spanned<RawSection>) -> Option<Section> {
+    let raw = s.get_ref();
+    let shape = *raw.shape.get_ref();
+    let fields = [
+        ("diameter", &raw.diameter, matches!(shape, SectionShape::Circle)),
+        (
+            "outer_diameter",
+            &raw.outer_diameter,
+            matches!(shape, SectionShape::Tube),
+        ),
+        (
+            "wall_thickness",
+            &raw.wall_thickness,
+            matches!(shape, SectionShape::Tube),
+        ),
+        ("width", &raw.width, matches!(shape, SectionShape::Rectangle)),
+        ("height", &raw.height, matches!(shape, SectionShape::Rectangle)),
+        ("area", &raw.area, matches!(shape, SectionShape::General)),
+        ("iyy", &raw.iyy, matches!(shape, SectionShape::General)),
+        ("izz", &raw.izz, matches!(shape, SectionShape::General)),
+        (
+            "torsion_constant",
+            &raw.torsion_constant,
+            matches!(shape, SectionShape::General),
+        ),
+    ];
+    let context = format!("a {} section", format!("{shape:?}").to_lowercase());
+    let mut values = Vec::new();
+    let mut ok = true;
+    for (key, field, used) in fields {
+        if !used {
+            ck.forbid(field, key, &context);
+            ok &= field.is_none();
+            continue;
+        }
+        let v = ck
+            .require(field, key, &context, s.span())
+            .and_then(|v| ck.positive(v, key));
+        ok &= v.is_some();
+        values.push(v.unwrap_or(0.0));
+    }
+    if !ok {
+        return None;
+    }
+    Some(match shape {
+        SectionShape::Circle => Section::circle(values[0]),
+        SectionShape::Tube => {
+            let (d, t) = (values[0], values[1]);
+            if 2.0 * t >= d {
+                let span = raw.wall_thickness.as_ref().map_or(s.span(), |w| w.span());
+                ck.error(
+                    span,
+                    format!("wall_thickness {t} m is not below half the outer diameter {d} m"),
+                    "use shape = \"circle\" for a solid section",
+                );
+                return None;
+            }
+            Section::tube(d, t)
+        }
+        SectionShape::Rectangle => Section::rectangle(values[0], values[1]),
+        SectionShape::General => Section {
+            area: values[0],
+            iyy: values[1],
+            izz: values[2],
+            torsion_constant: values[3],
+        },
+    })
+}
+
+fn modal_body(ck: &mut Checker, raw: &RawBody, dir: &Path) -> Option<BodyParts> {
+    let context = "a body with modal data (its mass properties and nodes come from the modal data)";
+    ck.forbid(&raw.mass, "mass", context);
+    ck.forbid(&raw.center_of_mass, "center_of_mass", context);
+    ck.forbid(&raw.inertia, "inertia", context);
+    ck.forbid(&raw.principal_inertia, "principal_inertia", context);
+    ck.forbid(&raw.nodes, "nodes", context);
+    if raw.mass.is_some()
+        || raw.center_of_mass.is_some()
+        || raw.inertia.is_some()
+        || raw.principal_inertia.is_some()
+        || raw.nodes.is_some()
+    {
+        return None;
+    }
+    if let Some(inline) = &raw.modal {
+        let (mass, modal, nodes) = modal_data(ck, inline)?;
+        return Some((mass, modal, nodes, BodySource::Modal { file: None }));
+    }
+    let file = raw.modal_file.as_ref()?;
+    let path = dir.join(file.get_ref());
+    let src = match std::fs::read_to_string(&path) {
+        Ok(text) => Source::new(&path, text),
+        Err(e) => {
+            ck.error(
+                file.span(),
+                format!("cannot read modal file `{}`: {e}", path.display()),
+                "the path is relative to the mechanism file's folder",
+            );
+            return None;
+        }
+    };
+    let parsed = super::parse(&src);
+    let mut mck = Checker::new(&src);
+    let result = match parsed {
+        Ok(raw_modal) => modal_data(&mut mck, &Spanned::new(0..0, raw_modal)),
+        Err(d) => {
+            mck.errors.push(d);
+            None
+        }
+    };
+    ck.errors.append(&mut mck.errors);
+    let (mass, modal, nodes) = result?;
+    Some((mass, modal, nodes, BodySource::Modal { file: Some(path) }))
+}

@@ -1,0 +1,201 @@
+//! Mechanism file → checked [`Model`], or every error found, each naming
+//! file, line and column, what is wrong and how to fix it.
+
+mod body;
+mod check;
+mod force;
+mod joint;
+mod loops;
+mod modal;
+mod names;
+mod rotation;
+mod tree;
+
+pub use check::AXIS_TOL;
+pub use names::is_identifier;
+
+use crate::diagnostic::{Diagnostic, Diagnostics, Source};
+use crate::mechanism::{Body, GroundNode, Model, ORIGIN_NODE};
+use crate::schema::RawMechanism;
+use check::Checker;
+use nalgebra::Vector3;
+use names::{Namespace, NodeTable};
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+
+/// Reads and checks a mechanism file.
+pub fn load(path: impl AsRef<Path>) -> Result<Model, Diagnostics> {
+    let src = Source::read(path.as_ref())?;
+    check_source(&src)
+}
+
+/// Checks mechanism text; `path` names it in diagnostics and anchors
+/// relative modal-file paths.
+pub fn load_str(text: &str, path: impl Into<PathBuf>) -> Result<Model, Diagnostics> {
+    check_source(&Source::new(path, text))
+}
+
+/// TOML syntax and value types; the first such error stops the parse.
+pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Diagnostic> {
+    toml::from_str(&src.text).map_err(|e| {
+        let message = e.message().trim().to_string();
+        match e.span() {
+            Some(span) => src.error(span, message),
+            None => Diagnostic::without_location(&src.path, message),
+        }
+    })
+}
+
+fn check_source(src: &Source) -> Result<Model, Diagnostics> {
+    let raw: RawMechanism = parse(src)?;
+    let mut ck = Checker::new(src);
+    let model = check(&mut ck, &raw);
+    match model {
+        Some(m) if ck.errors.is_empty() => Ok(m),
+        _ => Err(Diagnostics(ck.errors)),
+    }
+}
+
+fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
+    let src = ck.src;
+    let dir = src.path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let name = mechanism_name(ck, raw);
+    let gravity = match &raw.gravity {
+        Some(g) => ck.vector(g, "gravity"),
+        None => Some(Vector3::zeros()),
+    };
+    let mut ground = vec![GroundNode {
+        name: ORIGIN_NODE.to_string(),
+        position: Vector3::zeros(),
+    }];
+    for (n, p) in raw.ground.iter().flat_map(|g| &g.get_ref().nodes) {
+        if body::node_name(ck, n)
+            && let Some(position) = ck.vector(p, "ground node position")
+        {
+            ground.push(GroundNode {
+                name: n.get_ref().clone(),
+                position,
+            });
+        }
+    }
+    let mut names = Namespace::default();
+    if raw.bodies.is_empty() {
+        ck.error(
+            0..0,
+            "the mechanism has no bodies",
+            "add a [[body]] and a [[joint]] that attaches it",
+        );
+        return None;
+    }
+    let bodies: Vec<_> = raw
+        .bodies
+        .iter()
+        .map(|b| {
+            let named = names.declare(ck, &b.get_ref().name, "body");
+            let checked = body::body(ck, b, &dir);
+            checked.filter(|_| named)
+        })
+        .collect();
+    let table = NodeTable {
+        ground: ground.iter().map(|g| g.name.clone()).collect(),
+        bodies: raw
+            .bodies
+            .iter()
+            .zip(&bodies)
+            .map(|(r, b)| {
+                (
+                    r.get_ref().name.get_ref().clone(),
+                    b.as_ref()
+                        .map(|b| b.nodes.iter().map(|n| n.name.clone()).collect()),
+                )
+            })
+            .collect(),
+    };
+    let joints: Vec<_> = raw
+        .joints
+        .iter()
+        .map(|j| {
+            let named = names.declare(ck, &j.get_ref().name, "joint");
+            joint::joint(ck, j, &table).filter(|_| named)
+        })
+        .collect();
+    let inboard = tree::inboard_joints(ck, &raw.bodies, &raw.joints, &table);
+    let loops = all(raw
+        .loops
+        .iter()
+        .map(|l| {
+            let named = names.declare(ck, &l.get_ref().name, "loop");
+            loops::loop_joint(ck, l, &table).filter(|_| named)
+        })
+        .collect());
+    let springs = all(raw
+        .springs
+        .iter()
+        .map(|s| {
+            let named = names.declare(ck, &s.get_ref().name, "spring");
+            force::spring(ck, s, &table).filter(|_| named)
+        })
+        .collect());
+    let loads = all(raw
+        .loads
+        .iter()
+        .map(|l| {
+            let named = names.declare(ck, &l.get_ref().name, "load");
+            force::load(ck, l, &table).filter(|_| named)
+        })
+        .collect());
+    let inboard = inboard?;
+    let mut joints = joints;
+    let bodies = bodies
+        .into_iter()
+        .zip(inboard)
+        .map(|(b, j)| {
+            let (joint, child) = joints[j].take()?;
+            let b = b?;
+            debug_assert_eq!(table.body_id(&b.name), Some(child));
+            Some(Body {
+                name: b.name,
+                mass: b.mass,
+                modal: b.modal,
+                nodes: b.nodes,
+                joint,
+                initial_modal: b.initial_modal,
+                initial_modal_speeds: b.initial_modal_speeds,
+                source: b.source,
+            })
+        })
+        .collect::<Vec<_>>();
+    Some(Model {
+        name: name?,
+        description: raw.description.clone().unwrap_or_default(),
+        source: src.path.clone(),
+        gravity: gravity?,
+        ground,
+        bodies: all(bodies)?,
+        loops: loops?,
+        springs: springs?,
+        loads: loads?,
+    })
+}
+
+/// All present, or none.
+fn all<T>(items: Vec<Option<T>>) -> Option<Vec<T>> {
+    items.into_iter().collect()
+}
+
+/// `name = "..."`, else the file stem; an identifier either way.
+fn mechanism_name(ck: &mut Checker, raw: &RawMechanism) -> Option<String> {
+    if let Some(n) = &raw.name {
+        return names::check_name(ck, n, "mechanism").then(|| n.get_ref().clone());
+    }
+    let stem = ck.src.path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    if is_identifier(stem) {
+        return Some(stem.to_string());
+    }
+    ck.error(
+        0..0,
+        format!("the file name `{stem}` is not an identifier, so it cannot name the mechanism"),
+        "add `name = \"my_mechanism\"` at the top of the file",
+    );
+    None
+}

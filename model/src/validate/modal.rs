@@ -1,0 +1,248 @@
+//! Given modal data (inline `[body.modal]` or a modal file).
+
+use super::body::node_name;
+use super::check::{Checker, Definiteness};
+use crate::mechanism::{MassProperties, Node, ORIGIN_NODE};
+use crate::modal::ModalData;
+use crate::schema::RawModal;
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
+use toml::Spanned;
+
+/// Largest mode count accepted in given modal data.
+pub const MAX_MODES: usize = 500;
+
+/// Checks dimensions, symmetry and definiteness, and builds the body's
+/// mass properties, modal data and nodes.
+pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProperties, ModalData, Vec<Node>)> {
+    let raw = m.get_ref();
+    let n = ck.count(&raw.modes, "modes", 0, MAX_MODES)?;
+    let mass = ck.positive(&raw.mass, "mass");
+    let com = ck.vector(&raw.center_of_mass, "center_of_mass");
+    let io = ck.matrix(&raw.inertia_origin, "inertia_origin");
+    let props = match (mass, com, io) {
+        (Some(mass), Some(c), Some(io)) => {
+            let p = MassProperties {
+                mass,
+                center_of_mass: c,
+                inertia_origin: io,
+            };
+            // A real body's inertia about its center of mass is positive definite
+            // and obeys the triangle inequality; checking it catches I about the
+            // wrong point.
+            ck.inertia(
+                raw.inertia_origin.span(),
+                p.inertia_center(),
+                "inertia about the center of mass (from inertia_origin)",
+            )
+            .map(|ic| MassProperties::from_center(mass, c, ic))
+        }
+        _ => None,
+    };
+    let e = ck
+        .rows(&raw.modal_mass, "modal_mass", n, n)
+        .and_then(|e| ck.symmetric(raw.modal_mass.span(), e, "modal_mass", Definiteness::Positive));
+    let (k, c) = stiffness_and_damping(ck, raw, n, e.as_ref());
+    let phi = ck.rows(&raw.phi_dm, "phi_dm", 3, n).map(to3xn);
+    let rphi = ck.rows(&raw.r_cross_phi_dm, "r_cross_phi_dm", 3, n).map(to3xn);
+    let cross = cross_integrals(ck, raw, n);
+    let phi_r = phi_r(ck, raw, n);
+    if !raw.labels.is_empty() && raw.labels.len() != n {
+        ck.error(
+            raw.modes.span(),
+            format!("labels has {} entries for {n} modes", raw.labels.len()),
+            "give one label per mode or none",
+        );
+    }
+    let nodes = nodes(ck, raw, n);
+    let modal = ModalData {
+        modal_mass: e?,
+        stiffness: k?,
+        damping: c?,
+        phi: phi?,
+        r_cross_phi: rphi?,
+        phi_cross_phi: cross?,
+        phi_r: phi_r?,
+        labels: raw.labels.clone(),
+    };
+    Some((props?, modal, nodes?))
+}
+
+fn to3xn(m: DMatrix<f64>) -> Matrix3xX<f64> {
+    Matrix3xX::from_fn(m.ncols(), |i, j| m[(i, j)])
+}
+
+/// K and C from `frequencies_hz` (+ `damping_ratios`) or from `stiffness` (+ `damping`).
+fn stiffness_and_damping(
+    ck: &mut Checker,
+    raw: &RawModal,
+    n: usize,
+    e: Option<&DMatrix<f64>>,
+) -> (Option<DMatrix<f64>>, Option<DMatrix<f64>>) {
+    match (&raw.frequencies_hz, &raw.stiffness) {
+        (Some(_), Some(k)) => {
+            ck.error(
+                k.span(),
+                "give `frequencies_hz` or `stiffness`, not both",
+                "remove one of them",
+            );
+            (None, None)
+        }
+        (None, None) => {
+            ck.error(
+                raw.modes.span(),
+                "modal data needs `frequencies_hz` or a `stiffness` matrix",
+                "add `frequencies_hz = [...]` (one per mode)",
+            );
+            (None, None)
+        }
+        (Some(f), None) => {
+            ck.forbid(
+                &raw.damping,
+                "damping",
+                "modal data given by frequencies (use damping_ratios)",
+            );
+            let w = ck.list(f, "frequencies_hz", n);
+            if w.as_ref().is_some_and(|w| w.iter().any(|x| *x < 0.0)) {
+                ck.error(f.span(), "frequencies_hz must not be negative", "");
+                return (None, None);
+            }
+            let zeta = match &raw.damping_ratios {
+                Some(z) => ck.list(z, "damping_ratios", n).filter(|z| {
+                    let ok = z.iter().all(|x| *x >= 0.0);
+                    if !ok {
+                        ck.error(
+                            raw.damping_ratios.as_ref().map_or(0..0, |z| z.span()),
+                            "damping_ratios must not be negative",
+                            "",
+                        );
+                    }
+                    ok
+                }),
+                None => Some(nalgebra::DVector::zeros(n)),
+            };
+            let (Some(w), Some(zeta), Some(e)) = (w, zeta, e) else {
+                return (None, None);
+            };
+            let off_diagonal = (e - DMatrix::from_diagonal(&e.diagonal())).amax();
+            if off_diagonal > 1e-9 * e.amax() {
+                ck.error(f.span(), format!("frequencies need uncoupled modes, but modal_mass has off-diagonal entries up to {off_diagonal}"), "give the modal `stiffness` (and `damping`) matrices instead");
+                return (None, None);
+            }
+            let omega = w * std::f64::consts::TAU;
+            let k = DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    omega[i] * omega[i] * e[(i, i)]
+                } else {
+                    0.0
+                }
+            });
+            let c = DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    2.0 * zeta[i] * omega[i] * e[(i, i)]
+                } else {
+                    0.0
+                }
+            });
+            (Some(k), Some(c))
+        }
+        (None, Some(k)) => {
+            ck.forbid(
+                &raw.damping_ratios,
+                "damping_ratios",
+                "modal data given by a stiffness matrix (use damping)",
+            );
+            let k = ck
+                .rows(k, "stiffness", n, n)
+                .and_then(|m| ck.symmetric(k.span(), m, "stiffness", Definiteness::Semi));
+            let c = match &raw.damping {
+                Some(c) => ck
+                    .rows(c, "damping", n, n)
+                    .and_then(|m| ck.symmetric(c.span(), m, "damping", Definiteness::Semi)),
+                None => Some(DMatrix::zeros(n, n)),
+            };
+            (k, c)
+        }
+    }
+}
+
+fn cross_integrals(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<[DMatrix<f64>; 3]> {
+    let f = &raw.phi_cross_phi_dm;
+    let a = f.get_ref();
+    if a.len() != n || a.iter().any(|row| row.len() != n) {
+        ck.error(
+            f.span(),
+            format!("phi_cross_phi_dm must be {n}×{n} vectors [x, y, z] (modes = {n})"),
+            "",
+        );
+        return None;
+    }
+    let v = |k: usize, i: usize| Vector3::from(a[k][i]);
+    let scale = a.iter().flatten().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !scale.is_finite() {
+        ck.error(f.span(), "phi_cross_phi_dm must contain finite numbers", "");
+        return None;
+    }
+    for k in 0..n {
+        for i in 0..=k {
+            let err = (v(k, i) + v(i, k)).amax();
+            if err > 1e-9 * scale {
+                ck.error(
+                    f.span(),
+                    format!("phi_cross_phi_dm is not antisymmetric: entries [{k}][{i}] and [{i}][{k}] differ by more than a sign"),
+                    "∫φ_k × φ_i dm = −∫φ_i × φ_k dm, and the diagonal is zero",
+                );
+                return None;
+            }
+        }
+    }
+    Some([0, 1, 2].map(|c| DMatrix::from_fn(n, n, |k, i| 0.5 * (a[k][i][c] - a[i][k][c]))))
+}
+
+fn phi_r(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Matrix3<f64>>> {
+    let f = &raw.phi_r_dm;
+    let a = f.get_ref();
+    if a.len() != n {
+        ck.error(
+            f.span(),
+            format!(
+                "phi_r_dm must hold {n} 3×3 matrices (modes = {n}), found {}",
+                a.len()
+            ),
+            "",
+        );
+        return None;
+    }
+    let out: Vec<Matrix3<f64>> = a.iter().map(|m| Matrix3::from_fn(|i, j| m[i][j])).collect();
+    if out.iter().any(|m| m.iter().any(|x| !x.is_finite())) {
+        ck.error(f.span(), "phi_r_dm must contain finite numbers", "");
+        return None;
+    }
+    Some(out)
+}
+
+fn nodes(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Node>> {
+    let mut out = vec![Node {
+        name: ORIGIN_NODE.to_string(),
+        position: Vector3::zeros(),
+        phi: Matrix3xX::zeros(n),
+        psi: Matrix3xX::zeros(n),
+    }];
+    let mut ok = true;
+    for (name, node) in &raw.nodes {
+        ok &= node_name(ck, name);
+        let nd = node.get_ref();
+        let position = ck.vector(&nd.position, "node position");
+        let phi = ck.rows(&nd.phi, "node phi", 3, n).map(to3xn);
+        let psi = ck.rows(&nd.psi, "node psi", 3, n).map(to3xn);
+        match (position, phi, psi) {
+            (Some(position), Some(phi), Some(psi)) => out.push(Node {
+                name: name.get_ref().clone(),
+                position,
+                phi,
+                psi,
+            }),
+            _ => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
