@@ -1,1 +1,58 @@
-fn main() {}
+//! `flexloop`: check mechanism files and compute modal data.
+
+mod modal_beam;
+mod summary;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "flexloop", version, about = "Specialized O(n) solvers for flexible multibody mechanisms with loops")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a mechanism file and print its summary (or every error in it).
+    Check {
+        /// Mechanism file (TOML).
+        file: PathBuf,
+    },
+    /// Compute modal data.
+    Modal {
+        #[command(subcommand)]
+        what: ModalCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModalCommand {
+    /// Modal data of a straight beam clamped at the body origin, in the
+    /// format `modal_file` reads.
+    Beam(modal_beam::BeamArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check { file } => check(&file),
+        Command::Modal { what: ModalCommand::Beam(args) } => modal_beam::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("{message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn check(file: &std::path::Path) -> Result<(), String> {
+    let model = flexloop_model::load(file).map_err(|e| e.to_string())?;
+    let plan = flexloop_model::Plan::new(&model);
+    print!("{}", summary::summary(&model, &plan));
+    Ok(())
+}

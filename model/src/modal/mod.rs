@@ -9,11 +9,13 @@
 mod beam;
 mod data;
 mod eigen;
+mod file;
 mod mass_model;
 mod section;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
 pub use data::ModalData;
 pub use eigen::lowest_modes;
+pub use file::to_toml;
 pub use mass_model::{MassModel, Slice};
 pub use section::Section;

@@ -19,7 +19,7 @@ pub use joint::{JointKindName, RawJoint, RawJointInitial, RawJointSpring, Scalar
 pub use loop_joint::{LoopKindName, RawLoop};
 pub use modal::{RawModal, RawModalNode};
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::collections::BTreeMap;
 pub use toml::Spanned;
 
@@ -55,7 +55,7 @@ pub struct RawGround {
 }
 
 /// A constant rotation, in exactly one of three forms.
-#[derive(Debug, Default, Deserialize, Serialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawRotation {
     pub axis: Option<Spanned<[f64; 3]>>,

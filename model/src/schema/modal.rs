@@ -1,4 +1,4 @@
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
 
@@ -7,7 +7,7 @@ use toml::Spanned;
 ///
 /// Matrices are arrays of rows. All integrals are over the body's mass in
 /// the undeformed configuration, in body axes, about the body origin O.
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawModal {
     /// Number of modes n.
@@ -19,16 +19,12 @@ pub struct RawModal {
     /// E = ∫φᵀφ dm, n×n.
     pub modal_mass: Spanned<Vec<Vec<f64>>>,
     /// Natural frequencies (Hz); requires a diagonal modal mass.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub frequencies_hz: Option<Spanned<Vec<f64>>>,
     /// Modal damping ratios ζ (with `frequencies_hz`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub damping_ratios: Option<Spanned<Vec<f64>>>,
     /// Modal stiffness matrix K, n×n (instead of `frequencies_hz`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness: Option<Spanned<Vec<Vec<f64>>>>,
     /// Modal damping matrix C, n×n (with `stiffness`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub damping: Option<Spanned<Vec<Vec<f64>>>>,
     /// ∫φ dm, 3×n.
     pub phi_dm: Spanned<Vec<Vec<f64>>>,
@@ -39,7 +35,7 @@ pub struct RawModal {
     /// `[k]` = ∫ φ_k rᵀ dm, n×3×3.
     pub phi_r_dm: Spanned<Vec<[[f64; 3]; 3]>>,
     /// Optional description of each mode.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(default)]
     pub labels: Vec<String>,
     /// Mode shapes at named nodes.
     #[serde(default)]
@@ -47,7 +43,7 @@ pub struct RawModal {
 }
 
 /// Position and mode shapes of one node: translation φ_Q and small rotation ψ_Q, 3×n each.
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawModalNode {
     pub position: Spanned<[f64; 3]>,

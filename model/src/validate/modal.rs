@@ -2,7 +2,7 @@
 
 use super::body::node_name;
 use super::check::{Checker, Definiteness};
-use crate::mechanism::{MassProperties, Node, ORIGIN_NODE};
+use crate::mechanism::{MassProperties, Node, ORIGIN_NODE, steiner};
 use crate::modal::ModalData;
 use crate::schema::RawModal;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
@@ -24,17 +24,13 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
             let p = MassProperties {
                 mass,
                 center_of_mass: c,
-                inertia_origin: io,
+                inertia_origin: (io + io.transpose()) * 0.5,
             };
             // A real body's inertia about its center of mass is positive definite
             // and obeys the triangle inequality; checking it catches I about the
-            // wrong point.
-            ck.inertia(
-                raw.inertia_origin.span(),
-                p.inertia_center(),
-                "inertia about the center of mass (from inertia_origin)",
-            )
-            .map(|ic| MassProperties::from_center(mass, c, ic))
+            // wrong point. (The symmetry of I_O is checked with it.)
+            let what = "inertia about the center of mass (from inertia_origin)";
+            ck.inertia(raw.inertia_origin.span(), io - steiner(mass, &c), what).map(|_| p)
         }
         _ => None,
     };

@@ -1,0 +1,133 @@
+//! The `flexloop check` report.
+
+use flexloop_model::{BodySource, Model, Plan};
+use std::fmt::Write;
+
+const KINDS: [&str; 6] = ["revolute", "hooke", "spherical", "slider", "free", "weld"];
+
+/// Counts first (one `key value` per line), then per-body, loop, input and mode tables.
+pub fn summary(model: &Model, plan: &Plan) -> String {
+    let l = &plan.layout;
+    let mut out = String::new();
+    let mut line = |key: &str, value: String| writeln!(out, "{key:<13}{value}").unwrap();
+    line("mechanism", model.name.clone());
+    line("file", model.source.display().to_string());
+    if !model.description.is_empty() {
+        line("description", model.description.trim().replace('\n', " "));
+    }
+    let flexible = model.bodies.iter().filter(|b| b.is_flexible()).count();
+    line("bodies", format!("{} ({} rigid, {flexible} flexible)", model.bodies.len(), model.bodies.len() - flexible));
+    let kinds: Vec<String> = KINDS
+        .iter()
+        .filter_map(|k| {
+            let n = model.bodies.iter().filter(|b| b.joint.kind.name() == *k).count();
+            (n > 0).then(|| format!("{k} {n}"))
+        })
+        .collect();
+    line("joints", format!("{} ({})", model.bodies.len(), kinds.join(", ")));
+    let quats = l.quaternions.len();
+    line("coordinates", format!("{} ({quats} quaternion{})", l.coordinates, if quats == 1 { "" } else { "s" }));
+    let modes = model.modes();
+    line("speeds", format!("{} ({} joint, {modes} modal)", l.speeds, l.speeds - modes));
+    line("loops", model.loops.len().to_string());
+    line("constraints", l.constraint_rows.to_string());
+    line(
+        "mobility",
+        format!(
+            "{} (Grübler estimate: {} speeds − {} constraints, exact when the constraints are independent)",
+            plan.mobility(),
+            l.speeds,
+            l.constraint_rows
+        ),
+    );
+    line("modes", modes.to_string());
+    line("inputs", l.inputs.len().to_string());
+    line("prescribed", l.prescribed.len().to_string());
+    if plan.joint_mobility(model) < 0 {
+        writeln!(
+            out,
+            "warning: {} constraints exceed the {} joint speeds: the loop constraints are probably redundant \
+             (a planar linkage closed by a 5-constraint revolute loop, say); constrain only the independent \
+             components with kind = \"components\"",
+            l.constraint_rows,
+            l.speeds - modes
+        )
+        .unwrap();
+    }
+    body_table(&mut out, model, plan);
+    if !model.loops.is_empty() {
+        writeln!(out, "\nloops:").unwrap();
+        for (lp, rows) in model.loops.iter().zip(&l.constraints) {
+            writeln!(
+                out,
+                "  {:<14} {:<11} {} -> {}   λ rows {}..{}",
+                lp.name,
+                lp.kind.name(),
+                model.node_label(lp.a),
+                model.node_label(lp.b),
+                rows.start,
+                rows.end
+            )
+            .unwrap();
+        }
+    }
+    if !l.inputs.is_empty() {
+        writeln!(out, "\ninputs:").unwrap();
+        for i in &l.inputs {
+            writeln!(out, "  {:>3}  {}", i.index, i.name).unwrap();
+        }
+    }
+    mode_table(&mut out, model);
+    out
+}
+
+fn body_table(out: &mut String, model: &Model, plan: &Plan) {
+    let range = |a: usize, b: usize| if a == b { "-".to_string() } else { format!("{a}..{b}") };
+    let mut rows = vec![["body", "parent", "joint", "kind", "q", "U", "modes", "mass (kg)"].map(String::from)];
+    for &b in &plan.order {
+        let body = &model.bodies[b];
+        let s = &plan.layout.bodies[b];
+        rows.push([
+            body.name.clone(),
+            model.node_label(body.joint.parent),
+            body.joint.name.clone(),
+            body.joint.kind.name().to_string(),
+            range(s.joint_coordinates.start, s.modal_coordinates.end),
+            range(s.joint_speeds.start, s.modal_speeds.end),
+            body.modal.modes().to_string(),
+            format!("{:.6}", body.mass.mass),
+        ]);
+    }
+    let widths: Vec<usize> = (0..8).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+    writeln!(out, "\nbodies (inboard to outboard):").unwrap();
+    for r in rows {
+        let cells: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(c, (v, w))| if c >= 6 { format!("{v:>w$}") } else { format!("{v:<w$}") })
+            .collect();
+        writeln!(out, "  {}", cells.join("  ").trim_end()).unwrap();
+    }
+}
+
+fn mode_table(out: &mut String, model: &Model) {
+    for body in model.bodies.iter().filter(|b| b.is_flexible()) {
+        let origin = match &body.source {
+            BodySource::Beam(b) => format!(
+                "beam, {} elements, {:?} mass",
+                b.elements,
+                b.mass_model
+            )
+            .to_lowercase(),
+            BodySource::Modal { file: Some(f) } => format!("modal data from {}", f.display()),
+            _ => "inline modal data".to_string(),
+        };
+        writeln!(out, "\nmodes of {} ({origin}):", body.name).unwrap();
+        let freqs = body.modal.natural_frequencies();
+        for (k, w) in freqs.iter().enumerate() {
+            let label = body.modal.labels.get(k).map_or("", String::as_str);
+            writeln!(out, "  {:>3}  {:>12.4} Hz  {label}", k + 1, w / std::f64::consts::TAU).unwrap();
+        }
+    }
+}
