@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "flexloop", version, about = "Specialized O(n) solvers for flexible multibody mechanisms with loops")]
+#[command(
+    name = "flexloop",
+    version,
+    about = "Specialized O(n) solvers for flexible multibody mechanisms with loops"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -32,14 +36,16 @@ enum Command {
 enum ModalCommand {
     /// Modal data of a straight beam clamped at the body origin, in the
     /// format `modal_file` reads.
-    Beam(modal_beam::BeamArgs),
+    Beam(Box<modal_beam::BeamArgs>),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check { file } => check(&file),
-        Command::Modal { what: ModalCommand::Beam(args) } => modal_beam::run(&args),
+        Command::Modal {
+            what: ModalCommand::Beam(args),
+        } => modal_beam::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,7 +16,14 @@ pub fn summary(model: &Model, plan: &Plan) -> String {
         line("description", model.description.trim().replace('\n', " "));
     }
     let flexible = model.bodies.iter().filter(|b| b.is_flexible()).count();
-    line("bodies", format!("{} ({} rigid, {flexible} flexible)", model.bodies.len(), model.bodies.len() - flexible));
+    line(
+        "bodies",
+        format!(
+            "{} ({} rigid, {flexible} flexible)",
+            model.bodies.len(),
+            model.bodies.len() - flexible
+        ),
+    );
     let kinds: Vec<String> = KINDS
         .iter()
         .filter_map(|k| {
@@ -26,9 +33,19 @@ pub fn summary(model: &Model, plan: &Plan) -> String {
         .collect();
     line("joints", format!("{} ({})", model.bodies.len(), kinds.join(", ")));
     let quats = l.quaternions.len();
-    line("coordinates", format!("{} ({quats} quaternion{})", l.coordinates, if quats == 1 { "" } else { "s" }));
+    line(
+        "coordinates",
+        format!(
+            "{} ({quats} quaternion{})",
+            l.coordinates,
+            if quats == 1 { "" } else { "s" }
+        ),
+    );
     let modes = model.modes();
-    line("speeds", format!("{} ({} joint, {modes} modal)", l.speeds, l.speeds - modes));
+    line(
+        "speeds",
+        format!("{} ({} joint, {modes} modal)", l.speeds, l.speeds - modes),
+    );
     line("loops", model.loops.len().to_string());
     line("constraints", l.constraint_rows.to_string());
     line(
@@ -82,8 +99,15 @@ pub fn summary(model: &Model, plan: &Plan) -> String {
 }
 
 fn body_table(out: &mut String, model: &Model, plan: &Plan) {
-    let range = |a: usize, b: usize| if a == b { "-".to_string() } else { format!("{a}..{b}") };
-    let mut rows = vec![["body", "parent", "joint", "kind", "q", "U", "modes", "mass (kg)"].map(String::from)];
+    let range = |a: usize, b: usize| {
+        if a == b {
+            "-".to_string()
+        } else {
+            format!("{a}..{b}")
+        }
+    };
+    let mut rows =
+        vec![["body", "parent", "joint", "kind", "q", "U", "modes", "mass (kg)"].map(String::from)];
     for &b in &plan.order {
         let body = &model.bodies[b];
         let s = &plan.layout.bodies[b];
@@ -98,14 +122,22 @@ fn body_table(out: &mut String, model: &Model, plan: &Plan) {
             format!("{:.6}", body.mass.mass),
         ]);
     }
-    let widths: Vec<usize> = (0..8).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+    let widths: Vec<usize> = (0..8)
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
     writeln!(out, "\nbodies (inboard to outboard):").unwrap();
     for r in rows {
         let cells: Vec<String> = r
             .iter()
             .zip(&widths)
             .enumerate()
-            .map(|(c, (v, w))| if c >= 6 { format!("{v:>w$}") } else { format!("{v:<w$}") })
+            .map(|(c, (v, w))| {
+                if c >= 6 {
+                    format!("{v:>w$}")
+                } else {
+                    format!("{v:<w$}")
+                }
+            })
             .collect();
         writeln!(out, "  {}", cells.join("  ").trim_end()).unwrap();
     }
@@ -114,12 +146,9 @@ fn body_table(out: &mut String, model: &Model, plan: &Plan) {
 fn mode_table(out: &mut String, model: &Model) {
     for body in model.bodies.iter().filter(|b| b.is_flexible()) {
         let origin = match &body.source {
-            BodySource::Beam(b) => format!(
-                "beam, {} elements, {:?} mass",
-                b.elements,
-                b.mass_model
-            )
-            .to_lowercase(),
+            BodySource::Beam(b) => {
+                format!("beam, {} elements, {:?} mass", b.elements, b.mass_model).to_lowercase()
+            }
             BodySource::Modal { file: Some(f) } => format!("modal data from {}", f.display()),
             _ => "inline modal data".to_string(),
         };
@@ -127,7 +156,13 @@ fn mode_table(out: &mut String, model: &Model) {
         let freqs = body.modal.natural_frequencies();
         for (k, w) in freqs.iter().enumerate() {
             let label = body.modal.labels.get(k).map_or("", String::as_str);
-            writeln!(out, "  {:>3}  {:>12.4} Hz  {label}", k + 1, w / std::f64::consts::TAU).unwrap();
+            writeln!(
+                out,
+                "  {:>3}  {:>12.4} Hz  {label}",
+                k + 1,
+                w / std::f64::consts::TAU
+            )
+            .unwrap();
         }
     }
 }

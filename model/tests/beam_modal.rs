@@ -33,12 +33,18 @@ fn solve(mass_model: MassModelKind, direction: Direction, modes: usize) -> BeamM
 
 /// Index of the mode with this label.
 fn mode(beam: &BeamModes, label: &str) -> usize {
-    beam.labels.iter().position(|l| l == label).unwrap_or_else(|| panic!("no mode {label}: {:?}", beam.labels))
+    beam.labels
+        .iter()
+        .position(|l| l == label)
+        .unwrap_or_else(|| panic!("no mode {label}: {:?}", beam.labels))
 }
 
 /// Fraction of a mode's kinetic energy held by section rotary inertia.
 fn rotary_share(mm: &MassModel, k: usize) -> f64 {
-    mm.slices.iter().map(|s| s.rotation.column(k).dot(&(s.inertia * s.rotation.column(k)))).sum()
+    mm.slices
+        .iter()
+        .map(|s| s.rotation.column(k).dot(&(s.inertia * s.rotation.column(k))))
+        .sum()
 }
 
 #[test]
@@ -47,7 +53,11 @@ fn cantilever_frequencies_match_euler_bernoulli_torsion_and_axial_closed_forms()
     let s = Section::rectangle(0.02, 0.01);
     let m_per_len = RHO * s.area;
     // Clamped-free Euler–Bernoulli roots βₙL.
-    let beta = [1.875_104_068_711_961, 4.694_091_132_974_175, 7.854_757_438_237_613];
+    let beta = [
+        1.875_104_068_711_961,
+        4.694_091_132_974_175,
+        7.854_757_438_237_613,
+    ];
     for (label, ei) in [("bending-y", E * s.izz), ("bending-z", E * s.iyy)] {
         for (n, b) in beta.iter().enumerate() {
             let k = mode(&beam, &format!("{label} {}", n + 1));
@@ -59,7 +69,11 @@ fn cantilever_frequencies_match_euler_bernoulli_torsion_and_axial_closed_forms()
             // discretization error, O((βh)⁴/720) ≈ 3e-5 at βh ≤ 0.4, and
             // O(ρₙ²) ≈ 7e-6: within 5e-5.
             let shift = -0.5 * rotary_share(&beam.mass_model, k);
-            let what = format!("{label} {}: ω = {} vs {exact} (err {err:e}, rotary shift {shift:e})", n + 1, beam.frequencies[k]);
+            let what = format!(
+                "{label} {}: ω = {} vs {exact} (err {err:e}, rotary shift {shift:e})",
+                n + 1,
+                beam.frequencies[k]
+            );
             assert!((err - shift).abs() < 5e-5, "{what}");
             assert!(err.abs() < 5e-3, "{what}: beyond 0.5 %");
         }
@@ -86,7 +100,10 @@ fn cantilever_frequencies_match_euler_bernoulli_torsion_and_axial_closed_forms()
             let expect = 2.0 / (m_per_len * L).sqrt();
             let got = beam.shapes[(tip + comp, k)].abs();
             let tol = 2.0 * rotary_share(&beam.mass_model, k) + 1e-3;
-            assert!((got / expect - 1.0).abs() < tol, "{label} {n}: tip {got} vs {expect}");
+            assert!(
+                (got / expect - 1.0).abs() < tol,
+                "{label} {n}: tip {got} vs {expect}"
+            );
         }
     }
 }
@@ -126,7 +143,11 @@ fn consistent_mass_properties_equal_the_uniform_prism() {
         m * L * L / 3.0 + RHO * L * s.iyy,
         m * L * L / 3.0 + RHO * L * s.izz,
     ));
-    assert!((p.inertia_origin - exact).amax() < 1e-12 * exact.amax(), "{} vs {exact}", p.inertia_origin);
+    assert!(
+        (p.inertia_origin - exact).amax() < 1e-12 * exact.amax(),
+        "{} vs {exact}",
+        p.inertia_origin
+    );
 }
 
 #[test]
@@ -147,7 +168,11 @@ fn lumped_mass_properties_are_off_by_the_trapezoid_error() {
         m * L * L / 3.0 + RHO * L * s.iyy + trapezoid,
         m * L * L / 3.0 + RHO * L * s.izz + trapezoid,
     ));
-    assert!((p.inertia_origin - exact).amax() < 1e-12 * exact.amax(), "{} vs {exact}", p.inertia_origin);
+    assert!(
+        (p.inertia_origin - exact).amax() < 1e-12 * exact.amax(),
+        "{} vs {exact}",
+        p.inertia_origin
+    );
 }
 
 /// Every modal integral by its literal definition over particles: each
@@ -156,11 +181,11 @@ fn lumped_mass_properties_are_off_by_the_trapezoid_error() {
 /// and inertia exactly, each moving by u + θ × (p − c).
 fn particle_sums(mm: &MassModel) -> (f64, Vector3<f64>, Matrix3<f64>, ModalData) {
     let n = mm.modes;
-    let mut out = flexloop_model::modal::MassModel { modes: n, slices: vec![] }.modal_data(
-        DMatrix::zeros(n, n),
-        DMatrix::zeros(n, n),
-        vec![],
-    );
+    let mut out = flexloop_model::modal::MassModel {
+        modes: n,
+        slices: vec![],
+    }
+    .modal_data(DMatrix::zeros(n, n), DMatrix::zeros(n, n), vec![]);
     let (mut mass, mut first, mut inertia) = (0.0, Vector3::zeros(), Matrix3::zeros());
     for s in &mm.slices {
         let eig = SymmetricEigen::new(s.second_moment());
@@ -196,28 +221,47 @@ fn particle_sums(mm: &MassModel) -> (f64, Vector3<f64>, Matrix3<f64>, ModalData)
 
 #[test]
 fn modal_integrals_equal_a_direct_particle_sum() {
-    for (mm, dir) in [(MassModelKind::Consistent, Direction::MinusY), (MassModelKind::Lumped, Direction::PlusZ)] {
+    for (mm, dir) in [
+        (MassModelKind::Consistent, Direction::MinusY),
+        (MassModelKind::Lumped, Direction::PlusZ),
+    ] {
         let beam = solve(mm, dir, 6);
         let data = beam.modal_data();
         let props = beam.mass_properties();
         let (mass, com, inertia, sums) = particle_sums(&beam.mass_model);
         // Both sides add the same O(10³) terms in a different order: round-off
         // stays near 1e-14 of each quantity's scale.
-        let close = |a: &dyn Fn() -> f64, what: &str| assert!(a() < 1e-12, "{mm:?} {dir:?} {what}: {:e}", a());
+        let close =
+            |a: &dyn Fn() -> f64, what: &str| assert!(a() < 1e-12, "{mm:?} {dir:?} {what}: {:e}", a());
         close(&|| (props.mass - mass).abs() / mass, "mass");
         close(&|| (props.center_of_mass - com).norm() / L, "center of mass");
-        close(&|| (props.inertia_origin - inertia).amax() / inertia.amax(), "inertia");
+        close(
+            &|| (props.inertia_origin - inertia).amax() / inertia.amax(),
+            "inertia",
+        );
         close(&|| (&data.modal_mass - &sums.modal_mass).amax(), "E");
         close(&|| (&data.phi - &sums.phi).amax() / sums.phi.amax(), "∫φ dm");
-        close(&|| (&data.r_cross_phi - &sums.r_cross_phi).amax() / sums.r_cross_phi.amax(), "∫r̃φ dm");
+        close(
+            &|| (&data.r_cross_phi - &sums.r_cross_phi).amax() / sums.r_cross_phi.amax(),
+            "∫r̃φ dm",
+        );
         let cross_scale = sums.phi_cross_phi.iter().map(|m| m.amax()).fold(0.0, f64::max);
         for c in 0..3 {
-            close(&|| (&data.phi_cross_phi[c] - &sums.phi_cross_phi[c]).amax() / cross_scale, "∫φ_k×φ_i dm");
+            close(
+                &|| (&data.phi_cross_phi[c] - &sums.phi_cross_phi[c]).amax() / cross_scale,
+                "∫φ_k×φ_i dm",
+            );
         }
         let pr_scale = sums.phi_r.iter().map(|m| m.amax()).fold(0.0, f64::max);
         for k in 0..6 {
-            close(&|| (data.phi_r[k] - sums.phi_r[k]).amax() / pr_scale, "∫φ_k rᵀ dm");
-            close(&|| (data.r_dot_phi(k) - sums.phi_r[k].trace()).abs() / pr_scale, "∫r·φ_k dm");
+            close(
+                &|| (data.phi_r[k] - sums.phi_r[k]).amax() / pr_scale,
+                "∫φ_k rᵀ dm",
+            );
+            close(
+                &|| (data.r_dot_phi(k) - sums.phi_r[k].trace()).abs() / pr_scale,
+                "∫r·φ_k dm",
+            );
             assert!(data.phi_cross_phi(k, k).norm() == 0.0, "∫φ_k×φ_k dm must vanish");
         }
     }
@@ -245,22 +289,40 @@ fn node_shapes_are_the_fe_dofs_carried_rigidly_across_the_section() {
 fn direction_rotates_every_quantity_and_keeps_frequencies() {
     let base = solve(MassModelKind::Consistent, Direction::PlusX, 6);
     let b = base.modal_data();
-    for dir in [Direction::MinusX, Direction::PlusY, Direction::MinusY, Direction::PlusZ, Direction::MinusZ] {
+    for dir in [
+        Direction::MinusX,
+        Direction::PlusY,
+        Direction::MinusY,
+        Direction::PlusZ,
+        Direction::MinusZ,
+    ] {
         let r = dir.rotation();
-        assert!((r.determinant() - 1.0).abs() < 1e-15 && (r.transpose() * r - Matrix3::identity()).amax() < 1e-15);
+        assert!(
+            (r.determinant() - 1.0).abs() < 1e-15 && (r.transpose() * r - Matrix3::identity()).amax() < 1e-15
+        );
         let beam = solve(MassModelKind::Consistent, dir, 6);
         let d = beam.modal_data();
         for (a, c) in beam.frequencies.iter().zip(&base.frequencies) {
             assert!((a / c - 1.0).abs() < 1e-12);
         }
         let p = beam.mass_properties();
-        assert!((p.inertia_origin - r * base.mass_properties().inertia_origin * r.transpose()).amax() < 1e-12 * p.inertia_origin.amax());
+        assert!(
+            (p.inertia_origin - r * base.mass_properties().inertia_origin * r.transpose()).amax()
+                < 1e-12 * p.inertia_origin.amax()
+        );
         // Mode signs may differ between directions (they follow the largest
         // entry); compare up to sign.
         for k in 0..6 {
             let expect = r * b.phi.column(k);
-            let sign = if d.phi.column(k).dot(&expect) < 0.0 { -1.0 } else { 1.0 };
-            assert!((d.phi.column(k) * sign - expect).amax() <= 1e-12 * b.phi.amax().max(1e-30), "{dir:?} mode {k}");
+            let sign = if d.phi.column(k).dot(&expect) < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            assert!(
+                (d.phi.column(k) * sign - expect).amax() <= 1e-12 * b.phi.amax().max(1e-30),
+                "{dir:?} mode {k}"
+            );
         }
     }
 }

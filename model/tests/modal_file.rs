@@ -25,8 +25,18 @@ fn written_modal_data_reads_back_to_round_off() {
     let tip = Vector3::new(0.0, 2.0, 0.0);
     let (phi, psi) = modes.node_shapes(&tip).unwrap();
     let nodes = vec![
-        flexloop_model::Node { name: "origin".into(), position: Vector3::zeros(), phi: phi.clone() * 0.0, psi: psi.clone() * 0.0 },
-        flexloop_model::Node { name: "tip".into(), position: tip, phi, psi },
+        flexloop_model::Node {
+            name: "origin".into(),
+            position: Vector3::zeros(),
+            phi: phi.clone() * 0.0,
+            psi: psi.clone() * 0.0,
+        },
+        flexloop_model::Node {
+            name: "tip".into(),
+            position: tip,
+            phi,
+            psi,
+        },
     ];
     let (mass, data) = (modes.mass_properties(), modes.modal_data());
     let text = to_toml("test beam", &mass, &data, &nodes);

@@ -191,8 +191,9 @@ impl BeamSpec {
     /// (finite, positive) properties exclude short of overflow.
     pub fn solve(&self) -> Result<BeamModes, String> {
         let (k, m) = self.matrices();
-        let (eigenvalues, vectors) = eigen::lowest_modes(&k, &m, self.dofs())
-            .ok_or("the beam stiffness or mass matrix is not positive definite")?;
+        let (eigenvalues, vectors) = eigen::lowest_modes(&k, &m, self.dofs()).ok_or(
+            "the stiffness or mass matrix is not positive definite or not finite (check the magnitudes)",
+        )?;
         let labels = self.labels(&m, &vectors);
         let n = self.modes;
         let shapes = vectors.columns(0, n).into_owned();

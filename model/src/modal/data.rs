@@ -1,4 +1,5 @@
-use nalgebra::{DMatrix, Matrix3, Matrix3xX, SymmetricEigen, Vector3};
+use super::symmetric_eigen;
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
 
 /// Modal data of one flexible body with n modes (paper Sec. II), body axes,
 /// integrals over the undeformed body about its origin O.
@@ -65,7 +66,8 @@ impl ModalData {
     }
 
     /// Undamped natural frequencies (rad/s), ascending: √ of the eigenvalues
-    /// of K x = ω² E x. Empty when E is not positive definite.
+    /// of K x = ω² E x. Empty when E is not positive definite or
+    /// the matrices are not finite.
     pub fn natural_frequencies(&self) -> Vec<f64> {
         let Some(chol) = self.modal_mass.clone().cholesky() else {
             return Vec::new();
@@ -76,11 +78,10 @@ impl ModalData {
             return Vec::new();
         };
         let a = &l_inv * &self.stiffness * l_inv.transpose();
-        let mut w: Vec<f64> = SymmetricEigen::new((&a + a.transpose()) * 0.5)
-            .eigenvalues
-            .iter()
-            .map(|l| l.max(0.0).sqrt())
-            .collect();
+        let Some(eig) = symmetric_eigen((&a + a.transpose()) * 0.5) else {
+            return Vec::new();
+        };
+        let mut w: Vec<f64> = eig.eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
         w.sort_by(f64::total_cmp);
         w
     }

@@ -1,9 +1,20 @@
 //! The generalized symmetric eigenproblem K x = λ M x of a clamped structure.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, Dyn, SymmetricEigen};
 
 /// Relative eigenvalue gap below which modes are treated as one degenerate cluster.
 const CLUSTER_GAP: f64 = 1e-8;
+
+/// Eigen-decomposition of a symmetric matrix, or `None` for non-finite
+/// entries or (never seen in practice) no convergence within a bounded
+/// number of QR sweeps: an unbounded solver could spin on NaN input.
+pub fn symmetric_eigen(m: DMatrix<f64>) -> Option<SymmetricEigen<f64, Dyn>> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let max_sweeps = 1000 + 100 * m.nrows();
+    SymmetricEigen::try_new(m, f64::EPSILON, max_sweeps)
+}
 
 /// The lowest `count` eigenpairs of K x = λ M x for symmetric positive
 /// definite K and M: eigenvalues ascending, eigenvectors as M-normalized
@@ -21,7 +32,7 @@ pub fn lowest_modes(k: &DMatrix<f64>, m: &DMatrix<f64>, count: usize) -> Option<
     let l = k.clone().cholesky()?.l();
     let linv_m = l.solve_lower_triangular(m)?;
     let b = l.solve_lower_triangular(&linv_m.transpose())?;
-    let eig = SymmetricEigen::new((&b + b.transpose()) * 0.5);
+    let eig = symmetric_eigen((&b + b.transpose()) * 0.5)?;
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
     let lt = l.transpose();

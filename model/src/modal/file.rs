@@ -44,10 +44,19 @@ pub fn to_toml(header: &str, mass: &MassProperties, modal: &ModalData, nodes: &[
         writeln!(out, "# {line}").unwrap();
     }
     let w = &mut out;
-    writeln!(w, "\n# Integrals over the undeformed body, body axes, about the body origin O.").unwrap();
+    writeln!(
+        w,
+        "\n# Integrals over the undeformed body, body axes, about the body origin O."
+    )
+    .unwrap();
     writeln!(w, "modes = {n}").unwrap();
     writeln!(w, "mass = {}", num(mass.mass)).unwrap();
-    writeln!(w, "center_of_mass = {}", list(mass.center_of_mass.iter().copied())).unwrap();
+    writeln!(
+        w,
+        "center_of_mass = {}",
+        list(mass.center_of_mass.iter().copied())
+    )
+    .unwrap();
     writeln!(w, "# Inertia about O (not about the center of mass).").unwrap();
     writeln!(w, "inertia_origin = {}", rows(&mass.inertia_origin)).unwrap();
     writeln!(w, "# E = ∫φᵀφ dm").unwrap();
@@ -71,7 +80,9 @@ pub fn to_toml(header: &str, mass: &MassProperties, modal: &ModalData, nodes: &[
     writeln!(w, "# [k][i] = ∫φ_k × φ_i dm").unwrap();
     writeln!(w, "phi_cross_phi_dm = [").unwrap();
     for k in 0..n {
-        let row: Vec<String> = (0..n).map(|i| list(modal.phi_cross_phi(k, i).iter().copied())).collect();
+        let row: Vec<String> = (0..n)
+            .map(|i| list(modal.phi_cross_phi(k, i).iter().copied()))
+            .collect();
         writeln!(w, "  [{}],", row.join(", ")).unwrap();
     }
     writeln!(w, "]").unwrap();

@@ -15,7 +15,7 @@ mod section;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
 pub use data::ModalData;
-pub use eigen::lowest_modes;
+pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;
 pub use mass_model::{MassModel, Slice};
 pub use section::Section;

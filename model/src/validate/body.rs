@@ -371,8 +371,11 @@ fn modal_body(ck: &mut Checker, raw: &RawBody, dir: &Path) -> Option<BodyParts> 
         Err(e) => {
             ck.error(
                 file.span(),
-                format!("cannot read modal file `{}`: {e}", path.display()),
-                "the path is relative to the mechanism file's folder",
+                format!("cannot read modal file `{}`: {e}", file.get_ref()),
+                format!(
+                    "looked for {}; the path is relative to the mechanism file's folder",
+                    path.display()
+                ),
             );
             return None;
         }

@@ -1,7 +1,8 @@
 //! Numeric and structural checks that record a diagnostic on failure.
 
 use crate::diagnostic::{Diagnostic, Source};
-use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
+use crate::modal::symmetric_eigen;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::ops::Range;
 use toml::Spanned;
 
@@ -33,11 +34,9 @@ impl<'s> Checker<'s> {
         }
     }
 
+    /// Records an error: what is wrong (`message`) and how to fix it (`help`).
     pub fn error(&mut self, span: Range<usize>, message: impl Into<String>, help: impl Into<String>) {
-        let help = help.into();
-        let d = self.src.error(span, message);
-        self.errors
-            .push(if help.is_empty() { d } else { d.with_help(help) });
+        self.errors.push(self.src.error(span, message).with_help(help));
     }
 
     pub fn finite(&mut self, v: &Spanned<f64>, what: &str) -> Option<f64> {
@@ -45,7 +44,11 @@ impl<'s> Checker<'s> {
         if x.is_finite() {
             return Some(x);
         }
-        self.error(v.span(), format!("{what} must be a finite number, found {x}"), "");
+        self.error(
+            v.span(),
+            format!("{what} must be a finite number, found {x}"),
+            "write a finite number (TOML's `inf` and `nan` are not accepted here)",
+        );
         None
     }
 
@@ -54,7 +57,11 @@ impl<'s> Checker<'s> {
         if x > 0.0 {
             return Some(x);
         }
-        self.error(v.span(), format!("{what} must be positive, found {x}"), "");
+        self.error(
+            v.span(),
+            format!("{what} must be positive, found {x}"),
+            "give a value above zero",
+        );
         None
     }
 
@@ -63,7 +70,11 @@ impl<'s> Checker<'s> {
         if x >= 0.0 {
             return Some(x);
         }
-        self.error(v.span(), format!("{what} must not be negative, found {x}"), "");
+        self.error(
+            v.span(),
+            format!("{what} must not be negative, found {x}"),
+            "give zero or a positive value",
+        );
         None
     }
 
@@ -76,7 +87,7 @@ impl<'s> Checker<'s> {
                 self.error(
                     v.span(),
                     format!("{what} must be between {min} and {max}, found {x}"),
-                    "",
+                    format!("give a whole number from {min} to {max}"),
                 );
                 None
             }
@@ -90,7 +101,7 @@ impl<'s> Checker<'s> {
         self.error(
             span,
             format!("{what} must contain finite numbers, found {}", fmt_list(values)),
-            "",
+            "replace the `inf`/`nan` entries by finite numbers",
         );
         false
     }
@@ -161,10 +172,11 @@ impl<'s> Checker<'s> {
     pub fn list(&mut self, v: &Spanned<Vec<f64>>, what: &str, len: usize) -> Option<DVector<f64>> {
         let a = v.get_ref();
         if a.len() != len {
+            let values = if len == 1 { "value" } else { "values" };
             self.error(
                 v.span(),
-                format!("{what} needs {len} values, found {}", a.len()),
-                "",
+                format!("{what} needs {len} {values}, found {}", a.len()),
+                format!("give exactly {len} {values}"),
             );
             return None;
         }
@@ -185,7 +197,7 @@ impl<'s> Checker<'s> {
             self.error(
                 v.span(),
                 format!("{what} must have {rows} rows of {cols}, found {} rows", a.len()),
-                "",
+                format!("give {rows} rows of {cols} numbers each"),
             );
             return None;
         }
@@ -197,7 +209,7 @@ impl<'s> Checker<'s> {
                     i + 1,
                     row.len()
                 ),
-                "",
+                format!("give {rows} rows of {cols} numbers each"),
             );
             return None;
         }
@@ -250,7 +262,7 @@ impl<'s> Checker<'s> {
             self.error(
                 span,
                 format!("{what} is not symmetric (largest |A − Aᵀ| entry {asym})"),
-                "",
+                "make entry [i][j] equal entry [j][i]",
             );
             return None;
         }
@@ -258,7 +270,8 @@ impl<'s> Checker<'s> {
         if sym.nrows() == 0 {
             return Some(sym);
         }
-        let min = SymmetricEigen::new(sym.clone()).eigenvalues.min();
+        // Entries are finite here (checked on reading), so the solver converges.
+        let min = symmetric_eigen(sym.clone()).map_or(f64::NAN, |e| e.eigenvalues.min());
         let ok = match definite {
             Definiteness::Positive => min > 1e-12 * scale,
             Definiteness::Semi => min >= -1e-12 * scale,
@@ -271,7 +284,10 @@ impl<'s> Checker<'s> {
             self.error(
                 span,
                 format!("{what} is not {kind} (smallest eigenvalue {min})"),
-                "",
+                match definite {
+                Definiteness::Positive => "a mass-like matrix has only positive eigenvalues: check signs, units and the reference point",
+                Definiteness::Semi => "stiffness and damping matrices have no negative eigenvalues: check signs and units",
+            },
             );
             return None;
         }
@@ -283,7 +299,7 @@ impl<'s> Checker<'s> {
     pub fn inertia(&mut self, span: Range<usize>, m: Matrix3<f64>, what: &str) -> Option<Matrix3<f64>> {
         let d = DMatrix::from_fn(3, 3, |i, j| m[(i, j)]);
         let sym = self.symmetric(span.clone(), d, what, Definiteness::Positive)?;
-        let p = SymmetricEigen::new(sym.clone()).eigenvalues;
+        let p = symmetric_eigen(sym.clone())?.eigenvalues;
         let (lo, hi) = (p.min(), p.max());
         if p.sum() - hi < hi * (1.0 - 1e-9) {
             self.error(

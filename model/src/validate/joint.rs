@@ -166,7 +166,7 @@ fn kind(ck: &mut Checker, raw: &RawJoint) -> Option<JointKind> {
                     ck.error(
                         axes.span(),
                         format!("a slider has 1 to 3 axes, found {}", list.len()),
-                        "",
+                        "give `axis = [..]` or `axes = [[..], ..]` with 1 to 3 orthogonal unit vectors",
                     );
                     return None;
                 }
@@ -218,7 +218,7 @@ fn per_dof(
                     "spring {what} needs one value or {dofs} (one per dof), found {}",
                     list.len()
                 ),
-                "",
+                format!("write one number for all dofs, or a list of {dofs}"),
             );
             return None;
         }
@@ -235,7 +235,7 @@ fn per_dof(
         ck.error(
             v.span(),
             format!("spring {what} {} must be {need}", fmt_list(&values)),
-            "",
+            "stiffness and damping are zero or positive; rest may be any finite number",
         );
         return None;
     }
@@ -245,7 +245,11 @@ fn per_dof(
 fn spring(ck: &mut Checker, s: &Spanned<RawJointSpring>, dofs: usize) -> Option<JointSpring> {
     let raw = s.get_ref();
     if raw.stiffness.is_none() && raw.damping.is_none() {
-        ck.error(s.span(), "a joint spring needs `stiffness` and/or `damping`", "");
+        ck.error(
+            s.span(),
+            "a joint spring needs `stiffness` and/or `damping`",
+            "add `stiffness = k` (N·m/rad or N/m) and/or `damping = c`",
+        );
         return None;
     }
     let stiffness = per_dof(ck, &raw.stiffness, "stiffness", dofs, true);
@@ -271,14 +275,14 @@ fn prescribed(ck: &mut Checker, raw: &RawJoint, kind: &JointKind) -> Option<Vec<
                 ck.error(
                     dof.span(),
                     format!("dof `{d}` is listed twice in `prescribed`"),
-                    "",
+                    "list each prescribed dof once",
                 );
                 return None;
             }
             Some(i) => out.push(i),
             None => {
                 let have = if names.is_empty() {
-                    "it has none".to_string()
+                    format!("a {} joint has no dofs; remove `prescribed`", kind.name())
                 } else {
                     format!("its dofs are {}", names.join(", "))
                 };

@@ -82,7 +82,7 @@ fn kind(ck: &mut Checker, raw: &RawLoop) -> Option<LoopKind> {
                 ck.error(
                     axes.span(),
                     format!("a hooke loop needs 2 axes, found {}", axes.get_ref().len()),
-                    "",
+                    "give axes = [[first], [second]], two orthogonal unit vectors",
                 );
                 return None;
             }
@@ -100,7 +100,7 @@ fn kind(ck: &mut Checker, raw: &RawLoop) -> Option<LoopKind> {
                     ck.error(
                         f.span(),
                         format!("at most 3 {what} directions, found {}", f.get_ref().len()),
-                        "",
+                        "three orthogonal directions already span space",
                     );
                     return None;
                 }

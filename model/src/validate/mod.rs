@@ -39,10 +39,11 @@ pub fn load_str(text: &str, path: impl Into<PathBuf>) -> Result<Model, Diagnosti
 pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Diagnostic> {
     toml::from_str(&src.text).map_err(|e| {
         let message = e.message().trim().to_string();
-        match e.span() {
+        let d = match e.span() {
             Some(span) => src.error(span, message),
             None => Diagnostic::without_location(&src.path, message),
-        }
+        };
+        d.with_help("mechanisms/README.md documents the file format: every table, field and value type")
     })
 }
 

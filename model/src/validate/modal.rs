@@ -30,7 +30,8 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
             // and obeys the triangle inequality; checking it catches I about the
             // wrong point. (The symmetry of I_O is checked with it.)
             let what = "inertia about the center of mass (from inertia_origin)";
-            ck.inertia(raw.inertia_origin.span(), io - steiner(mass, &c), what).map(|_| p)
+            ck.inertia(raw.inertia_origin.span(), io - steiner(mass, &c), what)
+                .map(|_| p)
         }
         _ => None,
     };
@@ -99,7 +100,11 @@ fn stiffness_and_damping(
             );
             let w = ck.list(f, "frequencies_hz", n);
             if w.as_ref().is_some_and(|w| w.iter().any(|x| *x < 0.0)) {
-                ck.error(f.span(), "frequencies_hz must not be negative", "");
+                ck.error(
+                    f.span(),
+                    "frequencies_hz must not be negative",
+                    "write frequencies in Hz, zero or positive",
+                );
                 return (None, None);
             }
             let zeta = match &raw.damping_ratios {
@@ -109,7 +114,7 @@ fn stiffness_and_damping(
                         ck.error(
                             raw.damping_ratios.as_ref().map_or(0..0, |z| z.span()),
                             "damping_ratios must not be negative",
-                            "",
+                            "write ratios ζ ≥ 0 (0.01 is 1 % of critical damping)",
                         );
                     }
                     ok
@@ -168,14 +173,18 @@ fn cross_integrals(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<[DMatri
         ck.error(
             f.span(),
             format!("phi_cross_phi_dm must be {n}×{n} vectors [x, y, z] (modes = {n})"),
-            "",
+            format!("give {n} rows of {n} entries, each a vector [x, y, z]"),
         );
         return None;
     }
     let v = |k: usize, i: usize| Vector3::from(a[k][i]);
     let scale = a.iter().flatten().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     if !scale.is_finite() {
-        ck.error(f.span(), "phi_cross_phi_dm must contain finite numbers", "");
+        ck.error(
+            f.span(),
+            "phi_cross_phi_dm must contain finite numbers",
+            "write finite numbers",
+        );
         return None;
     }
     for k in 0..n {
@@ -204,13 +213,17 @@ fn phi_r(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Matrix3<f64>>
                 "phi_r_dm must hold {n} 3×3 matrices (modes = {n}), found {}",
                 a.len()
             ),
-            "",
+            format!("give one matrix [[..], [..], [..]] per mode, {n} in all"),
         );
         return None;
     }
     let out: Vec<Matrix3<f64>> = a.iter().map(|m| Matrix3::from_fn(|i, j| m[i][j])).collect();
     if out.iter().any(|m| m.iter().any(|x| !x.is_finite())) {
-        ck.error(f.span(), "phi_r_dm must contain finite numbers", "");
+        ck.error(
+            f.span(),
+            "phi_r_dm must contain finite numbers",
+            "write finite numbers",
+        );
         return None;
     }
     Some(out)

@@ -15,7 +15,9 @@ pub fn inboard_joints(
     joints: &[Spanned<RawJoint>],
     table: &NodeTable,
 ) -> Option<Vec<usize>> {
-    let child_of = |j: &RawJoint| table.body_id(j.child.get_ref());
+    // A child written as a node (`body.node`) is reported by the joint check;
+    // counting it for its body here avoids a second, misleading error.
+    let child_of = |j: &RawJoint| table.body_id(owner(j.child.get_ref()));
     let mut inboard: Vec<Option<usize>> = vec![None; bodies.len()];
     let mut ok = true;
     for (ji, j) in joints.iter().enumerate() {
@@ -39,7 +41,9 @@ pub fn inboard_joints(
         }
     }
     for (b, body) in bodies.iter().enumerate() {
-        if inboard[b].is_none() {
+        // A duplicate name is already reported; its joints count for the first body.
+        let duplicate = table.body_id(body.get_ref().name.get_ref()) != Some(b);
+        if inboard[b].is_none() && !duplicate {
             let name = body.get_ref().name.get_ref();
             ck.error(
                 body.get_ref().name.span(),
@@ -50,12 +54,11 @@ pub fn inboard_joints(
         }
     }
     let parent_owner = |j: usize| -> Option<Option<BodyId>> {
-        let p = joints[j].get_ref().parent.get_ref();
-        let owner = p.split_once('.').map_or(p.as_str(), |(o, _)| o);
-        if owner == "ground" {
+        let p = owner(joints[j].get_ref().parent.get_ref());
+        if p == "ground" {
             Some(None)
         } else {
-            table.body_id(owner).map(Some)
+            table.body_id(p).map(Some)
         }
     };
     if !bodies.is_empty() && !(0..joints.len()).any(|j| parent_owner(j) == Some(None)) {
@@ -100,7 +103,8 @@ pub fn inboard_joints(
             state[b] = 1;
             path.push(b);
             match inboard[b].and_then(parent_owner) {
-                Some(Some(p)) => b = p,
+                // A joint from a body to itself is reported by the joint check.
+                Some(Some(p)) if p != b => b = p,
                 _ => break,
             }
         }
@@ -112,4 +116,9 @@ pub fn inboard_joints(
         return None;
     }
     Some(inboard.into_iter().flatten().collect())
+}
+
+/// `body` of `body.node`.
+fn owner(reference: &str) -> &str {
+    reference.split_once('.').map_or(reference, |(o, _)| o)
 }
