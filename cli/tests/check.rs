@@ -1,0 +1,103 @@
+//! `flexloop check` and `flexloop modal beam`, run as a user runs them.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn flexloop(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexloop"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+/// The `key value` lines at the top of the report.
+fn counts(out: &Output) -> HashMap<String, String> {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout.clone())
+        .unwrap()
+        .lines()
+        .take_while(|l| !l.is_empty())
+        .filter_map(|l| {
+            l.split_once(' ')
+                .map(|(k, v)| (k.to_string(), v.trim().to_string()))
+        })
+        .collect()
+}
+
+#[test]
+fn check_reports_the_counts_of_the_four_bar() {
+    let c = counts(&flexloop(&["check", "mechanisms/four_bar.toml"]));
+    // Three revolute joints (one coordinate and one speed each); the loop
+    // constrains the two in-plane translations: mobility 3 − 2 = 1.
+    assert_eq!(c["bodies"], "3 (3 rigid, 0 flexible)");
+    assert_eq!(c["joints"], "3 (revolute 3)");
+    assert_eq!(c["coordinates"], "3 (0 quaternions)");
+    assert_eq!(c["speeds"], "3 (3 joint, 0 modal)");
+    assert_eq!(c["loops"], "1");
+    assert_eq!(c["constraints"], "2");
+    assert!(c["mobility"].starts_with("1 "), "{}", c["mobility"]);
+    assert_eq!(c["inputs"], "1");
+}
+
+#[test]
+fn check_reports_the_counts_of_the_satellite() {
+    let c = counts(&flexloop(&["check", "mechanisms/satellite_boom.toml"]));
+    // Free joint: quaternion + position = 7 coordinates, 6 speeds; the hinge
+    // 1 + 1; the boom's modal file holds 6 modes. Inputs: the hinge torque and
+    // the thruster's 3 forces and 3 torques.
+    assert_eq!(c["joints"], "2 (revolute 1, free 1)");
+    assert_eq!(c["coordinates"], "14 (1 quaternion)");
+    assert_eq!(c["speeds"], "13 (7 joint, 6 modal)");
+    assert_eq!(c["modes"], "6");
+    assert_eq!(c["inputs"], "7");
+    assert!(c["mobility"].starts_with("13 "));
+}
+
+#[test]
+fn check_of_a_bad_file_fails_with_the_location() {
+    let out = flexloop(&["check", "model/tests/data/invalid/axis_not_unit.toml"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("axis_not_unit.toml:12:8"), "{err}");
+    assert!(
+        err.contains("is not a unit vector") && err.contains("help:"),
+        "{err}"
+    );
+}
+
+#[test]
+fn modal_beam_writes_a_file_that_a_mechanism_can_use() {
+    let dir = std::env::temp_dir().join(format!("flexloop-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = dir.join("arm.modal.toml");
+    let beam: Vec<&str> = "modal beam --length 1 --elements 10 --modes 3 --density 2700 \
+        --youngs-modulus 70e9 --shear-modulus 26e9 --section circle --diameter 0.02"
+        .split_whitespace()
+        .collect();
+    let out = flexloop(&[&beam[..], &["--node", "tip=1,0,0", "-o", data.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mechanism = dir.join("arm.toml");
+    std::fs::write(
+        &mechanism,
+        "[[body]]\nname = \"arm\"\nmodal_file = \"arm.modal.toml\"\n\
+         [[joint]]\nname = \"pin\"\nkind = \"revolute\"\nparent = \"ground\"\nchild = \"arm\"\naxis = [0.0, 0.0, 1.0]\n\
+         [[load]]\nname = \"tip_push\"\nnode = \"arm.tip\"\nforce = true\n",
+    )
+    .unwrap();
+    let c = counts(&flexloop(&["check", mechanism.to_str().unwrap()]));
+    assert_eq!(c["speeds"], "4 (1 joint, 3 modal)");
+    assert_eq!(c["inputs"], "3");
+    // A node beyond the tip is refused with a message, not a panic.
+    let bad = dir.join("bad.toml");
+    let out = flexloop(&[&beam[..], &["--node", "tip=2,0,0", "-o", bad.to_str().unwrap()]].concat());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("beyond the beam tip"));
+    assert!(!bad.exists(), "nothing is written on error");
+    std::fs::remove_dir_all(&dir).ok();
+}
