@@ -185,12 +185,7 @@ impl BeamArgs {
 pub fn run(args: &BeamArgs) -> Result<(), String> {
     let spec = args.spec()?;
     let modes = spec.solve()?;
-    let mut nodes = vec![Node {
-        name: "origin".into(),
-        position: Vector3::zeros(),
-        phi: nalgebra::Matrix3xX::zeros(spec.modes),
-        psi: nalgebra::Matrix3xX::zeros(spec.modes),
-    }];
+    let mut nodes = vec![Node::origin(spec.modes)];
     for (name, position) in &args.nodes {
         let (phi, psi) = modes.node_shapes(position).map_err(|e| {
             format!(

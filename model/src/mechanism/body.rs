@@ -51,6 +51,18 @@ pub struct Node {
     pub psi: Matrix3xX<f64>,
 }
 
+impl Node {
+    /// The body origin O with `modes` zero mode shapes (modes are clamped at O).
+    pub fn origin(modes: usize) -> Self {
+        Node {
+            name: super::ORIGIN_NODE.to_string(),
+            position: Vector3::zeros(),
+            phi: Matrix3xX::zeros(modes),
+            psi: Matrix3xX::zeros(modes),
+        }
+    }
+}
+
 /// Where a body's mass and modal data came from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum BodySource {

@@ -23,6 +23,22 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 pub use toml::Spanned;
 
+/// A top-level element with a `name` field.
+pub trait Named {
+    fn name(&self) -> &Spanned<String>;
+}
+
+macro_rules! named {
+    ($($t:ty),*) => {$(
+        impl Named for $t {
+            fn name(&self) -> &Spanned<String> {
+                &self.name
+            }
+        }
+    )*};
+}
+named!(RawBody, RawJoint, RawLoop, RawSpring, RawLoad);
+
 /// Named points: `name = [x, y, z]`.
 pub type RawNodes = BTreeMap<Spanned<String>, Spanned<[f64; 3]>>;
 

@@ -53,7 +53,7 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         modal_body(ck, raw, dir)?
     } else {
         let mass = mass_properties(ck, raw, at.clone(), "a rigid body")?;
-        let nodes = rigid_nodes(ck, &raw.nodes, |_, _| {
+        let nodes = rigid_nodes(ck, &raw.nodes, 0, |_, _| {
             Some((Matrix3xX::zeros(0), Matrix3xX::zeros(0)))
         })?;
         (mass, ModalData::rigid(), nodes, BodySource::Rigid)
@@ -88,19 +88,14 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
 type Shapes = (Matrix3xX<f64>, Matrix3xX<f64>);
 type BodyParts = (MassProperties, ModalData, Vec<Node>, BodySource);
 
-/// Origin plus the declared nodes; `shapes` gives each node's mode shapes.
+/// Origin plus the declared nodes; `shapes` gives each node's `modes` mode shapes.
 fn rigid_nodes(
     ck: &mut Checker,
     raw: &Option<Spanned<RawNodes>>,
+    modes: usize,
     mut shapes: impl FnMut(&mut Checker, &Spanned<[f64; 3]>) -> Option<Shapes>,
 ) -> Option<Vec<Node>> {
-    let origin = shapes(ck, &Spanned::new(0..0, [0.0; 3]))?;
-    let mut nodes = vec![Node {
-        name: ORIGIN_NODE.to_string(),
-        position: Vector3::zeros(),
-        phi: origin.0,
-        psi: origin.1,
-    }];
+    let mut nodes = vec![Node::origin(modes)];
     let mut ok = true;
     for (name, pos) in raw.iter().flat_map(|t| t.get_ref()) {
         ok &= node_name(ck, name);
@@ -213,7 +208,7 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beam: &Spanned<RawBeam>) -> Option
         });
     }
     let length = spec.length;
-    let nodes = rigid_nodes(ck, &raw.nodes, |ck, pos| {
+    let nodes = rigid_nodes(ck, &raw.nodes, spec.modes, |ck, pos| {
         match modes.node_shapes(&Vector3::from(*pos.get_ref())) {
             Ok(s) => Some(s),
             Err(e) => {

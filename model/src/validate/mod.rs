@@ -16,12 +16,13 @@ pub use names::is_identifier;
 
 use crate::diagnostic::{Diagnostic, Diagnostics, Source};
 use crate::mechanism::{Body, GroundNode, Model, ORIGIN_NODE};
-use crate::schema::RawMechanism;
+use crate::schema::{Named, RawMechanism};
 use check::Checker;
 use nalgebra::Vector3;
 use names::{Namespace, NodeTable};
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
+use toml::Spanned;
 
 /// Reads and checks a mechanism file.
 pub fn load(path: impl AsRef<Path>) -> Result<Model, Diagnostics> {
@@ -88,15 +89,9 @@ fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
         );
         return None;
     }
-    let bodies: Vec<_> = raw
-        .bodies
-        .iter()
-        .map(|b| {
-            let named = names.declare(ck, &b.get_ref().name, "body");
-            let checked = body::body(ck, b, &dir);
-            checked.filter(|_| named)
-        })
-        .collect();
+    let bodies = each(ck, &mut names, &raw.bodies, "body", |ck, b| {
+        body::body(ck, b, &dir)
+    });
     let table = NodeTable {
         ground: ground.iter().map(|g| g.name.clone()).collect(),
         bodies: raw
@@ -112,39 +107,19 @@ fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
             })
             .collect(),
     };
-    let joints: Vec<_> = raw
-        .joints
-        .iter()
-        .map(|j| {
-            let named = names.declare(ck, &j.get_ref().name, "joint");
-            joint::joint(ck, j, &table).filter(|_| named)
-        })
-        .collect();
+    let joints = each(ck, &mut names, &raw.joints, "joint", |ck, j| {
+        joint::joint(ck, j, &table)
+    });
     let inboard = tree::inboard_joints(ck, &raw.bodies, &raw.joints, &table);
-    let loops = all(raw
-        .loops
-        .iter()
-        .map(|l| {
-            let named = names.declare(ck, &l.get_ref().name, "loop");
-            loops::loop_joint(ck, l, &table).filter(|_| named)
-        })
-        .collect());
-    let springs = all(raw
-        .springs
-        .iter()
-        .map(|s| {
-            let named = names.declare(ck, &s.get_ref().name, "spring");
-            force::spring(ck, s, &table).filter(|_| named)
-        })
-        .collect());
-    let loads = all(raw
-        .loads
-        .iter()
-        .map(|l| {
-            let named = names.declare(ck, &l.get_ref().name, "load");
-            force::load(ck, l, &table).filter(|_| named)
-        })
-        .collect());
+    let loops = all(each(ck, &mut names, &raw.loops, "loop", |ck, l| {
+        loops::loop_joint(ck, l, &table)
+    }));
+    let springs = all(each(ck, &mut names, &raw.springs, "spring", |ck, s| {
+        force::spring(ck, s, &table)
+    }));
+    let loads = all(each(ck, &mut names, &raw.loads, "load", |ck, l| {
+        force::load(ck, l, &table)
+    }));
     let inboard = inboard?;
     let mut joints = joints;
     let bodies = bodies
@@ -177,6 +152,23 @@ fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
         springs: springs?,
         loads: loads?,
     })
+}
+
+/// Declares each element's name and checks the element; `None` marks failures.
+fn each<R: Named, T>(
+    ck: &mut Checker,
+    names: &mut Namespace,
+    items: &[Spanned<R>],
+    what: &'static str,
+    mut check: impl FnMut(&mut Checker, &Spanned<R>) -> Option<T>,
+) -> Vec<Option<T>> {
+    items
+        .iter()
+        .map(|item| {
+            let named = names.declare(ck, item.get_ref().name(), what);
+            check(ck, item).filter(|_| named)
+        })
+        .collect()
 }
 
 /// All present, or none.

@@ -2,7 +2,7 @@
 
 use super::body::node_name;
 use super::check::{Checker, Definiteness};
-use crate::mechanism::{MassProperties, Node, ORIGIN_NODE, steiner};
+use crate::mechanism::{MassProperties, Node, steiner};
 use crate::modal::ModalData;
 use crate::schema::RawModal;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
@@ -230,12 +230,7 @@ fn phi_r(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Matrix3<f64>>
 }
 
 fn nodes(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Node>> {
-    let mut out = vec![Node {
-        name: ORIGIN_NODE.to_string(),
-        position: Vector3::zeros(),
-        phi: Matrix3xX::zeros(n),
-        psi: Matrix3xX::zeros(n),
-    }];
+    let mut out = vec![Node::origin(n)];
     let mut ok = true;
     for (name, node) in &raw.nodes {
         ok &= node_name(ck, name);
