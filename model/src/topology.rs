@@ -1,7 +1,7 @@
 //! The topology plan: body order, parents and children, loop paths, and the
 //! layout of the state, input and constraint vectors that every solver uses.
 
-use crate::mechanism::{BodyId, Model, NodeRef};
+use crate::mechanism::{BodyId, Model, NodeLoad, NodeRef};
 use std::ops::Range;
 
 /// Where one body's variables live in the coordinate vector q and the speed
@@ -14,12 +14,32 @@ pub struct BodySlots {
     pub modal_speeds: Range<usize>,
 }
 
+/// What an input drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputSource {
+    /// The load on dof `dof` of `body`'s inboard joint, acting along its
+    /// relative rate (torque about a revolute axis, force along a slider axis, …).
+    Actuator { body: BodyId, dof: usize },
+    /// Component `component` (0–2 force, 3–5 torque; see `NodeLoad::COMPONENTS`)
+    /// of `model.loads[load]`.
+    Load { load: usize, component: usize },
+}
+
 /// A named input (actuator dof or load component) and its index in the input vector.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Input {
     /// `joint.dof` or `load.component`, e.g. `shoulder.r`, `thruster.fx`.
     pub name: String,
     pub index: usize,
+    pub source: InputSource,
+}
+
+/// A prescribed speed: dof `dof` of `body`'s inboard joint, at `speed` in U.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PrescribedDof {
+    pub body: BodyId,
+    pub dof: usize,
+    pub speed: usize,
 }
 
 /// Layout of the vectors a solver reads and writes.
@@ -36,8 +56,8 @@ pub struct StateLayout {
     pub constraint_rows: usize,
     /// Actuator dofs (in body order, prescribed dofs excluded), then load components.
     pub inputs: Vec<Input>,
-    /// Indices in U of prescribed speeds, ascending.
-    pub prescribed: Vec<usize>,
+    /// Prescribed speeds, ascending in U; their derivatives are inputs of their own.
+    pub prescribed: Vec<PrescribedDof>,
 }
 
 /// The bodies a loop's closure depends on: the path from each end's body up
@@ -165,11 +185,18 @@ fn layout(model: &Model, order: &[BodyId]) -> StateLayout {
         if let Some(off) = kind.quaternion_offset() {
             quaternions.push(q + off);
         }
-        prescribed.extend(body.joint.prescribed.iter().map(|d| u + d));
+        prescribed.extend(body.joint.prescribed.iter().map(|&dof| PrescribedDof {
+            body: b,
+            dof,
+            speed: u + dof,
+        }));
         if body.joint.actuated {
             for (d, dof) in kind.dof_names().iter().enumerate() {
                 if !body.joint.prescribed.contains(&d) {
-                    inputs.push(format!("{}.{dof}", body.joint.name));
+                    inputs.push((
+                        format!("{}.{dof}", body.joint.name),
+                        InputSource::Actuator { body: b, dof: d },
+                    ));
                 }
             }
         }
@@ -184,8 +211,11 @@ fn layout(model: &Model, order: &[BodyId]) -> StateLayout {
         q += jq + n;
         u += ju + n;
     }
-    for load in &model.loads {
-        inputs.extend(load.input_names().iter().map(|c| format!("{}.{c}", load.name)));
+    for (l, load) in model.loads.iter().enumerate() {
+        for component in load.components() {
+            let name = format!("{}.{}", load.name, NodeLoad::COMPONENTS[component]);
+            inputs.push((name, InputSource::Load { load: l, component }));
+        }
     }
     let mut rows = 0;
     let constraints = model
@@ -207,7 +237,7 @@ fn layout(model: &Model, order: &[BodyId]) -> StateLayout {
         inputs: inputs
             .into_iter()
             .enumerate()
-            .map(|(index, name)| Input { name, index })
+            .map(|(index, (name, source))| Input { name, index, source })
             .collect(),
         prescribed,
     }

@@ -1,4 +1,278 @@
-//! flexloop reference: the dense, non-recursive standard formulation
-//! (paper Eq. 117) interpreting any validated model at run time (DESIGN §5).
-//! The formulation lands with issue #3.
-#![forbid(unsafe_code)]
+//! flexloop reference: the paper's "standard", non-recursive formulation
+//! (Eq. 117), for any validated model. It is the oracle the generated O(n)
+//! solvers must match to round-off, and the baseline of the benchmarks.
+//!
+//! It shares no dynamics with the recursive derivation:
+//! - body velocities (ω, v^O, σ) are linear maps J(q) of the speeds built
+//!   from the hinge definitions (Secs. II–III; [`kinematics`]);
+//! - the velocity-product terms J̇U and Ȧ_cU are exact directional
+//!   derivatives of those maps along q̇, by forward-mode dual numbers;
+//! - Kane's equations are assembled densely: M = Σ Jᵀ M_b J, and
+//!   F = Σ Jᵀ(F_b − M_b J̇U − g(w)) + elastic, damping, spring, actuator and
+//!   load forces; loops add A_cᵀλ; the system is solved by Cholesky and an SVD
+//!   of the small constraint system (which reveals redundant constraints).
+//!
+//! ```
+//! let model = flexloop_model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../mechanisms/pendulum.toml")).unwrap();
+//! let solver = flexloop_reference::Reference::new(model);
+//! let state = solver.initial_state();
+//! let out = solver.evaluate(&state, &[], &[]).unwrap();
+//! // A uniform rod released from rest: θ̈ = −(3g / 2L) cos θ.
+//! let expect = -1.5 * 9.81 * (-1.0471975511965976_f64).cos();
+//! assert!((out.udot[0] - expect).abs() < 1e-3);
+//! ```
+
+mod body;
+mod constraints;
+mod energy;
+mod error;
+mod forces;
+mod kinematics;
+mod prepared;
+mod scalar;
+mod solve;
+
+pub use energy::Energy;
+pub use error::Error;
+pub use kinematics::{BodyKin, Kinematics, NodeKin};
+pub use scalar::{Dual64, Scalar};
+
+use flexloop_model::{Model, Plan};
+use nalgebra::{DMatrix, DVector};
+use prepared::Prepared;
+
+/// Coordinates q and speeds U, laid out by [`Plan::layout`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub q: DVector<f64>,
+    pub u: DVector<f64>,
+}
+
+/// Everything one evaluation yields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// U̇.
+    pub udot: DVector<f64>,
+    /// q̇ = W(q) U.
+    pub qdot: DVector<f64>,
+    /// Constraint forces, [`StateLayout::constraints`](flexloop_model::topology::StateLayout)
+    /// rows per loop: components along the loop's constrained directions in
+    /// node a's axes, acting on b (−λ on a); N and N·m.
+    pub lambda: DVector<f64>,
+    /// The load on each prescribed dof that produces the prescribed motion
+    /// (the hinge torque or force along its relative rate), in
+    /// `layout.prescribed` order.
+    pub prescribed_loads: DVector<f64>,
+    pub energy: Energy<f64>,
+    /// Power of actuators, node loads and prescribed-dof loads (W).
+    pub input_power: f64,
+    /// Power dissipated by dampers (W, ≥ 0).
+    pub dissipation: f64,
+    /// p(q): loop-closure error at position level (m, rad).
+    pub position_residual: DVector<f64>,
+    /// A_c(q) U: loop-closure error at velocity level.
+    pub velocity_residual: DVector<f64>,
+    /// Numerical rank of the constraint rows (loops plus prescribed dofs);
+    /// below their count when constraints are redundant.
+    pub constraint_rank: usize,
+}
+
+/// The dense reference solver of one mechanism.
+pub struct Reference {
+    model: Model,
+    plan: Plan,
+    real: Prepared<f64>,
+    dual: Prepared<Dual64>,
+}
+
+impl Reference {
+    pub fn new(model: Model) -> Self {
+        let plan = Plan::new(&model);
+        let real = Prepared::new(&model);
+        let dual = Prepared::new(&model);
+        Reference {
+            model,
+            plan,
+            real,
+            dual,
+        }
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The initial state written in the mechanism file (loops not yet closed).
+    pub fn initial_state(&self) -> State {
+        let l = &self.plan.layout;
+        let (mut q, mut u) = (DVector::zeros(l.coordinates), DVector::zeros(l.speeds));
+        for (b, s) in self.model.bodies.iter().zip(&l.bodies) {
+            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
+                .copy_from(&b.joint.initial_coordinates);
+            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
+                .copy_from(&b.initial_modal);
+            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
+                .copy_from(&b.joint.initial_speeds);
+            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
+                .copy_from(&b.initial_modal_speeds);
+        }
+        State { q, u }
+    }
+
+    fn check(&self, state: &State) -> Result<(), Error> {
+        let l = &self.plan.layout;
+        check_vector("q", state.q.as_slice(), l.coordinates)?;
+        check_vector("u", state.u.as_slice(), l.speeds)
+    }
+
+    /// Kinematics at q, on `f64`.
+    pub fn kinematics(&self, q: &DVector<f64>) -> Result<Kinematics<f64>, Error> {
+        check_vector("q", q.as_slice(), self.plan.layout.coordinates)?;
+        Kinematics::new(&self.model, &self.plan, &self.real, q)
+    }
+
+    /// W(q) of q̇ = W U.
+    pub fn rate_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
+        Ok(self.kinematics(q)?.rate_matrix(&self.plan))
+    }
+
+    /// A_c(q) and p(q).
+    pub fn constraints(&self, q: &DVector<f64>) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
+        let kin = self.kinematics(q)?;
+        Ok(constraints::loop_constraints(
+            &self.model,
+            &self.plan,
+            &self.real,
+            &kin,
+            q,
+        ))
+    }
+
+    pub fn energy(&self, state: &State) -> Result<Energy<f64>, Error> {
+        self.check(state)?;
+        let kin = Kinematics::new(&self.model, &self.plan, &self.real, &state.q)?;
+        Ok(energy::energy(
+            &self.model,
+            &self.plan,
+            &self.real,
+            &kin,
+            &state.q,
+            &state.u,
+        ))
+    }
+
+    /// dE/dt along (q̇, U̇): the exact directional derivative of the total
+    /// energy, by dual numbers.
+    pub fn energy_rate(&self, state: &State, qdot: &DVector<f64>, udot: &DVector<f64>) -> Result<f64, Error> {
+        self.check(state)?;
+        let lift = |x: &DVector<f64>, dx: &DVector<f64>| x.zip_map(dx, scalar::dual);
+        let (q, u) = (lift(&state.q, qdot), lift(&state.u, udot));
+        let kin = Kinematics::new(&self.model, &self.plan, &self.dual, &q)?;
+        Ok(energy::energy(&self.model, &self.plan, &self.dual, &kin, &q, &u)
+            .total()
+            .eps)
+    }
+
+    /// One evaluation of the equations of motion.
+    ///
+    /// `inputs` follows `layout.inputs`; `prescribed_accel` gives u̇ of each
+    /// prescribed speed (their values u are part of the state).
+    pub fn evaluate(
+        &self,
+        state: &State,
+        inputs: &[f64],
+        prescribed_accel: &[f64],
+    ) -> Result<Evaluation, Error> {
+        let (model, plan, l) = (&self.model, &self.plan, &self.plan.layout);
+        self.check(state)?;
+        check_vector("inputs", inputs, l.inputs.len())?;
+        check_vector("prescribed accelerations", prescribed_accel, l.prescribed.len())?;
+        let (q, u) = (&state.q, &state.u);
+        let kin = Kinematics::new(model, plan, &self.real, q)?;
+        let qdot = kin.rate_matrix(plan) * u;
+        // The same maps on q + ε q̇: their ε parts are J̇ and Ȧ_c.
+        let qd = q.zip_map(&qdot, scalar::dual);
+        let kin_d = Kinematics::new(model, plan, &self.dual, &qd)?;
+
+        let n = l.speeds;
+        let mut m = DMatrix::zeros(n, n);
+        let applied = forces::applied(model, plan, &self.real, &kin, q, u, &qdot, inputs)?;
+        let mut f = applied.force;
+        for (((body, k), kd), (pb, slots)) in model
+            .bodies
+            .iter()
+            .zip(&kin.bodies)
+            .zip(&kin_d.bodies)
+            .zip(self.real.bodies.iter().zip(&l.bodies))
+        {
+            let j = k.jacobian(slots.modal_speeds.clone());
+            let jdot_u = kd.jacobian(slots.modal_speeds.clone()).map(|x| x.eps) * u;
+            let w = &j * u;
+            let mj = &pb.mass_matrix * &j;
+            m += j.transpose() * mj;
+            let g = k.rotation.transpose() * self.real.gravity;
+            f += j.transpose()
+                * (body::gravity(body, &g) - &pb.mass_matrix * jdot_u - body::gyroscopic(body, &w));
+        }
+
+        let (a_d, p_d) = constraints::loop_constraints(model, plan, &self.dual, &kin_d, &qd);
+        let a_c = a_d.map(|x| x.re);
+        let gamma = -(a_d.map(|x| x.eps) * u);
+        let (rows, np) = (l.constraint_rows, l.prescribed.len());
+        let mut g_rows = DMatrix::zeros(rows + np, n);
+        let mut h_rows = DMatrix::zeros(rows + np, n);
+        let mut b = DVector::zeros(rows + np);
+        g_rows.rows_mut(0, rows).copy_from(&a_c);
+        h_rows.rows_mut(0, rows).copy_from(&a_c);
+        b.rows_mut(0, rows).copy_from(&gamma);
+        for (i, p) in l.prescribed.iter().enumerate() {
+            g_rows[(rows + i, p.speed)] = 1.0;
+            h_rows
+                .row_mut(rows + i)
+                .copy_from(&kin.bodies[p.body].relative_rate.row(p.dof));
+            b[rows + i] = prescribed_accel[i];
+        }
+        let sol = solve::solve(&m, &f, &g_rows, &h_rows, &b)?;
+        let prescribed_loads = sol.multipliers.rows(rows, np).into_owned();
+        let prescribed_power: f64 = l
+            .prescribed
+            .iter()
+            .zip(prescribed_loads.iter())
+            .map(|(p, tau)| tau * (kin.bodies[p.body].relative_rate.row(p.dof) * u)[0])
+            .sum();
+        Ok(Evaluation {
+            lambda: sol.multipliers.rows(0, rows).into_owned(),
+            prescribed_loads,
+            energy: energy::energy(model, plan, &self.real, &kin, q, u),
+            input_power: applied.input_power + prescribed_power,
+            dissipation: applied.dissipation,
+            position_residual: p_d.map(|x| x.re),
+            velocity_residual: &a_c * u,
+            constraint_rank: sol.rank,
+            udot: sol.udot,
+            qdot,
+        })
+    }
+}
+
+fn check_vector(what: &'static str, v: &[f64], expected: usize) -> Result<(), Error> {
+    if v.len() != expected {
+        return Err(Error::Length {
+            what,
+            expected,
+            found: v.len(),
+        });
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(Error::NonFinite {
+            what,
+            index,
+            value: v[index],
+        }),
+        None => Ok(()),
+    }
+}

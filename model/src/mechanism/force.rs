@@ -34,15 +34,18 @@ pub struct NodeLoad {
 }
 
 impl NodeLoad {
-    /// Names of this load's input components, in input order.
-    pub fn input_names(&self) -> Vec<&'static str> {
-        let mut names = Vec::new();
+    /// Names of the six possible components: force, then torque.
+    pub const COMPONENTS: [&'static str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
+
+    /// This load's input components (indices into [`Self::COMPONENTS`]), in input order.
+    pub fn components(&self) -> Vec<usize> {
+        let mut c = Vec::new();
         if self.force {
-            names.extend(["fx", "fy", "fz"]);
+            c.extend(0..3);
         }
         if self.torque {
-            names.extend(["tx", "ty", "tz"]);
+            c.extend(3..6);
         }
-        names
+        c
     }
 }

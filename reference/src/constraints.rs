@@ -1,0 +1,69 @@
+//! Loop-closure constraints: the velocity-constraint matrix A_c(q) with
+//! A_c U = 0 (paper Sec. V) and the position residual p(q) = 0.
+
+use crate::kinematics::Kinematics;
+use crate::prepared::Prepared;
+use crate::scalar::{Scalar, c};
+use flexloop_model::{LoopKind, Model, Plan};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Rows of A_c and entries of p for every loop, in loop order.
+///
+/// For a loop from node a to node b with constrained directions d (node-a
+/// axes, C_a d in ground axes): translation rows (C_a d)ᵀ(v_b − v_a) and
+/// p = (C_a d)·(x_b − x_a); rotation rows (C_a r)ᵀ(ω_b − ω_a). The rotation
+/// residual uses R = C_aᵀ C_b C₀ᵀ (identity when closed) in a form whose
+/// rate is exactly those rows at closure: ½ vee(R − Rᵀ)·r for weld and
+/// component loops, (−e₂·Rh, e₁·Rh) for a revolute loop about h (e₁, e₂ its
+/// normal pair) and −h₁·R h₂ for a Hooke loop.
+pub fn loop_constraints<T: Scalar>(
+    model: &Model,
+    plan: &Plan,
+    prep: &Prepared<T>,
+    kin: &Kinematics<T>,
+    q: &DVector<T>,
+) -> (DMatrix<T>, DVector<T>) {
+    let (rows, n) = (plan.layout.constraint_rows, plan.layout.speeds);
+    let mut a_c = DMatrix::zeros(rows, n);
+    let mut p = DVector::zeros(rows);
+    for ((lp, pl), range) in model.loops.iter().zip(&prep.loops).zip(&plan.layout.constraints) {
+        let a = kin.node(model, plan, prep, q, lp.a);
+        let b = kin.node(model, plan, prep, q, lp.b);
+        let (dv, dw, dx) = (
+            &b.velocity - &a.velocity,
+            &b.omega - &a.omega,
+            b.position - a.position,
+        );
+        let mut row = range.start;
+        for d in &pl.translations {
+            let g = a.rotation * d;
+            a_c.row_mut(row).copy_from(&(g.transpose() * &dv));
+            p[row] = g.dot(&dx);
+            row += 1;
+        }
+        let r = a.rotation.transpose() * b.rotation * pl.closure_rotation.transpose();
+        let rotation_residual: Vec<T> = match &lp.kind {
+            LoopKind::Revolute { .. } => {
+                let rh = r * pl.axes[0];
+                vec![-pl.rotations[1].dot(&rh), pl.rotations[0].dot(&rh)]
+            }
+            LoopKind::Hooke { .. } => vec![-pl.axes[0].dot(&(r * pl.axes[1]))],
+            _ => {
+                let skew = vee(&(r - r.transpose())) * c::<T>(0.5);
+                pl.rotations.iter().map(|d| d.dot(&skew)).collect()
+            }
+        };
+        for (d, res) in pl.rotations.iter().zip(rotation_residual) {
+            let g = a.rotation * d;
+            a_c.row_mut(row).copy_from(&(g.transpose() * &dw));
+            p[row] = res;
+            row += 1;
+        }
+    }
+    (a_c, p)
+}
+
+/// The vector of a skew-symmetric matrix.
+fn vee<T: Scalar>(m: &Matrix3<T>) -> Vector3<T> {
+    Vector3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)])
+}

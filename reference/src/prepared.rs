@@ -1,0 +1,131 @@
+//! The model's constants converted once to the scalar type of a pass.
+
+use crate::scalar::{Scalar, c};
+use flexloop_model::{JointKind, LoopKind, Model};
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
+
+/// A node: undeformed position r_Q and mode shapes φ_Q, ψ_Q (body axes).
+pub struct PNode<T: Scalar> {
+    pub r: Vector3<T>,
+    pub phi: Matrix3xX<T>,
+    pub psi: Matrix3xX<T>,
+}
+
+/// One body's constants.
+pub struct PBody<T: Scalar> {
+    pub nodes: Vec<PNode<T>>,
+    /// E⁻¹ (Eq. 7).
+    pub e_inv: DMatrix<T>,
+    /// Components of ∫φ_k × φ_i dm (see `ModalData::phi_cross_phi`).
+    pub cross: [DMatrix<T>; 3],
+    /// The body mass matrix in (ω, v^O, σ): [[I_O, S̃, ∫r̃φ], [S̃ᵀ, m1, ∫φ], [·ᵀ, ·ᵀ, E]] (Eqs. 12–13).
+    pub mass_matrix: DMatrix<T>,
+    pub mass: T,
+    /// First moment S = m c.
+    pub first_moment: Vector3<T>,
+    /// ∫φ dm.
+    pub phi_dm: Matrix3xX<T>,
+    pub stiffness: DMatrix<T>,
+    /// Joint axes (parent node frame) and the constant joint rotation C₀.
+    pub axes: Vec<Vector3<T>>,
+    pub joint_rotation: Matrix3<T>,
+}
+
+/// A loop's constrained directions (node-a axes) and closure rotation C₀.
+pub struct PLoop<T: Scalar> {
+    pub translations: Vec<Vector3<T>>,
+    pub rotations: Vec<Vector3<T>>,
+    pub closure_rotation: Matrix3<T>,
+    /// The revolute axis, or the Hooke axes, that the position-level
+    /// rotation residual is written with.
+    pub axes: Vec<Vector3<T>>,
+}
+
+pub struct Prepared<T: Scalar> {
+    pub bodies: Vec<PBody<T>>,
+    pub loops: Vec<PLoop<T>>,
+    pub ground: Vec<Vector3<T>>,
+    pub gravity: Vector3<T>,
+}
+
+fn v3<T: Scalar>(v: &Vector3<f64>) -> Vector3<T> {
+    v.map(c)
+}
+
+impl<T: Scalar> Prepared<T> {
+    pub fn new(model: &Model) -> Self {
+        let bodies = model
+            .bodies
+            .iter()
+            .map(|b| {
+                let d = &b.modal;
+                let n = d.modes();
+                let e_inv = d
+                    .modal_mass
+                    .clone()
+                    .cholesky()
+                    .map_or_else(|| DMatrix::zeros(n, n), |ch| ch.inverse());
+                let p = &b.mass;
+                let s = p.first_moment();
+                let mut mb = DMatrix::<f64>::zeros(6 + n, 6 + n);
+                mb.view_mut((0, 0), (3, 3)).copy_from(&p.inertia_origin);
+                mb.view_mut((0, 3), (3, 3)).copy_from(&s.cross_matrix());
+                mb.view_mut((3, 0), (3, 3))
+                    .copy_from(&s.cross_matrix().transpose());
+                mb.view_mut((3, 3), (3, 3))
+                    .copy_from(&(Matrix3::identity() * p.mass));
+                mb.view_mut((0, 6), (3, n)).copy_from(&d.r_cross_phi);
+                mb.view_mut((6, 0), (n, 3)).copy_from(&d.r_cross_phi.transpose());
+                mb.view_mut((3, 6), (3, n)).copy_from(&d.phi);
+                mb.view_mut((6, 3), (n, 3)).copy_from(&d.phi.transpose());
+                mb.view_mut((6, 6), (n, n)).copy_from(&d.modal_mass);
+                let axes = match &b.joint.kind {
+                    JointKind::Revolute { axis } => vec![*axis],
+                    JointKind::Hooke { axes } => axes.to_vec(),
+                    JointKind::Slider { axes } => axes.clone(),
+                    _ => Vec::new(),
+                };
+                PBody {
+                    nodes: b
+                        .nodes
+                        .iter()
+                        .map(|nd| PNode {
+                            r: v3(&nd.position),
+                            phi: nd.phi.map(c),
+                            psi: nd.psi.map(c),
+                        })
+                        .collect(),
+                    e_inv: e_inv.map(c),
+                    cross: [0, 1, 2].map(|i| d.phi_cross_phi[i].map(c)),
+                    mass_matrix: mb.map(c),
+                    mass: c(p.mass),
+                    first_moment: v3(&s),
+                    phi_dm: d.phi.map(c),
+                    stiffness: d.stiffness.map(c),
+                    axes: axes.iter().map(v3).collect(),
+                    joint_rotation: b.joint.rotation.matrix().map(c),
+                }
+            })
+            .collect();
+        let loops = model
+            .loops
+            .iter()
+            .map(|l| PLoop {
+                translations: l.kind.translation_directions().iter().map(v3).collect(),
+                rotations: l.kind.rotation_directions().iter().map(v3).collect(),
+                closure_rotation: l.rotation.matrix().map(c),
+                axes: match &l.kind {
+                    LoopKind::Revolute { axis } => vec![v3(axis)],
+                    LoopKind::Hooke { axes } => axes.iter().map(v3).collect(),
+                    _ => Vec::new(),
+                },
+            })
+            .collect();
+        Prepared {
+            bodies,
+            loops,
+            ground: model.ground.iter().map(|g| v3(&g.position)).collect(),
+            gravity: v3(&model.gravity),
+        }
+    }
+}
