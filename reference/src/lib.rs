@@ -135,6 +135,23 @@ impl Reference {
         Kinematics::new(&self.model, &self.plan, &self.real, q)
     }
 
+    /// Kinematics at q + ε q̇ on dual numbers: the ε parts are the time
+    /// derivatives of every position, orientation and velocity map.
+    pub fn kinematics_along(
+        &self,
+        q: &DVector<f64>,
+        qdot: &DVector<f64>,
+    ) -> Result<Kinematics<Dual64>, Error> {
+        check_vector("q", q.as_slice(), self.plan.layout.coordinates)?;
+        check_vector("qdot", qdot.as_slice(), self.plan.layout.coordinates)?;
+        Kinematics::new(
+            &self.model,
+            &self.plan,
+            &self.dual,
+            &q.zip_map(qdot, scalar::dual),
+        )
+    }
+
     /// W(q) of q̇ = W U.
     pub fn rate_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         Ok(self.kinematics(q)?.rate_matrix(&self.plan))
@@ -165,16 +182,36 @@ impl Reference {
         ))
     }
 
-    /// dE/dt along (q̇, U̇): the exact directional derivative of the total
-    /// energy, by dual numbers.
-    pub fn energy_rate(&self, state: &State, qdot: &DVector<f64>, udot: &DVector<f64>) -> Result<f64, Error> {
+    /// The rate of each part of the energy along (q̇, U̇): exact directional
+    /// derivatives, by dual numbers.
+    pub fn energy_rate(
+        &self,
+        state: &State,
+        qdot: &DVector<f64>,
+        udot: &DVector<f64>,
+    ) -> Result<Energy<f64>, Error> {
         self.check(state)?;
         let lift = |x: &DVector<f64>, dx: &DVector<f64>| x.zip_map(dx, scalar::dual);
         let (q, u) = (lift(&state.q, qdot), lift(&state.u, udot));
         let kin = Kinematics::new(&self.model, &self.plan, &self.dual, &q)?;
-        Ok(energy::energy(&self.model, &self.plan, &self.dual, &kin, &q, &u)
-            .total()
-            .eps)
+        let e = energy::energy(&self.model, &self.plan, &self.dual, &kin, &q, &u);
+        Ok(Energy {
+            kinetic: e.kinetic.eps,
+            elastic: e.elastic.eps,
+            joint_springs: e.joint_springs.eps,
+            gravity: e.gravity.eps,
+            point_springs: e.point_springs.eps,
+        })
+    }
+
+    /// Frame, position and velocity maps of a node at q (ground axes).
+    pub fn node_kinematics(
+        &self,
+        q: &DVector<f64>,
+        node: flexloop_model::NodeRef,
+    ) -> Result<NodeKin<f64>, Error> {
+        let kin = self.kinematics(q)?;
+        Ok(kin.node(&self.model, &self.plan, &self.real, q, node))
     }
 
     /// One evaluation of the equations of motion.

@@ -1,0 +1,284 @@
+//! Instantaneous power balance: dE/dt, taken by dual numbers from (q̇, U̇),
+//! equals the power of inputs and prescribed-dof loads minus what dampers
+//! dissipate, at random states (loop states satisfy A_c U = 0, so constraint
+//! forces do no work).
+
+mod common;
+
+use common::{Rng, random_state, satisfy_velocity_constraints};
+use flexloop_model::{Model, load, load_str};
+use flexloop_reference::Reference;
+use nalgebra::{DVector, Vector3};
+use std::path::Path;
+
+/// dE/dt and the power terms are sums of O(10²) products of the state;
+/// agreement to 1e-9 of their magnitude leaves room for ill-conditioned
+/// mass matrices (a 1e4 spread of inertias costs 1e4 in U̇'s accuracy).
+const TOL: f64 = 1e-9;
+const STATES: usize = 100;
+
+fn bundled(name: &str) -> Model {
+    load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../mechanisms")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn test_data(name: &str) -> Model {
+    load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// Power of gravity and of the point springs' elastic force computed on
+/// the velocity field of Eq. 5, which is what the equations of motion use.
+fn model_power(r: &Reference, s: &flexloop_reference::State) -> f64 {
+    let (model, plan) = (r.model(), r.plan());
+    let kin = r.kinematics(&s.q).unwrap();
+    let mut p = 0.0;
+    for ((b, k), slots) in model.bodies.iter().zip(&kin.bodies).zip(&plan.layout.bodies) {
+        // ∫ v^P dm = m v + ω × S + Φσ (body axes).
+        let w = k.jacobian(slots.modal_speeds.clone()) * &s.u;
+        let (om, v) = (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]));
+        let flux =
+            v * b.mass.mass + om.cross(&b.mass.first_moment()) + &b.modal.phi * w.rows(6, b.modal.modes());
+        p += (k.rotation.transpose() * model.gravity).dot(&flux);
+    }
+    for sp in &model.springs {
+        let (a, b) = (
+            r.node_kinematics(&s.q, sp.a).unwrap(),
+            r.node_kinematics(&s.q, sp.b).unwrap(),
+        );
+        let d = b.position - a.position;
+        let rate = ((&b.velocity - &a.velocity) * &s.u).dot(&d.normalize());
+        p -= sp.stiffness * (d.norm() - sp.rest_length) * rate;
+    }
+    p
+}
+
+enum Balance {
+    /// dE/dt = P_in − D with every energy term.
+    Exact,
+    /// Gravity or point springs act on flexible bodies: their potentials use
+    /// deformed positions, but the efficient-variable velocity field of Eq. 5
+    /// replaces ω × φq + φq̇ by φσ, which differs from the rate of the
+    /// deformed position by the part of ω × φq outside the span of the modes
+    /// (Eq. 4 holds only as the projection Eq. 6). So the power these forces
+    /// do in the equations is not minus the rate of their potentials; the
+    /// difference is O(|ω||q|). What holds exactly is the balance of kinetic,
+    /// elastic and joint-spring energy with the power of every force taken
+    /// on that velocity field.
+    ModelVelocityField,
+}
+
+fn check(name: &str, model: Model, seed: u64, balance: Balance) {
+    let r = Reference::new(model);
+    let mut rng = Rng(seed);
+    let l = &r.plan().layout;
+    let mut worst: f64 = 0.0;
+    for i in 0..STATES {
+        let mut s = random_state(&r, &mut rng, 0.02, 1.0);
+        satisfy_velocity_constraints(&r, &mut s);
+        let inputs: Vec<f64> = (0..l.inputs.len()).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        let accel: Vec<f64> = (0..l.prescribed.len()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let out = r
+            .evaluate(&s, &inputs, &accel)
+            .unwrap_or_else(|e| panic!("{name} state {i}: {e}"));
+        let rates = r.energy_rate(&s, &out.qdot, &out.udot).unwrap();
+        let (lhs, rhs, extra) = match balance {
+            Balance::Exact => (rates.total(), out.input_power - out.dissipation, 0.0),
+            Balance::ModelVelocityField => {
+                let p = model_power(&r, &s);
+                (
+                    rates.kinetic + rates.elastic + rates.joint_springs,
+                    out.input_power - out.dissipation + p,
+                    p,
+                )
+            }
+        };
+        let scale = rates.kinetic.abs()
+            + rates.elastic.abs()
+            + rates.joint_springs.abs()
+            + rates.gravity.abs()
+            + rates.point_springs.abs()
+            + out.input_power.abs()
+            + out.dissipation
+            + extra.abs();
+        let err = (lhs - rhs).abs() / scale;
+        worst = worst.max(err);
+        assert!(
+            err <= TOL,
+            "{name} state {i} (seed {seed}): dE/dt = {lhs}, power = {rhs}, relative error {err:e}"
+        );
+    }
+    eprintln!("{name}: worst relative power error {worst:e} over {STATES} states");
+}
+
+#[test]
+fn rigid_bundled_mechanisms_with_gravity() {
+    for (i, name) in [
+        "pendulum.toml",
+        "double_pendulum.toml",
+        "four_bar.toml",
+        "slider_crank.toml",
+    ]
+    .iter()
+    .enumerate()
+    {
+        check(name, bundled(name), 100 + i as u64, Balance::Exact);
+    }
+}
+
+#[test]
+fn flexible_bundled_mechanisms_without_gravity() {
+    check("flexible_arm", bundled("flexible_arm.toml"), 200, Balance::Exact);
+    check(
+        "satellite_boom",
+        bundled("satellite_boom.toml"),
+        201,
+        Balance::Exact,
+    );
+}
+
+#[test]
+fn every_joint_kind_rigid_with_gravity() {
+    check("zoo_rigid", test_data("zoo_rigid.toml"), 300, Balance::Exact);
+}
+
+#[test]
+fn every_joint_kind_flexible_without_gravity() {
+    check(
+        "zoo_flexible",
+        test_data("zoo_flexible.toml"),
+        301,
+        Balance::Exact,
+    );
+}
+
+/// A chain of three links from ground, closed back to ground by a loop of
+/// the given kind; rigid links under gravity, or flexible links without.
+fn loop_chain(kind: &str, extra: &str, flexible: bool) -> Model {
+    let link = |name: &str| {
+        let beam = if flexible {
+            "\n[body.beam]\nlength = 0.7\nelements = 5\nmodes = 2\ndensity = 2700.0\nyoungs_modulus = 70.0e9\n\
+             shear_modulus = 26.0e9\nsection = { shape = \"tube\", outer_diameter = 0.03, wall_thickness = 0.003 }\n"
+        } else {
+            ""
+        };
+        format!(
+            "[[body]]\nname = \"{name}\"\nmass = 0.5\ncenter_of_mass = [0.3, 0.01, 0.0]\n\
+             principal_inertia = [0.001, 0.02, 0.021]\nnodes = {{ tip = [0.7, 0.0, 0.0] }}\n{beam}"
+        )
+    };
+    let joint = |name: &str, kind: &str, parent: &str, child: &str| {
+        format!(
+            "[[joint]]\nname = \"{name}\"\nkind = \"{kind}\"\nparent = \"{parent}\"\nchild = \"{child}\"\n"
+        )
+    };
+    let gravity = if flexible {
+        ""
+    } else {
+        "gravity = [0.0, -2.0, -9.81]\n"
+    };
+    let text = format!(
+        "{gravity}[ground]\nnodes = {{ far = [1.2, 0.3, -0.2] }}\n{}{}{}{}{}{}\
+         [[loop]]\nname = \"close\"\nkind = \"{kind}\"\na = \"c.tip\"\nb = \"ground.far\"\n{extra}",
+        link("a"),
+        link("b"),
+        link("c"),
+        joint("ja", "spherical", "ground", "a"),
+        joint("jb", "spherical", "a.tip", "b"),
+        joint("jc", "spherical", "b.tip", "c"),
+    );
+    load_str(&text, "chain.toml").unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+#[test]
+fn every_loop_kind_rigid_and_flexible() {
+    let kinds = [
+        ("spherical", ""),
+        (
+            "revolute",
+            "axis = [0.0, 0.6, 0.8]\nrotation = { axis = [0.0, 0.0, 1.0], angle_deg = 15.0 }\n",
+        ),
+        ("hooke", "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n"),
+        (
+            "weld",
+            "rotation = { axis = [1.0, 0.0, 0.0], angle_deg = -40.0 }\n",
+        ),
+        (
+            "components",
+            "translations = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]\nrotations = [[0.0, 1.0, 0.0]]\n",
+        ),
+    ];
+    for (i, (kind, extra)) in kinds.iter().enumerate() {
+        check(
+            &format!("{kind} loop, rigid"),
+            loop_chain(kind, extra, false),
+            400 + i as u64,
+            Balance::Exact,
+        );
+        check(
+            &format!("{kind} loop, flexible"),
+            loop_chain(kind, extra, true),
+            500 + i as u64,
+            Balance::Exact,
+        );
+    }
+}
+
+#[test]
+fn flexible_bodies_under_gravity_balance_on_the_model_velocity_field() {
+    // The documented example: a flexible boom under gravity, with a point
+    // spring at a flexible node, a prescribed dof and a loop.
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/README.md"))
+        .unwrap();
+    let example = doc
+        .split("```toml\n")
+        .find(|b| b.starts_with("# example:"))
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap();
+    check(
+        "luffing_crane",
+        load_str(example, "crane.toml").unwrap(),
+        600,
+        Balance::ModelVelocityField,
+    );
+    let mut zoo = test_data("zoo_flexible.toml");
+    zoo.gravity = Vector3::new(1.0, -2.0, -9.81);
+    check("zoo_flexible with gravity", zoo, 601, Balance::ModelVelocityField);
+}
+
+#[test]
+fn with_gravity_the_plain_energy_balance_of_a_flexible_body_is_off_by_the_projection_error() {
+    // The counterpart of the test above: the same states, plain balance.
+    // The mismatch is real (not round-off) and vanishes with the motion.
+    let mut zoo = test_data("zoo_flexible.toml");
+    zoo.gravity = Vector3::new(0.0, 0.0, -9.81);
+    let r = Reference::new(zoo);
+    let mut rng = Rng(602);
+    let mut s = random_state(&r, &mut rng, 0.02, 1.0);
+    satisfy_velocity_constraints(&r, &mut s);
+    let zeros = |n| vec![0.0; n];
+    let l = &r.plan().layout;
+    let out = r
+        .evaluate(&s, &zeros(l.inputs.len()), &zeros(l.prescribed.len()))
+        .unwrap();
+    let rates = r.energy_rate(&s, &out.qdot, &out.udot).unwrap();
+    let mismatch = rates.total() - (out.input_power - out.dissipation);
+    assert!(mismatch.abs() > 1e-6 * rates.kinetic.abs(), "{mismatch}");
+    // At rest the efficient and true velocity fields agree (both vanish).
+    s.u = DVector::zeros(l.speeds);
+    let out = r
+        .evaluate(&s, &zeros(l.inputs.len()), &zeros(l.prescribed.len()))
+        .unwrap();
+    let rates = r.energy_rate(&s, &out.qdot, &out.udot).unwrap();
+    assert!((rates.total() - (out.input_power - out.dissipation)).abs() < 1e-12);
+}
