@@ -67,18 +67,7 @@ impl<T: Scalar> Prepared<T> {
                     .map_or_else(|| DMatrix::zeros(n, n), |ch| ch.inverse());
                 let p = &b.mass;
                 let s = p.first_moment();
-                let mut mb = DMatrix::<f64>::zeros(6 + n, 6 + n);
-                mb.view_mut((0, 0), (3, 3)).copy_from(&p.inertia_origin);
-                mb.view_mut((0, 3), (3, 3)).copy_from(&s.cross_matrix());
-                mb.view_mut((3, 0), (3, 3))
-                    .copy_from(&s.cross_matrix().transpose());
-                mb.view_mut((3, 3), (3, 3))
-                    .copy_from(&(Matrix3::identity() * p.mass));
-                mb.view_mut((0, 6), (3, n)).copy_from(&d.r_cross_phi);
-                mb.view_mut((6, 0), (n, 3)).copy_from(&d.r_cross_phi.transpose());
-                mb.view_mut((3, 6), (3, n)).copy_from(&d.phi);
-                mb.view_mut((6, 3), (n, 3)).copy_from(&d.phi.transpose());
-                mb.view_mut((6, 6), (n, n)).copy_from(&d.modal_mass);
+                let mb = flexloop_model::modal::body_mass_matrix(p, d);
                 let axes = match &b.joint.kind {
                     JointKind::Revolute { axis } => vec![*axis],
                     JointKind::Hooke { axes } => axes.to_vec(),

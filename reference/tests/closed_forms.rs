@@ -381,3 +381,96 @@ fn welded_beam_vibrates_at_its_modal_frequencies() {
         assert!((w2.sqrt() / f - 1.0).abs() < 1e-8, "{} vs {f}", w2.sqrt());
     }
 }
+
+#[test]
+fn prescribed_pendulum_returns_the_holding_torque() {
+    let mut rng = Rng(17);
+    for _ in 0..20 {
+        let (m, c, it) = (
+            rng.uniform(0.1, 5.0),
+            rng.uniform(0.1, 2.0),
+            rng.uniform(0.01, 1.0),
+        );
+        let text = format!(
+            "gravity = [0.0, 0.0, -9.81]\n{}{}prescribed = [\"r\"]\n",
+            rod("bob", m, c, it / 10.0, it, 2.0 * c),
+            revolute("pin", "ground", "bob")
+        );
+        let r = reference(&text);
+        let mut s = r.initial_state();
+        s.q[0] = rng.uniform(-3.1, 3.1);
+        s.u[0] = rng.uniform(-5.0, 5.0);
+        let accel = rng.uniform(-10.0, 10.0);
+        let out = r.evaluate(&s, &[], &[accel]).unwrap();
+        // τ = I_O θ̈ + m g c cos θ (it cancels gravity's moment −m g c cos θ).
+        let expect = (it + m * c * c) * accel + m * 9.81 * c * s.q[0].cos();
+        assert!((out.udot[0] - accel).abs() <= TOL * accel.abs());
+        assert!(
+            (out.prescribed_loads[0] - expect).abs() <= TOL * expect.abs().max(1.0),
+            "{} vs {expect}",
+            out.prescribed_loads[0]
+        );
+    }
+}
+
+#[test]
+fn prescribed_elbow_of_a_double_pendulum_returns_the_hinge_torque() {
+    let mut rng = Rng(18);
+    for _ in 0..20 {
+        let (m1, m2, l1, l2) = (
+            rng.uniform(0.2, 3.0),
+            rng.uniform(0.2, 3.0),
+            rng.uniform(0.3, 2.0),
+            rng.uniform(0.3, 2.0),
+        );
+        let (c1, c2, i1, i2) = (l1 / 2.0, l2 / 2.0, m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
+        let text = format!(
+            "gravity = [0.0, 0.0, -9.81]\n{}{}{}{}prescribed = [\"r\"]\n",
+            rod("upper", m1, c1, i1 / 50.0, i1, l1),
+            rod("lower", m2, c2, i2 / 50.0, i2, l2),
+            revolute("shoulder", "ground", "upper"),
+            revolute("elbow", "upper.tip", "lower")
+        );
+        let r = reference(&text);
+        let mut s = r.initial_state();
+        s.q = DVector::from_vec(vec![rng.uniform(-3.1, 3.1), rng.uniform(-3.1, 3.1)]);
+        s.u = DVector::from_vec(vec![rng.uniform(-4.0, 4.0), rng.uniform(-4.0, 4.0)]);
+        let a2 = rng.uniform(-5.0, 5.0);
+        let out = r.evaluate(&s, &[], &[a2]).unwrap();
+        // The elbow torque τ acts +τ on the lower link and −τ on the upper:
+        // generalized forces (−τ, +τ) on the absolute angles. The prescribed
+        // speed u₂ = φ̇₂ is the lower link's absolute rate, so with φ̈₂ = a₂
+        // Lagrange's equations (see the double-pendulum test) leave φ̈₁ and τ:
+        //   M₁₁ φ̈₁ + τ = f₁ − M₁₂ a₂,   M₂₁ φ̈₁ − τ = f₂ − M₂₂ a₂.
+        let (p1, p2, w1, w2) = (s.q[0], s.q[0] + s.q[1], s.u[0], s.u[1]);
+        let (d, k, g) = (p1 - p2, m2 * l1 * c2, 9.81);
+        let mm = Matrix2::new(
+            i1 + m1 * c1 * c1 + m2 * l1 * l1,
+            k * d.cos(),
+            k * d.cos(),
+            i2 + m2 * c2 * c2,
+        );
+        let f = Vector2::new(
+            -k * d.sin() * w2 * w2 - g * (m1 * c1 + m2 * l1) * p1.cos(),
+            k * d.sin() * w1 * w1 - g * m2 * c2 * p2.cos(),
+        );
+        let sys = Matrix2::new(mm[(0, 0)], 1.0, mm[(1, 0)], -1.0);
+        let x = sys
+            .lu()
+            .solve(&Vector2::new(f[0] - mm[(0, 1)] * a2, f[1] - mm[(1, 1)] * a2))
+            .unwrap();
+        assert!(
+            (out.udot[0] - x[0]).abs() <= TOL * x.norm().max(1.0),
+            "{} vs {}",
+            out.udot[0],
+            x[0]
+        );
+        assert!((out.udot[1] - a2).abs() <= TOL * a2.abs().max(1.0));
+        assert!(
+            (out.prescribed_loads[0] - x[1]).abs() <= TOL * x.norm().max(1.0),
+            "{} vs {}",
+            out.prescribed_loads[0],
+            x[1]
+        );
+    }
+}

@@ -1,4 +1,5 @@
 use super::symmetric_eigen;
+use crate::mechanism::MassProperties;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
 
 /// Modal data of one flexible body with n modes (paper Sec. II), body axes,
@@ -85,4 +86,25 @@ impl ModalData {
         w.sort_by(f64::total_cmp);
         w
     }
+}
+
+/// The constant mass matrix of one body in its own speeds (ω, v^O, σ)
+/// (Eqs. 12–13): [[I_O, S̃, ∫r̃φ], [S̃ᵀ, m1, ∫φ], [·ᵀ, ·ᵀ, E]], from the
+/// kinetic energy ½∫|v^O + ω × r + φσ|² dm.
+pub fn body_mass_matrix(mass: &MassProperties, modal: &ModalData) -> DMatrix<f64> {
+    let n = modal.modes();
+    let s = mass.first_moment().cross_matrix();
+    let mut mb = DMatrix::zeros(6 + n, 6 + n);
+    mb.view_mut((0, 0), (3, 3)).copy_from(&mass.inertia_origin);
+    mb.view_mut((0, 3), (3, 3)).copy_from(&s);
+    mb.view_mut((3, 0), (3, 3)).copy_from(&s.transpose());
+    mb.view_mut((3, 3), (3, 3))
+        .copy_from(&(Matrix3::identity() * mass.mass));
+    mb.view_mut((0, 6), (3, n)).copy_from(&modal.r_cross_phi);
+    mb.view_mut((6, 0), (n, 3))
+        .copy_from(&modal.r_cross_phi.transpose());
+    mb.view_mut((3, 6), (3, n)).copy_from(&modal.phi);
+    mb.view_mut((6, 3), (n, 3)).copy_from(&modal.phi.transpose());
+    mb.view_mut((6, 6), (n, n)).copy_from(&modal.modal_mass);
+    mb
 }

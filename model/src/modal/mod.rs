@@ -14,7 +14,7 @@ mod mass_model;
 mod section;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
-pub use data::ModalData;
+pub use data::{ModalData, body_mass_matrix};
 pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;
 pub use mass_model::{MassModel, Slice};

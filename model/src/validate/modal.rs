@@ -3,7 +3,7 @@
 use super::body::node_name;
 use super::check::{Checker, Definiteness};
 use crate::mechanism::{MassProperties, Node, steiner};
-use crate::modal::ModalData;
+use crate::modal::{ModalData, body_mass_matrix};
 use crate::schema::RawModal;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
 use toml::Spanned;
@@ -61,7 +61,20 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
         phi_r: phi_r?,
         labels: raw.labels.clone(),
     };
-    Some((props?, modal, nodes?))
+    let props = props?;
+    // Consistent integrals make the body's kinetic energy positive: its mass
+    // matrix (Eqs. 12–13) is positive definite. Integrals from different
+    // mass models, or in other units, typically break that.
+    let mb = body_mass_matrix(&props, &modal);
+    if mb.clone().cholesky().is_none() {
+        ck.error(
+            raw.modal_mass.span(),
+            "the body mass matrix [[I_O, S̃, ∫r̃φ], [S̃ᵀ, m·1, ∫φ], [·ᵀ, ·ᵀ, E]] is not positive definite",
+            "the modal integrals are not mutually consistent: take them all from one mass model, in SI units",
+        );
+        return None;
+    }
+    Some((props, modal, nodes?))
 }
 
 fn to3xn(m: DMatrix<f64>) -> Matrix3xX<f64> {
