@@ -12,10 +12,12 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// For a loop from node a to node b with constrained directions d (node-a
 /// axes, C_a d in ground axes): translation rows (C_a d)ᵀ(v_b − v_a) and
 /// p = (C_a d)·(x_b − x_a); rotation rows (C_a r)ᵀ(ω_b − ω_a). The rotation
-/// residual uses R = C_aᵀ C_b C₀ᵀ (identity when closed) in a form whose
-/// rate is exactly those rows at closure: ½ vee(R − Rᵀ)·r for weld and
-/// component loops, (−e₂·Rh, e₁·Rh) for a revolute loop about h (e₁, e₂ its
-/// normal pair) and −h₁·R h₂ for a Hooke loop.
+/// residual uses R = C_aᵀ C_b C₀ᵀ (b relative to a) in a form whose rate is
+/// those rows on the closed configurations: ½ vee(R − Rᵀ)·r when all three
+/// rotations are constrained (R = I when closed); (−r₂·Rh, r₁·Rh) with
+/// h = r₁ × r₂ when one axis is free (revolute loops, two components); and
+/// −h₁·R h₂ for a Hooke loop, whose row direction h₁ × R h₂ follows the
+/// cross-piece, so that its rate is the row at every configuration.
 pub fn loop_constraints<T: Scalar>(
     model: &Model,
     plan: &Plan,
@@ -42,18 +44,27 @@ pub fn loop_constraints<T: Scalar>(
             row += 1;
         }
         let r = a.rotation.transpose() * b.rotation * pl.closure_rotation.transpose();
-        let rotation_residual: Vec<T> = match &lp.kind {
-            LoopKind::Revolute { .. } => {
-                let rh = r * pl.axes[0];
-                vec![-pl.rotations[1].dot(&rh), pl.rotations[0].dot(&rh)]
+        let rows: Vec<(Vector3<T>, T)> = match (&lp.kind, pl.rotations.len()) {
+            // The cross-piece normal h₁ × R h₂: p = −h₁·R h₂ has exactly this rate.
+            (LoopKind::Hooke { .. }, _) => {
+                let rh2 = r * pl.axes[1];
+                vec![(pl.axes[0].cross(&rh2), -pl.axes[0].dot(&rh2))]
             }
-            LoopKind::Hooke { .. } => vec![-pl.axes[0].dot(&(r * pl.axes[1]))],
+            // One free axis h = r₁ × r₂ (revolute loops and two constrained
+            // components): b's copy of h must stay on a's.
+            (_, 2) => {
+                let rh = r * pl.rotations[0].cross(&pl.rotations[1]);
+                vec![
+                    (pl.rotations[0], -pl.rotations[1].dot(&rh)),
+                    (pl.rotations[1], pl.rotations[0].dot(&rh)),
+                ]
+            }
             _ => {
                 let skew = vee(&(r - r.transpose())) * c::<T>(0.5);
-                pl.rotations.iter().map(|d| d.dot(&skew)).collect()
+                pl.rotations.iter().map(|d| (*d, d.dot(&skew))).collect()
             }
         };
-        for (d, res) in pl.rotations.iter().zip(rotation_residual) {
+        for (d, res) in rows {
             let g = a.rotation * d;
             a_c.row_mut(row).copy_from(&(g.transpose() * &dw));
             p[row] = res;

@@ -26,6 +26,7 @@ mod body;
 mod constraints;
 mod energy;
 mod error;
+mod fixed;
 mod forces;
 mod kinematics;
 mod prepared;
@@ -34,6 +35,7 @@ mod solve;
 
 pub use energy::Energy;
 pub use error::Error;
+pub use fixed::{FixedSize, SizeMismatch};
 pub use kinematics::{BodyKin, Kinematics, NodeKin};
 pub use scalar::{Dual64, Scalar};
 
@@ -214,6 +216,21 @@ impl Reference {
         Ok(kin.node(&self.model, &self.plan, &self.real, q, node))
     }
 
+    /// M(q) = Σ Jᵀ M_b J, the dense mass matrix of Eq. 117.
+    pub fn mass_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
+        Ok(self.assemble_mass_matrix(&self.kinematics(q)?))
+    }
+
+    fn assemble_mass_matrix(&self, kin: &Kinematics<f64>) -> DMatrix<f64> {
+        let l = &self.plan.layout;
+        let mut m = DMatrix::zeros(l.speeds, l.speeds);
+        for ((k, pb), slots) in kin.bodies.iter().zip(&self.real.bodies).zip(&l.bodies) {
+            let j = k.jacobian(slots.modal_speeds.clone());
+            m += j.transpose() * (&pb.mass_matrix * &j);
+        }
+        m
+    }
+
     /// One evaluation of the equations of motion.
     ///
     /// `inputs` follows `layout.inputs`; `prescribed_accel` gives u̇ of each
@@ -235,8 +252,7 @@ impl Reference {
         let qd = q.zip_map(&qdot, scalar::dual);
         let kin_d = Kinematics::new(model, plan, &self.dual, &qd)?;
 
-        let n = l.speeds;
-        let mut m = DMatrix::zeros(n, n);
+        let m = self.assemble_mass_matrix(&kin);
         let applied = forces::applied(model, plan, &self.real, &kin, q, u, &qdot, inputs)?;
         let mut f = applied.force;
         for (((body, k), kd), (pb, slots)) in model
@@ -249,8 +265,6 @@ impl Reference {
             let j = k.jacobian(slots.modal_speeds.clone());
             let jdot_u = kd.jacobian(slots.modal_speeds.clone()).map(|x| x.eps) * u;
             let w = &j * u;
-            let mj = &pb.mass_matrix * &j;
-            m += j.transpose() * mj;
             let g = k.rotation.transpose() * self.real.gravity;
             f += j.transpose()
                 * (body::gravity(body, &g) - &pb.mass_matrix * jdot_u - body::gyroscopic(body, &w));
@@ -260,8 +274,8 @@ impl Reference {
         let a_c = a_d.map(|x| x.re);
         let gamma = -(a_d.map(|x| x.eps) * u);
         let (rows, np) = (l.constraint_rows, l.prescribed.len());
-        let mut g_rows = DMatrix::zeros(rows + np, n);
-        let mut h_rows = DMatrix::zeros(rows + np, n);
+        let mut g_rows = DMatrix::zeros(rows + np, l.speeds);
+        let mut h_rows = DMatrix::zeros(rows + np, l.speeds);
         let mut b = DVector::zeros(rows + np);
         g_rows.rows_mut(0, rows).copy_from(&a_c);
         h_rows.rows_mut(0, rows).copy_from(&a_c);

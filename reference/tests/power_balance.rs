@@ -160,75 +160,18 @@ fn every_joint_kind_flexible_without_gravity() {
     );
 }
 
-/// A chain of three links from ground, closed back to ground by a loop of
-/// the given kind; rigid links under gravity, or flexible links without.
-fn loop_chain(kind: &str, extra: &str, flexible: bool) -> Model {
-    let link = |name: &str| {
-        let beam = if flexible {
-            "\n[body.beam]\nlength = 0.7\nelements = 5\nmodes = 2\ndensity = 2700.0\nyoungs_modulus = 70.0e9\n\
-             shear_modulus = 26.0e9\nsection = { shape = \"tube\", outer_diameter = 0.03, wall_thickness = 0.003 }\n"
-        } else {
-            ""
-        };
-        format!(
-            "[[body]]\nname = \"{name}\"\nmass = 0.5\ncenter_of_mass = [0.3, 0.01, 0.0]\n\
-             principal_inertia = [0.001, 0.02, 0.021]\nnodes = {{ tip = [0.7, 0.0, 0.0] }}\n{beam}"
-        )
-    };
-    let joint = |name: &str, kind: &str, parent: &str, child: &str| {
-        format!(
-            "[[joint]]\nname = \"{name}\"\nkind = \"{kind}\"\nparent = \"{parent}\"\nchild = \"{child}\"\n"
-        )
-    };
-    let gravity = if flexible {
-        ""
-    } else {
-        "gravity = [0.0, -2.0, -9.81]\n"
-    };
-    let text = format!(
-        "{gravity}[ground]\nnodes = {{ far = [1.2, 0.3, -0.2] }}\n{}{}{}{}{}{}\
-         [[loop]]\nname = \"close\"\nkind = \"{kind}\"\na = \"c.tip\"\nb = \"ground.far\"\n{extra}",
-        link("a"),
-        link("b"),
-        link("c"),
-        joint("ja", "spherical", "ground", "a"),
-        joint("jb", "spherical", "a.tip", "b"),
-        joint("jc", "spherical", "b.tip", "c"),
-    );
-    load_str(&text, "chain.toml").unwrap_or_else(|e| panic!("{e}\n{text}"))
-}
-
 #[test]
 fn every_loop_kind_rigid_and_flexible() {
-    let kinds = [
-        ("spherical", ""),
-        (
-            "revolute",
-            "axis = [0.0, 0.6, 0.8]\nrotation = { axis = [0.0, 0.0, 1.0], angle_deg = 15.0 }\n",
-        ),
-        ("hooke", "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n"),
-        (
-            "weld",
-            "rotation = { axis = [1.0, 0.0, 0.0], angle_deg = -40.0 }\n",
-        ),
-        (
-            "components",
-            "translations = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]\nrotations = [[0.0, 1.0, 0.0]]\n",
-        ),
-    ];
-    for (i, (kind, extra)) in kinds.iter().enumerate() {
-        check(
-            &format!("{kind} loop, rigid"),
-            loop_chain(kind, extra, false),
-            400 + i as u64,
-            Balance::Exact,
-        );
-        check(
-            &format!("{kind} loop, flexible"),
-            loop_chain(kind, extra, true),
-            500 + i as u64,
-            Balance::Exact,
-        );
+    // Three links on spherical joints closed to ground by each loop kind
+    // (tests/data/loop_*.toml): rigid links under gravity, flexible without.
+    for (i, kind) in ["spherical", "revolute", "hooke", "weld", "components"]
+        .iter()
+        .enumerate()
+    {
+        let rigid = format!("loop_{kind}.toml");
+        let flexible = format!("loop_{kind}_flexible.toml");
+        check(&rigid, test_data(&rigid), 400 + i as u64, Balance::Exact);
+        check(&flexible, test_data(&flexible), 500 + i as u64, Balance::Exact);
     }
 }
 

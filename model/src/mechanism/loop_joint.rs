@@ -8,11 +8,17 @@ pub enum LoopKind {
     Spherical,
     /// Spherical plus no relative rotation normal to `axis`: 5 constraints.
     Revolute { axis: Vector3<f64> },
-    /// Spherical plus no relative rotation about `axes[0] × axes[1]`: 4 constraints.
+    /// Spherical plus a cross-piece: rotation about `axes[0]` (fixed in a) and
+    /// about `axes[1]` (fixed in b; given in a's frame at zero relative
+    /// rotation) is free, so the rotation constraint acts along
+    /// `axes[0] × R axes[1]`, which follows the cross-piece (R: b relative
+    /// to a). 4 constraints.
     Hooke { axes: [Vector3<f64>; 2] },
     /// No relative motion: 6 constraints.
     Weld,
     /// Only the listed relative translations and rotations are constrained.
+    /// Rotations come two (one free axis, their cross product, as in a
+    /// revolute loop) or three at a time: one alone is not integrable.
     Components {
         translations: Vec<Vector3<f64>>,
         rotations: Vec<Vector3<f64>>,
@@ -38,7 +44,8 @@ impl LoopKind {
         }
     }
 
-    /// Constrained relative-rotation directions, node-a frame.
+    /// Constrained relative-rotation directions, node-a frame, at zero
+    /// relative rotation (the Hooke direction turns with the cross-piece).
     pub fn rotation_directions(&self) -> Vec<Vector3<f64>> {
         match self {
             LoopKind::Spherical => vec![],

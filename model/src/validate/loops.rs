@@ -117,6 +117,19 @@ fn kind(ck: &mut Checker, raw: &RawLoop) -> Option<LoopKind> {
                 );
                 return None;
             }
+            if rotations.len() == 1 {
+                // With two relative rotations left free, a constraint on the
+                // rotation rate about a direction fixed in a is not the rate of
+                // any position constraint (finite rotations do not commute), so
+                // loop closure could not be enforced.
+                let span = raw.rotations.as_ref().map_or(at, |r| r.span());
+                ck.error(
+                    span,
+                    "a single constrained rotation component is not integrable: it cannot be closed at position level",
+                    "constrain two rotations (one free axis, as a revolute loop) or three; for a cross-piece use kind = \"hooke\"",
+                );
+                return None;
+            }
             clean.then_some(LoopKind::Components {
                 translations,
                 rotations,

@@ -1,0 +1,351 @@
+//! Simulation driver (feature `std`): integrates to an end time, samples
+//! outputs at fixed intervals, projects onto the loop constraints every k
+//! steps, records constraint and energy drift, and streams every sample to a
+//! CSV writer as it is computed, so that a failure keeps all rows before it.
+
+use crate::State;
+use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
+use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
+use crate::solver::{Derivatives, Inputs, Solver, SolverError};
+use crate::tableau::RK4;
+use nalgebra::SVector;
+use std::io::Write;
+use std::string::{String, ToString};
+use std::time::{Duration, Instant};
+use std::vec::Vec;
+use std::{format, vec};
+
+/// Which integrator, with its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Classical RK4 with a fixed step (s).
+    Rk4 {
+        step: f64,
+    },
+    KuttaMerson(AdaptiveOptions),
+    DormandPrince(AdaptiveOptions),
+}
+
+/// Projection onto the loop-closure constraints during the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection {
+    /// Project after every `every`-th accepted step; 0 never projects.
+    pub every: u32,
+    pub newton: NewtonOptions,
+    pub weighting: Weighting,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    pub t_start: f64,
+    pub t_end: f64,
+    /// Time between output samples (s).
+    pub output_interval: f64,
+    pub integrator: Integrator,
+    pub projection: Projection,
+}
+
+/// Column names of the CSV file (a name per entry of each vector).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    pub coordinates: Vec<String>,
+    pub speeds: Vec<String>,
+    pub constraints: Vec<String>,
+    pub prescribed: Vec<String>,
+}
+
+impl Columns {
+    /// `q0, q1, …`, `u0, …`, `lambda0, …`, `prescribed0, …`.
+    pub fn numbered(nq: usize, nu: usize, nc: usize, np: usize) -> Self {
+        let names = |p: &str, n: usize| (0..n).map(|i| format!("{p}{i}")).collect();
+        Columns {
+            coordinates: names("q", nq),
+            speeds: names("u", nu),
+            constraints: names("lambda", nc),
+            prescribed: names("prescribed", np),
+        }
+    }
+}
+
+/// One output sample, as written to the CSV file.
+pub struct Sample<'a, const NQ: usize, const NU: usize, const NC: usize, const NP: usize> {
+    pub t: f64,
+    pub state: &'a State<NQ, NU>,
+    pub derivatives: &'a Derivatives<NQ, NU, NC, NP>,
+    pub energy: f64,
+    /// max |p_i(q)|.
+    pub position_drift: f64,
+    /// max |(A_c U)_i|.
+    pub velocity_drift: f64,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    pub stats: Stats,
+    pub samples: u64,
+    pub projections: u64,
+    pub max_position_drift: f64,
+    pub max_velocity_drift: f64,
+    pub energy_start: f64,
+    pub energy_end: f64,
+    /// max |E(t) − E(t_start)| over the samples.
+    pub max_energy_drift: f64,
+    pub wall_time: Duration,
+}
+
+/// Why a run stopped early, and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimError {
+    /// Simulation time of the failure (s).
+    pub time: f64,
+    pub kind: SimErrorKind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimErrorKind {
+    Step(StepError),
+    /// The position projection did not reach its tolerance.
+    NewtonFailed {
+        residual: f64,
+        iterations: u32,
+    },
+    /// The state became NaN or infinite.
+    NonFiniteState,
+    Solver(SolverError),
+    /// Writing the output failed.
+    Io(String),
+    /// The options cannot give a run (the reason says which).
+    InvalidOptions(&'static str),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "at t = {} s: ", self.time)?;
+        match &self.kind {
+            SimErrorKind::Step(StepError::StepSizeUnderflow { h }) => {
+                write!(
+                    f,
+                    "step size underflow (h = {h:e} s): the motion is too fast or singular for the tolerances"
+                )
+            }
+            SimErrorKind::Step(e) => write!(f, "{e}"),
+            SimErrorKind::NewtonFailed { residual, iterations } => write!(
+                f,
+                "loop-closure projection did not converge (residual {residual:e} after {iterations} iterations): \
+                 the loops may be near a singular configuration or cannot close"
+            ),
+            SimErrorKind::NonFiniteState => write!(f, "the state became non-finite"),
+            SimErrorKind::Solver(e) => write!(f, "{e}"),
+            SimErrorKind::Io(e) => write!(f, "cannot write the output: {e}"),
+            SimErrorKind::InvalidOptions(why) => write!(f, "invalid options: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+struct Run<'o, W: Write> {
+    out: &'o mut W,
+    summary: Summary,
+}
+
+impl<W: Write> Run<'_, W> {
+    fn row<const NQ: usize, const NU: usize, const NC: usize, const NP: usize>(
+        &mut self,
+        s: &Sample<'_, NQ, NU, NC, NP>,
+    ) -> std::io::Result<()> {
+        let mut line = format!("{}", s.t);
+        let values = s.state.q.iter().chain(s.state.u.iter());
+        let values = values
+            .chain(s.derivatives.lambda.iter())
+            .chain(s.derivatives.prescribed_loads.iter());
+        for v in values.chain([s.energy, s.position_drift, s.velocity_drift].iter()) {
+            line.push(',');
+            line.push_str(&v.to_string());
+        }
+        line.push('\n');
+        self.out.write_all(line.as_bytes())
+    }
+}
+
+/// Runs a simulation, streaming samples to `out` and handing each to
+/// `observe` (for progress display or plotting). On error, everything
+/// sampled before the failure has been written and flushed.
+pub fn simulate<
+    S,
+    W,
+    F,
+    O,
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
+    solver: &S,
+    initial: State<NQ, NU>,
+    mut inputs: F,
+    options: &Options,
+    columns: &Columns,
+    out: &mut W,
+    mut observe: O,
+) -> Result<Summary, SimError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+    W: Write,
+    F: FnMut(f64, &State<NQ, NU>) -> Inputs<NI, NP>,
+    O: FnMut(&Sample<'_, NQ, NU, NC, NP>),
+{
+    let started = Instant::now();
+    let o = options;
+    let fail = |time: f64, kind: SimErrorKind| SimError { time, kind };
+    let invalid = |why| Err(fail(o.t_start, SimErrorKind::InvalidOptions(why)));
+    if !(o.t_end >= o.t_start && o.t_end.is_finite() && o.t_start.is_finite()) {
+        return invalid("the end time must be finite and not before the start time");
+    }
+    if !(o.output_interval > 0.0 && o.output_interval.is_finite()) {
+        return invalid("the output interval must be a positive number");
+    }
+    if matches!(o.integrator, Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite())) {
+        return invalid("the RK4 step must be a positive number");
+    }
+    let io = |t: f64| {
+        move |e: std::io::Error| SimError {
+            time: t,
+            kind: SimErrorKind::Io(e.to_string()),
+        }
+    };
+    let mut header: Vec<String> = vec!["t".into()];
+    header.extend(
+        columns
+            .coordinates
+            .iter()
+            .chain(&columns.speeds)
+            .chain(&columns.constraints)
+            .cloned(),
+    );
+    header.extend(columns.prescribed.iter().cloned());
+    header.extend(["energy", "position_drift", "velocity_drift"].map(String::from));
+    out.write_all(format!("{}\n", header.join(",")).as_bytes())
+        .map_err(io(o.t_start))?;
+    let mut run = Run {
+        out,
+        summary: Summary {
+            stats: Stats::default(),
+            samples: 0,
+            projections: 0,
+            max_position_drift: 0.0,
+            max_velocity_drift: 0.0,
+            energy_start: 0.0,
+            energy_end: 0.0,
+            max_energy_drift: 0.0,
+            wall_time: Duration::ZERO,
+        },
+    };
+    let mut adaptive = match o.integrator {
+        Integrator::Rk4 { .. } => None,
+        Integrator::KuttaMerson(a) => Some(Adaptive::new(Embedded::KuttaMerson, a)),
+        Integrator::DormandPrince(a) => Some(Adaptive::new(Embedded::DormandPrince, a)),
+    };
+    let fixed_h = match o.integrator {
+        Integrator::Rk4 { step } => step,
+        _ => 0.0,
+    };
+    let all_free = SVector::<bool, NU>::repeat(true);
+    let mut y = initial;
+    let mut t = o.t_start;
+    let mut steps: u64 = 0;
+    let result = (|| -> Result<(), SimError> {
+        let mut k: u64 = 0;
+        loop {
+            // Sample at t.
+            let input = inputs(t, &y);
+            let d = solver
+                .derivatives(&y, &input)
+                .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+            let energy = solver.energy(&y).map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+            let c = solver
+                .constraints(&y.q)
+                .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+            let sample = Sample {
+                t,
+                state: &y,
+                derivatives: &d,
+                energy,
+                position_drift: c.residual.amax(),
+                velocity_drift: (c.jacobian * y.u).amax(),
+            };
+            let s = &mut run.summary;
+            if s.samples == 0 {
+                s.energy_start = energy;
+            }
+            s.samples += 1;
+            s.energy_end = energy;
+            s.max_energy_drift = s.max_energy_drift.max((energy - s.energy_start).abs());
+            s.max_position_drift = s.max_position_drift.max(sample.position_drift);
+            s.max_velocity_drift = s.max_velocity_drift.max(sample.velocity_drift);
+            run.row(&sample).map_err(io(t))?;
+            observe(&sample);
+            if t >= o.t_end {
+                return Ok(());
+            }
+            // Advance to the next output time.
+            k += 1;
+            let t_next = (o.t_start + k as f64 * o.output_interval).min(o.t_end);
+            while t < t_next {
+                t = match &mut adaptive {
+                    Some(a) => a
+                        .step(solver, t, &mut y, t_next, &mut inputs)
+                        .map_err(|e| fail(t, SimErrorKind::Step(e)))?,
+                    None => {
+                        // Equal steps of at most `fixed_h` that land on t_next
+                        // (a relative slack absorbs round-off in t).
+                        let n = libm::ceil((t_next - t) / fixed_h * (1.0 - 1e-9)).max(1.0);
+                        let h = (t_next - t) / n;
+                        fixed_step(solver, &RK4, t, &mut y, h, &mut inputs, &mut run.summary.stats)
+                            .map_err(|e| fail(t, SimErrorKind::Step(e)))?;
+                        if n <= 1.0 { t_next } else { t + h }
+                    }
+                };
+                if !y.is_finite() {
+                    return Err(fail(t, SimErrorKind::NonFiniteState));
+                }
+                steps += 1;
+                if o.projection.every > 0 && steps.is_multiple_of(o.projection.every as u64) && NC > 0 {
+                    let r = project_positions(
+                        solver,
+                        &mut y.q,
+                        &all_free,
+                        o.projection.weighting,
+                        &o.projection.newton,
+                    )
+                    .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                    if !r.converged {
+                        return Err(fail(
+                            t,
+                            SimErrorKind::NewtonFailed {
+                                residual: r.residual,
+                                iterations: r.iterations,
+                            },
+                        ));
+                    }
+                    project_velocities(solver, &mut y, &all_free, o.projection.weighting)
+                        .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                    run.summary.projections += 1;
+                    if let Some(a) = &mut adaptive {
+                        a.state_changed();
+                    }
+                }
+            }
+        }
+    })();
+    if let Some(a) = &adaptive {
+        run.summary.stats = a.stats;
+    }
+    run.summary.wall_time = started.elapsed();
+    let flushed = run.out.flush().map_err(io(t));
+    result?;
+    flushed?;
+    Ok(run.summary)
+}

@@ -1,0 +1,192 @@
+//! Loop closure: Newton projection of positions onto p(q) = 0, projection
+//! of speeds onto A_c(q) U = 0, and assembly of consistent initial states.
+
+use crate::State;
+use crate::linalg::solve_semidefinite;
+use crate::solver::{Solver, SolverError};
+use nalgebra::{SMatrix, SVector};
+
+/// Pivots below this fraction of the largest are dependent constraints.
+const RANK_TOL: f64 = 1e-12;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Converged when max |p_i| ≤ `tolerance` (m, rad).
+    pub tolerance: f64,
+    pub max_iterations: u32,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions {
+            tolerance: 1e-12,
+            max_iterations: 10,
+        }
+    }
+}
+
+/// The outcome of a position projection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonReport {
+    pub iterations: u32,
+    /// max |p_i| at the end.
+    pub residual: f64,
+    pub converged: bool,
+    /// Rank of the constraint rows at the last iterate.
+    pub rank: usize,
+}
+
+/// How speeds are projected onto A_c U = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weighting {
+    /// The smallest change |ΔU|.
+    Euclidean,
+    /// The smallest change in kinetic energy ΔUᵀ M ΔU, using the solver's
+    /// M⁻¹A_cᵀ; falls back to `Euclidean` when the solver has none.
+    Mass,
+}
+
+/// A_c with the columns of held speeds zeroed: those speeds get no correction.
+fn masked<const NC: usize, const NU: usize>(
+    a: &SMatrix<f64, NC, NU>,
+    free: &SVector<bool, NU>,
+) -> SMatrix<f64, NC, NU> {
+    let mut m = *a;
+    for (j, f) in free.iter().enumerate() {
+        if !f {
+            m.column_mut(j).fill(0.0);
+        }
+    }
+    m
+}
+
+/// Gauss–Newton on p(q) = 0 with minimum-norm corrections in speed space:
+/// δU = −Y(AY)⁻¹p with A = A_c (the rate of p along U at closure) and Y = Aᵀ
+/// (Euclidean) or M⁻¹Aᵀ (mass metric: the correction of least kinetic
+/// energy), applied as q ← q + W(q) δU, then unit quaternions renormalized,
+/// so corrections move along the configuration manifold. Speeds with
+/// `free[i] = false` are held (e.g. the modal speeds, to close a loop with
+/// the joints alone). Bounded by `max_iterations`; never panics; a
+/// configuration without solution ends with `converged = false`.
+pub fn project_positions<
+    S,
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
+    solver: &S,
+    q: &mut SVector<f64, NQ>,
+    free: &SVector<bool, NU>,
+    weighting: Weighting,
+    options: &NewtonOptions,
+) -> Result<NewtonReport, SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let mut report = NewtonReport {
+        iterations: 0,
+        residual: 0.0,
+        converged: false,
+        rank: 0,
+    };
+    loop {
+        let c = solver.constraints(q)?;
+        report.residual = c.residual.amax();
+        if !report.residual.is_finite() {
+            return Err(SolverError::NonFiniteResult);
+        }
+        if report.residual <= options.tolerance {
+            report.converged = true;
+            return Ok(report);
+        }
+        if report.iterations >= options.max_iterations {
+            return Ok(report);
+        }
+        let a = masked(&c.jacobian, free);
+        let y = metric(solver, q, &a, free, weighting)?;
+        let (mu, rank) = solve_semidefinite(&(a * y), &c.residual, RANK_TOL);
+        report.rank = rank;
+        let du = -(y * mu);
+        let step = solver.rate_matrix(q)? * du;
+        let candidate = *q + step;
+        if !candidate.iter().all(|x| x.is_finite()) {
+            return Ok(report);
+        }
+        *q = candidate;
+        let mut s = State {
+            q: *q,
+            u: SVector::<f64, NU>::zeros(),
+        };
+        s.normalize_quaternions(solver.quaternions());
+        *q = s.q;
+        report.iterations += 1;
+    }
+}
+
+/// Y of the chosen metric: M⁻¹Aᵀ when asked for and available (and no speed
+/// is held), else the (masked) Aᵀ.
+fn metric<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    q: &SVector<f64, NQ>,
+    a: &SMatrix<f64, NC, NU>,
+    free: &SVector<bool, NU>,
+    weighting: Weighting,
+) -> Result<SMatrix<f64, NU, NC>, SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let response = match weighting {
+        Weighting::Mass if free.iter().all(|f| *f) => solver.constraint_response(q)?,
+        _ => None,
+    };
+    Ok(response.unwrap_or_else(|| a.transpose()))
+}
+
+/// Projects U onto A_c(q) U = 0 (minimum change in the chosen metric, held
+/// speeds unchanged); returns max |A_c U| afterwards.
+pub fn project_velocities<
+    S,
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
+    solver: &S,
+    state: &mut State<NQ, NU>,
+    free: &SVector<bool, NU>,
+    weighting: Weighting,
+) -> Result<f64, SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let c = solver.constraints(&state.q)?;
+    let a = masked(&c.jacobian, free);
+    // ΔU = −Y (A Y)⁻¹ A U with Y = M⁻¹Aᵀ (mass metric) or Aᵀ.
+    let y = metric(solver, &state.q, &a, free, weighting)?;
+    // The held speeds still contribute to A_c U; only the free ones change.
+    let (mu, _) = solve_semidefinite(&(a * y), &(c.jacobian * state.u), RANK_TOL);
+    state.u -= y * mu;
+    Ok((c.jacobian * state.u).amax())
+}
+
+/// Consistent initial conditions from an approximate state: positions by
+/// [`project_positions`], then speeds by [`project_velocities`], in the
+/// given metric, holding the speeds (and the coordinates they drive) marked
+/// `false` in `free`, e.g. a crank angle the user set.
+pub fn assemble<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    state: &mut State<NQ, NU>,
+    free: &SVector<bool, NU>,
+    weighting: Weighting,
+    options: &NewtonOptions,
+) -> Result<(NewtonReport, f64), SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let report = project_positions(solver, &mut state.q, free, weighting, options)?;
+    let velocity = project_velocities(solver, state, free, weighting)?;
+    Ok((report, velocity))
+}

@@ -1,0 +1,101 @@
+//! The interface between a solver (generated, or the reference through an
+//! adapter) and the integrators, projections and driver.
+
+use crate::State;
+use nalgebra::{SMatrix, SVector};
+
+/// Why a solver could not evaluate. Copyable and allocation-free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverError {
+    /// A coordinate, speed or input is NaN or infinite.
+    NonFiniteState,
+    /// The mass matrix (or articulated inertia) is not positive definite.
+    SingularMassMatrix,
+    /// A quaternion is zero and gives no orientation.
+    ZeroQuaternion,
+    /// A point-to-point spring has zero length.
+    DegenerateSpring,
+    /// The equations produced a non-finite result.
+    NonFiniteResult,
+}
+
+impl core::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            SolverError::NonFiniteState => "the state or an input is not finite",
+            SolverError::SingularMassMatrix => "the mass matrix is not positive definite",
+            SolverError::ZeroQuaternion => "a quaternion is zero",
+            SolverError::DegenerateSpring => "a spring has zero length",
+            SolverError::NonFiniteResult => "the equations gave a non-finite result",
+        })
+    }
+}
+
+/// Inputs of one evaluation: actuator and load values (the mechanism's input
+/// order), and the accelerations u̇ of the prescribed speeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs<const NI: usize, const NP: usize> {
+    pub loads: SVector<f64, NI>,
+    pub prescribed: SVector<f64, NP>,
+}
+
+impl<const NI: usize, const NP: usize> Inputs<NI, NP> {
+    pub fn zeros() -> Self {
+        Inputs {
+            loads: SVector::zeros(),
+            prescribed: SVector::zeros(),
+        }
+    }
+}
+
+/// One evaluation's outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derivatives<const NQ: usize, const NU: usize, const NC: usize, const NP: usize> {
+    /// (q̇, U̇).
+    pub rate: State<NQ, NU>,
+    /// Loop constraint forces, per loop in its own frame and units.
+    pub lambda: SVector<f64, NC>,
+    /// Loads that hold the prescribed dofs.
+    pub prescribed_loads: SVector<f64, NP>,
+}
+
+/// The position constraints p(q) and the velocity-constraint matrix A_c(q).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constraints<const NC: usize, const NU: usize> {
+    pub residual: SVector<f64, NC>,
+    pub jacobian: SMatrix<f64, NC, NU>,
+}
+
+/// A forward-dynamics solver of one mechanism with NQ coordinates, NU
+/// speeds, NC constraint rows, NI inputs and NP prescribed speeds.
+///
+/// All sizes are compile-time constants, so integrators and projections on
+/// top of it allocate nothing.
+pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize> {
+    /// Offsets in q of the unit quaternions `[w, x, y, z]`.
+    fn quaternions(&self) -> &[usize];
+
+    /// q̇ = W(q) U and U̇, λ and the prescribed-dof loads.
+    fn derivatives(
+        &self,
+        state: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+    ) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError>;
+
+    /// W(q), the map from speeds to coordinate rates (q̇ = W U).
+    fn rate_matrix(&self, q: &SVector<f64, NQ>) -> Result<SMatrix<f64, NQ, NU>, SolverError>;
+
+    /// p(q) and A_c(q).
+    fn constraints(&self, q: &SVector<f64, NQ>) -> Result<Constraints<NC, NU>, SolverError>;
+
+    /// M(q)⁻¹ A_c(q)ᵀ, the response of U̇ to unit constraint forces, when the
+    /// solver has it (the recursive algorithm gets it from its λ
+    /// coefficients); it enables the mass-weighted velocity projection.
+    fn constraint_response(&self, q: &SVector<f64, NQ>) -> Result<Option<SMatrix<f64, NU, NC>>, SolverError> {
+        let _ = q;
+        Ok(None)
+    }
+
+    /// Total energy (J), for drift monitoring.
+    fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError>;
+}

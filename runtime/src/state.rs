@@ -1,0 +1,65 @@
+//! The integrated state: coordinates q and speeds U.
+
+use nalgebra::SVector;
+
+/// Coordinates q (quaternions included) and generalized speeds U. Also
+/// used for state rates (q̇, U̇), which have the same shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<const NQ: usize, const NU: usize> {
+    pub q: SVector<f64, NQ>,
+    pub u: SVector<f64, NU>,
+}
+
+impl<const NQ: usize, const NU: usize> State<NQ, NU> {
+    pub fn zeros() -> Self {
+        State {
+            q: SVector::zeros(),
+            u: SVector::zeros(),
+        }
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.q.iter().chain(self.u.iter()).all(|x| x.is_finite())
+    }
+
+    /// self + a · rate.
+    pub fn add_scaled(&self, a: f64, rate: &State<NQ, NU>) -> Self {
+        State {
+            q: self.q + rate.q * a,
+            u: self.u + rate.u * a,
+        }
+    }
+
+    /// Rescales each unit quaternion `[w, x, y, z]` starting at the given
+    /// offsets to unit length; a zero quaternion is left as it is (the
+    /// solver reports it).
+    pub fn normalize_quaternions(&mut self, offsets: &[usize]) {
+        for &at in offsets {
+            if at + 4 > NQ {
+                continue;
+            }
+            let n = libm::sqrt((0..4).map(|i| self.q[at + i] * self.q[at + i]).sum::<f64>());
+            if n > 0.0 && n.is_finite() {
+                for i in 0..4 {
+                    self.q[at + i] /= n;
+                }
+            }
+        }
+    }
+
+    /// Weighted RMS of `err` (Hairer's error norm): each component scaled by
+    /// atol + rtol · max(|self|, |other|).
+    pub fn error_norm(&self, other: &Self, err: &Self, rtol: f64, atol: f64) -> f64 {
+        let pairs = self.q.iter().zip(other.q.iter()).zip(err.q.iter());
+        let pairs = pairs.chain(self.u.iter().zip(other.u.iter()).zip(err.u.iter()));
+        let sum: f64 = pairs
+            .map(|((a, b), e)| {
+                let scale = atol + rtol * libm::fmax(libm::fabs(*a), libm::fabs(*b));
+                let r = e / scale;
+                r * r
+            })
+            .sum();
+        let n = (NQ + NU).max(1) as f64;
+        libm::sqrt(sum / n)
+    }
+}

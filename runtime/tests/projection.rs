@@ -1,0 +1,208 @@
+//! Newton loop closure, velocity projection and assembly, on the reference
+//! solver of real closed chains and on hand-written constraints.
+
+mod common;
+
+use common::{Circle, TwoCircles};
+use flexloop_reference::{FixedSize, Reference};
+use flexloop_runtime::{
+    NewtonOptions, Solver, State, Weighting, assemble, project_positions, project_velocities,
+};
+use nalgebra::{DMatrix, DVector, SVector, Vector2};
+use std::path::Path;
+
+fn reference(path: &str) -> Reference {
+    Reference::new(flexloop_model::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)).unwrap())
+}
+
+/// xorshift64*.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, a: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        a * (2.0 * x - 1.0)
+    }
+}
+
+fn initial<const NQ: usize, const NU: usize>(r: &Reference) -> State<NQ, NU> {
+    let s = r.initial_state();
+    State {
+        q: SVector::from_column_slice(s.q.as_slice()),
+        u: SVector::from_column_slice(s.u.as_slice()),
+    }
+}
+
+/// Closes a mechanism from its file state, then checks that 1e-3
+/// perturbations of every coordinate close again to 1e-12 in ≤ 5 Newton
+/// iterations (the quadratic convergence of an exact Jacobian at closure).
+fn closes<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    path: &str,
+    seed: u64,
+    max_iterations: u32,
+) {
+    let solver = FixedSize::<NQ, NU, NC, NI, NP>::new(reference(path)).unwrap();
+    // Close with the joints: hold the modal speeds (a minimum-norm step in
+    // all speeds would bend the flexible links instead, where the efficient
+    // velocity field is the rate of p only to O(q)).
+    let mut free = SVector::<bool, NU>::repeat(true);
+    for s in &solver.reference().plan().layout.bodies {
+        for i in s.modal_speeds.clone() {
+            free[i] = false;
+        }
+    }
+    let mut closed = initial::<NQ, NU>(solver.reference()).q;
+    let far = NewtonOptions {
+        tolerance: 1e-13,
+        max_iterations: 100,
+    };
+    let r = project_positions(&solver, &mut closed, &free, Weighting::Euclidean, &far).unwrap();
+    assert!(r.converged, "{path}: assembly from the file state: {r:?}");
+    let opts = NewtonOptions {
+        tolerance: 1e-12,
+        max_iterations: 10,
+    };
+    let mut rng = Rng(seed);
+    for trial in 0..10 {
+        let mut q = closed.map(|x| x + rng.uniform(1e-3));
+        let mut s = State::<NQ, NU> {
+            q,
+            u: SVector::zeros(),
+        };
+        s.normalize_quaternions(solver.quaternions());
+        q = s.q;
+        let start = solver.constraints(&q).unwrap().residual.amax();
+        let r = project_positions(&solver, &mut q, &free, Weighting::Euclidean, &opts).unwrap();
+        assert!(
+            r.converged && r.residual <= 1e-12,
+            "{path} trial {trial}: {r:?} from {start:e}"
+        );
+        assert!(
+            r.iterations <= max_iterations,
+            "{path} trial {trial}: {r:?} from {start:e}"
+        );
+    }
+}
+
+#[test]
+fn newton_closes_perturbed_loops_of_every_kind() {
+    closes::<3, 3, 2, 1, 0>("mechanisms/four_bar.toml", 1, 5);
+    closes::<3, 3, 2, 1, 0>("mechanisms/slider_crank.toml", 2, 5);
+    closes::<20, 17, 3, 16, 1>("reference/tests/data/zoo_rigid.toml", 3, 5);
+    closes::<12, 9, 3, 0, 0>("reference/tests/data/loop_spherical.toml", 4, 5);
+    closes::<12, 9, 5, 0, 0>("reference/tests/data/loop_revolute.toml", 5, 5);
+    closes::<12, 9, 4, 0, 0>("reference/tests/data/loop_hooke.toml", 6, 5);
+    closes::<12, 9, 6, 0, 0>("reference/tests/data/loop_weld.toml", 7, 5);
+    closes::<12, 9, 4, 0, 0>("reference/tests/data/loop_components.toml", 8, 5);
+    // Flexible links, closed by the joints (modal coordinates perturbed but held).
+    closes::<18, 15, 3, 0, 0>("reference/tests/data/loop_spherical_flexible.toml", 9, 5);
+    closes::<18, 15, 6, 0, 0>("reference/tests/data/loop_weld_flexible.toml", 10, 5);
+}
+
+#[test]
+fn newton_reports_a_loop_that_cannot_close() {
+    // Move the four-bar's rocker pivot 10 m away: no configuration closes.
+    let mut model =
+        flexloop_model::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/four_bar.toml"))
+            .unwrap();
+    model.ground[1].position.x = 10.0;
+    let solver = FixedSize::<3, 3, 2, 1, 0>::new(Reference::new(model)).unwrap();
+    let mut q = initial::<3, 3>(solver.reference()).q;
+    let opts = NewtonOptions {
+        tolerance: 1e-12,
+        max_iterations: 20,
+    };
+    let r = project_positions(
+        &solver,
+        &mut q,
+        &SVector::repeat(true),
+        Weighting::Euclidean,
+        &opts,
+    )
+    .unwrap();
+    assert!(!r.converged && r.iterations == 20 && r.residual > 1.0, "{r:?}");
+    assert!(q.iter().all(|x| x.is_finite()));
+    // Two circles 5 apart with radius 1 have no common point either.
+    let two = TwoCircles(Circle {
+        radius: 1.0,
+        second_circle: true,
+        gravity: 0.0,
+    });
+    let mut q = Vector2::new(1.0, 0.3);
+    let r = project_positions(&two, &mut q, &SVector::repeat(true), Weighting::Euclidean, &opts).unwrap();
+    assert!(!r.converged && r.residual > 0.5, "{r:?}");
+}
+
+#[test]
+fn velocity_projection_in_both_metrics() {
+    let solver =
+        FixedSize::<20, 17, 3, 16, 1>::new(reference("reference/tests/data/zoo_rigid.toml")).unwrap();
+    let free = SVector::<bool, 17>::repeat(true);
+    let mut s = initial::<20, 17>(solver.reference());
+    project_positions(
+        &solver,
+        &mut s.q,
+        &free,
+        Weighting::Euclidean,
+        &NewtonOptions {
+            tolerance: 1e-13,
+            max_iterations: 100,
+        },
+    )
+    .unwrap();
+    let mut rng = Rng(11);
+    s.u = SVector::from_fn(|_, _| rng.uniform(1.0));
+    let c = solver.constraints(&s.q).unwrap();
+    // Closed form of the mass-metric projection: ΔU = −M⁻¹Aᵀ(AM⁻¹Aᵀ)⁻¹AU.
+    let r = solver.reference();
+    let qd = DVector::from_column_slice(s.q.as_slice());
+    let m = r.mass_matrix(&qd).unwrap();
+    let a = DMatrix::from_column_slice(3, 17, c.jacobian.as_slice());
+    let u = DVector::from_column_slice(s.u.as_slice());
+    let y = m.cholesky().unwrap().solve(&a.transpose());
+    let expect = &u - &y * (&a * &y).lu().solve(&(&a * &u)).unwrap();
+    let mut weighted = s;
+    let residual = project_velocities(&solver, &mut weighted, &free, Weighting::Mass).unwrap();
+    assert!(residual < 1e-13, "{residual:e}");
+    let got = DVector::from_column_slice(weighted.u.as_slice());
+    assert!(
+        (&got - &expect).amax() < 1e-12 * expect.amax(),
+        "{}",
+        (&got - &expect).amax()
+    );
+    // Euclidean: ΔU = −Aᵀ(AAᵀ)⁻¹AU, the smallest change.
+    let expect = &u - a.transpose() * (&a * a.transpose()).lu().solve(&(&a * &u)).unwrap();
+    let mut plain = s;
+    project_velocities(&solver, &mut plain, &free, Weighting::Euclidean).unwrap();
+    let d = (DVector::from_column_slice(plain.u.as_slice()) - &expect).amax();
+    assert!(d < 1e-12, "{d:e} {} {}", plain.u, expect);
+}
+
+#[test]
+fn assembly_holds_the_coordinates_the_user_set() {
+    // Set the crank to 2 rad and ask for a consistent state keeping it.
+    let solver = FixedSize::<3, 3, 2, 1, 0>::new(reference("mechanisms/four_bar.toml")).unwrap();
+    let mut s = initial::<3, 3>(solver.reference());
+    s.q[0] = 2.0;
+    s.u = SVector::from([1.5, 0.0, 0.0]);
+    let free = SVector::from([false, true, true]);
+    let (report, velocity) = assemble(
+        &solver,
+        &mut s,
+        &free,
+        Weighting::Euclidean,
+        &NewtonOptions {
+            tolerance: 1e-12,
+            max_iterations: 20,
+        },
+    )
+    .unwrap();
+    assert!(report.converged, "{report:?}");
+    assert_eq!((s.q[0], s.u[0]), (2.0, 1.5));
+    assert!(velocity < 1e-12, "{velocity:e}");
+    // The assembled state satisfies both levels of closure.
+    let c = solver.constraints(&s.q).unwrap();
+    assert!(c.residual.amax() <= 1e-12 && (c.jacobian * s.u).amax() < 1e-12);
+}
