@@ -1,4 +1,7 @@
 //! flexloop code generator: validated model → unrolled Rust source of the
-//! recursive algorithm (DESIGN §1, §4). The emitters land with issue #5; the
-//! crate exists now so that the workspace layout of DESIGN §1 is in place.
+//! recursive algorithm in efficient variables (DESIGN §1, §4).
 #![forbid(unsafe_code)]
+
+pub mod algorithm;
+pub mod emit;
+pub mod eval;

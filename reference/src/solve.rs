@@ -2,10 +2,10 @@
 //! prescribed dofs), A_c U̇ = −Ȧ_c U, solved densely.
 
 use crate::error::Error;
-use nalgebra::{DMatrix, DVector, SVD};
+use nalgebra::{DMatrix, DVector};
 
-/// Relative singular-value threshold below which a constraint direction is
-/// taken as dependent on the others.
+/// Relative pivot threshold below which a constraint direction is taken as
+/// dependent on the others.
 const RANK_TOL: f64 = 1e-10;
 
 pub struct Solution {
@@ -22,8 +22,11 @@ pub struct Solution {
 /// speed), H the directions their multipliers act along (A_c again, then
 /// the relative-rate rows of the prescribed dofs). With M = LLᵀ (Cholesky),
 /// U̇ = M⁻¹(F + Hᵀμ) and (G M⁻¹ Hᵀ) μ = b − G M⁻¹ F. That small system is
-/// solved by SVD: redundant constraints give a zero singular value, and the
-/// minimum-norm μ (with the rank reported) still gives the unique U̇.
+/// solved by Gaussian elimination with complete pivoting, which reveals its
+/// rank: redundant constraints leave pivots at round-off level, their
+/// multipliers are set to zero, and U̇ is still the unique solution.
+/// (nalgebra's SVD was tried first and loses accuracy on some of these
+/// well-conditioned matrices; see its issue #1172.)
 pub fn solve(
     m: &DMatrix<f64>,
     f: &DVector<f64>,
@@ -33,8 +36,7 @@ pub fn solve(
 ) -> Result<Solution, Error> {
     let chol = m.clone().cholesky().ok_or(Error::SingularMassMatrix)?;
     let minv_f = chol.solve(f);
-    let rows = g.nrows();
-    if rows == 0 {
+    if g.nrows() == 0 {
         return finite(Solution {
             udot: minv_f,
             multipliers: DVector::zeros(0),
@@ -47,15 +49,65 @@ pub fn solve(
     if s.iter().chain(rhs.iter()).any(|x| !x.is_finite()) {
         return Err(Error::NonFiniteResult);
     }
-    let svd = SVD::try_new(s, true, true, f64::EPSILON, 1000 + 100 * rows).ok_or(Error::NonFiniteResult)?;
-    let tol = RANK_TOL * svd.singular_values.max();
-    let rank = svd.rank(tol);
-    let mu = svd.solve(&rhs, tol).map_err(|_| Error::NonFiniteResult)?;
+    let (mu, rank) = complete_pivoting(s, rhs);
     finite(Solution {
         udot: minv_f + minv_ht * &mu,
         multipliers: mu,
         rank,
     })
+}
+
+/// x with S x = r by Gaussian elimination with complete pivoting; pivots
+/// below RANK_TOL times the first end the elimination (the remaining
+/// unknowns are zero). Returns x and the rank.
+fn complete_pivoting(mut s: DMatrix<f64>, mut r: DVector<f64>) -> (DVector<f64>, usize) {
+    let n = s.nrows();
+    let mut cols: Vec<usize> = (0..n).collect();
+    let mut rank = 0;
+    let mut first = 0.0;
+    for k in 0..n {
+        let (mut pi, mut pj, mut best) = (k, k, 0.0);
+        for i in k..n {
+            for j in k..n {
+                if s[(i, j)].abs() > best {
+                    (pi, pj, best) = (i, j, s[(i, j)].abs());
+                }
+            }
+        }
+        if k == 0 {
+            first = best;
+        }
+        if best <= RANK_TOL * first || best == 0.0 {
+            break;
+        }
+        s.swap_rows(k, pi);
+        r.swap_rows(k, pi);
+        s.swap_columns(k, pj);
+        cols.swap(k, pj);
+        for i in k + 1..n {
+            let f = s[(i, k)] / s[(k, k)];
+            if f != 0.0 {
+                for j in k..n {
+                    s[(i, j)] -= f * s[(k, j)];
+                }
+                r[i] -= f * r[k];
+            }
+        }
+        rank = k + 1;
+    }
+    let mut y = DVector::zeros(n);
+    for i in (0..rank).rev() {
+        let mut v = r[i];
+        for j in i + 1..rank {
+            v -= s[(i, j)] * y[j];
+        }
+        y[i] = v / s[(i, i)];
+    }
+    let mut x = DVector::zeros(n);
+    for (k, &c) in cols.iter().enumerate() {
+        x[c] = y[k];
+    }
+    (x, rank)
 }
 
 fn finite(s: Solution) -> Result<Solution, Error> {

@@ -17,6 +17,8 @@ pub enum SolverError {
     DegenerateSpring,
     /// The equations produced a non-finite result.
     NonFiniteResult,
+    /// The loop constraints are redundant or singular at this configuration.
+    SingularConstraints,
 }
 
 impl core::fmt::Display for SolverError {
@@ -27,6 +29,9 @@ impl core::fmt::Display for SolverError {
             SolverError::ZeroQuaternion => "a quaternion is zero",
             SolverError::DegenerateSpring => "a spring has zero length",
             SolverError::NonFiniteResult => "the equations gave a non-finite result",
+            SolverError::SingularConstraints => {
+                "the loop constraints are redundant or singular at this configuration"
+            }
         })
     }
 }

@@ -1,0 +1,934 @@
+//! The emitter: every value the algorithm computes is created here, once,
+//! as both a Rust expression bound to a name in the generated code and a
+//! numeric value (its "shadow", computed on the spot).
+//!
+//! Values know their structure: exact zeros and identities are never
+//! multiplied or added, and products of constants are folded at generation
+//! time. Products of a constant with a variable expand element-wise when the
+//! constant has zero or ±1 entries, so only the nonzero products are emitted
+//! and counted. With `specialize` off (the ablation build) every constant is
+//! materialized as a variable and all of that is lost, while the emitted
+//! solver computes the same numbers.
+//!
+//! Each emitted operation adds its floating-point operation count to the
+//! current pass.
+
+mod tokens;
+
+pub use tokens::{matrix_type, number};
+
+use nalgebra::DMatrix;
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+use std::collections::{BTreeMap, HashMap, HashSet};
+
+/// The structure of a value, known at generation time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Kind {
+    Zero,
+    Identity,
+    /// A constant item (index into the constant table).
+    Const(usize),
+    /// A named variable bound in pass `pass`.
+    Var {
+        name: String,
+        pass: usize,
+    },
+}
+
+/// A matrix value (1×1: a scalar `f64`) with its numeric shadow.
+#[derive(Clone, Debug)]
+pub struct Val {
+    pub rows: usize,
+    pub cols: usize,
+    pub kind: Kind,
+    pub num: DMatrix<f64>,
+}
+
+impl Val {
+    pub fn is_zero(&self) -> bool {
+        self.kind == Kind::Zero
+    }
+    pub fn is_scalar(&self) -> bool {
+        self.rows == 1 && self.cols == 1
+    }
+    fn is_known(&self) -> bool {
+        matches!(self.kind, Kind::Zero | Kind::Identity | Kind::Const(_))
+    }
+}
+
+/// Why an intrinsic can fail at run time; the generated code returns it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Failure {
+    SingularMassMatrix,
+    NonFiniteResult,
+    DegenerateSpring,
+    SingularConstraints,
+}
+
+impl Failure {
+    fn tokens(self) -> TokenStream {
+        match self {
+            Failure::SingularMassMatrix => quote!(SolverError::SingularMassMatrix),
+            Failure::NonFiniteResult => quote!(SolverError::NonFiniteResult),
+            Failure::DegenerateSpring => quote!(SolverError::DegenerateSpring),
+            Failure::SingularConstraints => quote!(SolverError::SingularConstraints),
+        }
+    }
+}
+
+pub enum Stmt {
+    Let {
+        name: String,
+        ty: TokenStream,
+        expr: TokenStream,
+    },
+    Raw(TokenStream),
+    Comment(String),
+}
+
+/// One generated function: its statements, the fields it exports to later
+/// passes, and its operation count.
+pub struct Pass {
+    /// Variable the pass's result is bound to in later passes.
+    pub var: &'static str,
+    pub struct_name: &'static str,
+    pub fn_name: &'static str,
+    pub stmts: Vec<Stmt>,
+    /// Fields read by later passes, with their types.
+    pub exports: BTreeMap<String, TokenStream>,
+    pub flops: u64,
+    /// Output vectors assembled by this pass (name, length).
+    pub outputs: Vec<(String, usize)>,
+}
+
+pub struct ConstItem {
+    pub name: String,
+    pub value: DMatrix<f64>,
+}
+
+pub struct Emitter {
+    pub specialize: bool,
+    pub passes: Vec<Pass>,
+    current: usize,
+    pub consts: Vec<ConstItem>,
+    const_index: HashMap<(usize, usize, Vec<u64>), usize>,
+    names: HashSet<(usize, String)>,
+    outputs: HashMap<String, DMatrix<f64>>,
+    /// The first run-time failure the numeric shadow met, if any.
+    pub failure: Option<Failure>,
+}
+
+/// The numeric shadow of a freshly created value of given size.
+fn zeros(r: usize, c: usize) -> DMatrix<f64> {
+    DMatrix::zeros(r, c)
+}
+
+impl Emitter {
+    pub fn new(specialize: bool) -> Self {
+        Emitter {
+            specialize,
+            passes: Vec::new(),
+            current: 0,
+            consts: Vec::new(),
+            const_index: HashMap::new(),
+            names: HashSet::new(),
+            outputs: HashMap::new(),
+            failure: None,
+        }
+    }
+
+    /// Starts a new pass; values bound from now on belong to it.
+    pub fn begin_pass(&mut self, var: &'static str, struct_name: &'static str, fn_name: &'static str) {
+        self.passes.push(Pass {
+            var,
+            struct_name,
+            fn_name,
+            stmts: Vec::new(),
+            exports: BTreeMap::new(),
+            flops: 0,
+            outputs: Vec::new(),
+        });
+        self.current = self.passes.len() - 1;
+    }
+
+    pub fn comment(&mut self, text: impl Into<String>) {
+        self.passes[self.current].stmts.push(Stmt::Comment(text.into()));
+    }
+
+    pub fn flops(&mut self, n: u64) {
+        self.passes[self.current].flops += n;
+    }
+
+    /// A name unique within the current pass, from a hint.
+    fn fresh(&mut self, hint: &str) -> String {
+        let base: String = hint
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let base = if base.is_empty() || base.starts_with(|c: char| c.is_ascii_digit()) {
+            format!("v_{base}")
+        } else {
+            base
+        };
+        let mut name = base.clone();
+        let mut i = 1;
+        while !self.names.insert((self.current, name.clone())) {
+            i += 1;
+            name = format!("{base}_{i}");
+        }
+        name
+    }
+
+    /// Binds `expr` (of the given size and shadow) to a fresh variable.
+    pub fn bind(
+        &mut self,
+        hint: &str,
+        rows: usize,
+        cols: usize,
+        expr: TokenStream,
+        num: DMatrix<f64>,
+        flops: u64,
+    ) -> Val {
+        let name = self.fresh(hint);
+        let ty = matrix_type(rows, cols);
+        self.passes[self.current].stmts.push(Stmt::Let {
+            name: name.clone(),
+            ty,
+            expr,
+        });
+        self.flops(flops);
+        Val {
+            rows,
+            cols,
+            kind: Kind::Var {
+                name,
+                pass: self.current,
+            },
+            num,
+        }
+    }
+
+    /// Gives a value a readable name in the generated code (a no-op for
+    /// constants, zeros and identities).
+    pub fn name(&mut self, hint: &str, v: Val) -> Val {
+        match &v.kind {
+            Kind::Var { .. } => {
+                let e = self.expr(&v);
+                self.bind(hint, v.rows, v.cols, e, v.num.clone(), 0)
+            }
+            _ => v,
+        }
+    }
+
+    /// The expression that denotes a value in the current pass.
+    pub fn expr(&mut self, v: &Val) -> TokenStream {
+        let (r, c) = (v.rows, v.cols);
+        match &v.kind {
+            Kind::Zero if v.is_scalar() => quote!(0.0),
+            Kind::Zero => {
+                let t = matrix_type(r, c);
+                quote!(<#t>::zeros())
+            }
+            Kind::Identity if v.is_scalar() => quote!(1.0),
+            Kind::Identity => {
+                let t = matrix_type(r, c);
+                quote!(<#t>::identity())
+            }
+            Kind::Const(_) if v.is_scalar() => number(v.num[(0, 0)]),
+            Kind::Const(i) => {
+                let n = format_ident!("{}", self.consts[*i].name);
+                quote!(#n)
+            }
+            Kind::Var { name, pass } => {
+                let n = format_ident!("{}", name);
+                if *pass == self.current {
+                    quote!(#n)
+                } else {
+                    let p = &mut self.passes[*pass];
+                    p.exports.insert(name.clone(), matrix_type(r, c));
+                    let var = format_ident!("{}", p.var);
+                    quote!(#var.#n)
+                }
+            }
+        }
+    }
+
+    /// A constant; zeros and identities are recognized. With `specialize`
+    /// off it is materialized as a variable.
+    pub fn constant(&mut self, hint: &str, value: DMatrix<f64>) -> Val {
+        let (r, c) = value.shape();
+        let kind = if value.iter().all(|x| *x == 0.0) {
+            Kind::Zero
+        } else if r == c && value == DMatrix::identity(r, c) {
+            Kind::Identity
+        } else {
+            let key = (r, c, value.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            let index = match self.const_index.get(&key) {
+                Some(i) => *i,
+                None => {
+                    let base: String = hint
+                        .chars()
+                        .map(|ch| {
+                            if ch.is_ascii_alphanumeric() {
+                                ch.to_ascii_uppercase()
+                            } else {
+                                '_'
+                            }
+                        })
+                        .collect();
+                    let mut name = base.clone();
+                    let mut k = 1;
+                    while self.consts.iter().any(|c| c.name == name) {
+                        k += 1;
+                        name = format!("{base}_{k}");
+                    }
+                    self.consts.push(ConstItem {
+                        name,
+                        value: value.clone(),
+                    });
+                    self.const_index.insert(key, self.consts.len() - 1);
+                    self.consts.len() - 1
+                }
+            };
+            Kind::Const(index)
+        };
+        let v = Val {
+            rows: r,
+            cols: c,
+            kind,
+            num: value,
+        };
+        if self.specialize || v.is_scalar() && !matches!(v.kind, Kind::Zero | Kind::Identity) {
+            return v;
+        }
+        // Ablation: the constant lives in a variable the optimizer may not see through.
+        let e = match &v.kind {
+            Kind::Const(i) => {
+                let n = format_ident!("{}", self.consts[*i].name);
+                quote!(#n)
+            }
+            _ => self.expr(&v),
+        };
+        self.bind(hint, r, c, e, v.num.clone(), 0)
+    }
+
+    pub fn scalar(&mut self, x: f64) -> Val {
+        self.constant("scalar", DMatrix::from_element(1, 1, x))
+    }
+
+    pub fn zero(&mut self, rows: usize, cols: usize) -> Val {
+        self.constant("zero", zeros(rows, cols))
+    }
+
+    pub fn identity(&mut self, n: usize) -> Val {
+        self.constant("identity", DMatrix::identity(n, n))
+    }
+
+    /// A value given by an expression the caller builds (state slices, inputs).
+    pub fn input(
+        &mut self,
+        hint: &str,
+        rows: usize,
+        cols: usize,
+        expr: TokenStream,
+        num: DMatrix<f64>,
+    ) -> Val {
+        self.bind(hint, rows, cols, expr, num, 0)
+    }
+
+    fn fold(&mut self, value: DMatrix<f64>) -> Val {
+        self.constant("k", value)
+    }
+
+    /// a · b; a 1×1 factor on either side scales the other.
+    pub fn mul(&mut self, a: &Val, b: &Val) -> Val {
+        if a.is_scalar() != b.is_scalar() {
+            return self.scale(a, b);
+        }
+        assert_eq!(a.cols, b.rows, "inner dimensions");
+        let (r, c, k) = (a.rows, b.cols, a.cols);
+        let num = &a.num * &b.num;
+        if a.is_zero() || b.is_zero() {
+            return Val {
+                rows: r,
+                cols: c,
+                kind: Kind::Zero,
+                num: zeros(r, c),
+            };
+        }
+        if a.kind == Kind::Identity {
+            return b.clone();
+        }
+        if b.kind == Kind::Identity {
+            return a.clone();
+        }
+        if a.is_known() && b.is_known() {
+            return self.fold(num);
+        }
+        if a.is_scalar() {
+            return self.scale(a, b);
+        }
+        if let Some(v) = self.structured_product(a, b, &num) {
+            return v;
+        }
+        let (ae, be) = (self.expr(a), self.expr(b));
+        let flops = (r * c * (2 * k - 1)) as u64;
+        let expr = if r == 1 && c == 1 {
+            quote!((#ae * #be)[(0, 0)])
+        } else {
+            quote!(#ae * #be)
+        };
+        self.bind("t", r, c, expr, num, flops)
+    }
+
+    /// A product with a scalar factor (either side).
+    fn scale(&mut self, a: &Val, b: &Val) -> Val {
+        let (s, m) = if a.is_scalar() { (a, b) } else { (b, a) };
+        let num = &m.num * s.num[(0, 0)];
+        if s.is_zero() || m.is_zero() {
+            return Val {
+                rows: m.rows,
+                cols: m.cols,
+                kind: Kind::Zero,
+                num: zeros(m.rows, m.cols),
+            };
+        }
+        if s.is_known() && m.is_known() {
+            return self.fold(num);
+        }
+        if s.is_known() {
+            let x = s.num[(0, 0)];
+            if x == 1.0 {
+                return m.clone();
+            }
+            if x == -1.0 {
+                return self.neg(m);
+            }
+        }
+        if let (Kind::Var { .. }, Kind::Const(_) | Kind::Identity) = (&s.kind, &m.kind) {
+            if !m.is_scalar() {
+                return self.scaled_constant(s, m, num);
+            }
+        }
+        let (se, me) = (self.expr(s), self.expr(m));
+        self.bind(
+            "t",
+            m.rows,
+            m.cols,
+            quote!(#me * #se),
+            num,
+            (m.rows * m.cols) as u64,
+        )
+    }
+
+    /// s · K for a variable scalar s and a constant matrix K, skipping zero
+    /// entries and multiplications by ±1.
+    fn scaled_constant(&mut self, s: &Val, m: &Val, num: DMatrix<f64>) -> Val {
+        let se = self.expr(s);
+        let mut flops = 0u64;
+        let mut cells = Vec::with_capacity(m.rows * m.cols);
+        for i in 0..m.rows {
+            for j in 0..m.cols {
+                let x = m.num[(i, j)];
+                cells.push(if x == 0.0 {
+                    quote!(0.0)
+                } else if x == 1.0 {
+                    quote!(#se)
+                } else if x == -1.0 {
+                    quote!(-#se)
+                } else {
+                    flops += 1;
+                    let lit = number(x);
+                    quote!(#lit * #se)
+                });
+            }
+        }
+        let t = matrix_type(m.rows, m.cols);
+        self.bind(
+            "t",
+            m.rows,
+            m.cols,
+            quote!(<#t>::from_row_slice(&[#(#cells),*])),
+            num,
+            flops,
+        )
+    }
+
+    /// Const × Var or Var × Const written out entry by entry, skipping zero
+    /// coefficients and multiplications by ±1, when that saves operations.
+    fn structured_product(&mut self, a: &Val, b: &Val, num: &DMatrix<f64>) -> Option<Val> {
+        let (r, c, k) = (a.rows, b.cols, a.cols);
+        let (konst, left) = match (&a.kind, &b.kind) {
+            (Kind::Const(_), Kind::Var { .. }) => (&a.num, true),
+            (Kind::Var { .. }, Kind::Const(_)) => (&b.num, false),
+            _ => return None,
+        };
+        let coef = |i: usize, j: usize, t: usize| if left { konst[(i, t)] } else { konst[(t, j)] };
+        let mut flops = 0u64;
+        for i in 0..r {
+            for j in 0..c {
+                let terms: Vec<f64> = (0..k).map(|t| coef(i, j, t)).filter(|x| *x != 0.0).collect();
+                flops += terms.iter().filter(|x| x.abs() != 1.0).count() as u64
+                    + terms.len().saturating_sub(1) as u64;
+            }
+        }
+        let dense = (r * c * (2 * k - 1)) as u64;
+        if flops * 10 > dense * 9 {
+            return None;
+        }
+        let var = if left { b } else { a };
+        let ve = self.expr(var);
+        let entry = |x: usize, y: usize| -> TokenStream {
+            let (x, y) = (
+                proc_macro2::Literal::usize_unsuffixed(x),
+                proc_macro2::Literal::usize_unsuffixed(y),
+            );
+            if var.cols == 1 {
+                quote!(#ve[#x])
+            } else if var.rows == 1 {
+                quote!(#ve[(0, #y)])
+            } else {
+                quote!(#ve[(#x, #y)])
+            }
+        };
+        let mut cells = Vec::with_capacity(r * c);
+        for i in 0..r {
+            for j in 0..c {
+                let mut e: Option<TokenStream> = None;
+                for t in 0..k {
+                    let x = coef(i, j, t);
+                    if x == 0.0 {
+                        continue;
+                    }
+                    let v = if left { entry(t, j) } else { entry(i, t) };
+                    let (neg, term) = if x == 1.0 {
+                        (false, v)
+                    } else if x == -1.0 {
+                        (true, v)
+                    } else {
+                        let lit = number(x.abs());
+                        (x < 0.0, quote!(#lit * #v))
+                    };
+                    e = Some(match (e, neg) {
+                        (None, false) => term,
+                        (None, true) => quote!(-#term),
+                        (Some(p), false) => quote!(#p + #term),
+                        (Some(p), true) => quote!(#p - #term),
+                    });
+                }
+                cells.push(e.unwrap_or_else(|| quote!(0.0)));
+            }
+        }
+        let expr = if r == 1 && c == 1 {
+            cells.pop().unwrap_or_else(|| quote!(0.0))
+        } else {
+            let t = matrix_type(r, c);
+            quote!(<#t>::from_row_slice(&[#(#cells),*]))
+        };
+        Some(self.bind("t", r, c, expr, num.clone(), flops))
+    }
+
+    fn combine(&mut self, a: &Val, b: &Val, sign: f64) -> Val {
+        assert_eq!((a.rows, a.cols), (b.rows, b.cols), "shapes");
+        let num = &a.num + &b.num * sign;
+        if b.is_zero() {
+            return a.clone();
+        }
+        if a.is_zero() {
+            return if sign > 0.0 { b.clone() } else { self.neg(b) };
+        }
+        if a.is_known() && b.is_known() {
+            return self.fold(num);
+        }
+        let (ae, be) = (self.expr(a), self.expr(b));
+        let expr = if sign > 0.0 {
+            quote!(#ae + #be)
+        } else {
+            quote!(#ae - #be)
+        };
+        self.bind("t", a.rows, a.cols, expr, num, (a.rows * a.cols) as u64)
+    }
+
+    pub fn add(&mut self, a: &Val, b: &Val) -> Val {
+        self.combine(a, b, 1.0)
+    }
+
+    pub fn sub(&mut self, a: &Val, b: &Val) -> Val {
+        self.combine(a, b, -1.0)
+    }
+
+    pub fn neg(&mut self, a: &Val) -> Val {
+        let num = -&a.num;
+        if a.is_zero() {
+            return a.clone();
+        }
+        if a.is_known() {
+            return self.fold(num);
+        }
+        let e = self.expr(a);
+        self.bind("t", a.rows, a.cols, quote!(-#e), num, (a.rows * a.cols) as u64)
+    }
+
+    pub fn transpose(&mut self, a: &Val) -> Val {
+        let num = a.num.transpose();
+        match a.kind {
+            Kind::Zero => Val {
+                rows: a.cols,
+                cols: a.rows,
+                kind: Kind::Zero,
+                num,
+            },
+            Kind::Identity => a.clone(),
+            Kind::Const(_) => self.fold(num),
+            Kind::Var { .. } if a.is_scalar() => a.clone(),
+            Kind::Var { .. } => {
+                let e = self.expr(a);
+                self.bind("t", a.cols, a.rows, quote!(#e.transpose()), num, 0)
+            }
+        }
+    }
+
+    /// a × b for 3-vectors.
+    pub fn cross(&mut self, a: &Val, b: &Val) -> Val {
+        assert_eq!((a.rows, a.cols, b.rows, b.cols), (3, 1, 3, 1));
+        let (x, y) = (&a.num, &b.num);
+        let num = DMatrix::from_column_slice(
+            3,
+            1,
+            &[
+                x[1] * y[2] - x[2] * y[1],
+                x[2] * y[0] - x[0] * y[2],
+                x[0] * y[1] - x[1] * y[0],
+            ],
+        );
+        if a.is_zero() || b.is_zero() {
+            return Val {
+                rows: 3,
+                cols: 1,
+                kind: Kind::Zero,
+                num,
+            };
+        }
+        if a.is_known() && b.is_known() {
+            return self.fold(num);
+        }
+        if a.is_known() {
+            let m = self.skew_const(&a.num);
+            return self.mul(&m, b);
+        }
+        if b.is_known() {
+            let m = self.skew_const(&b.num);
+            let m = self.neg(&m);
+            return self.mul(&m, a);
+        }
+        let (ae, be) = (self.expr(a), self.expr(b));
+        self.bind("t", 3, 1, quote!(#ae.cross(&#be)), num, 9)
+    }
+
+    fn skew_const(&mut self, v: &DMatrix<f64>) -> Val {
+        let s = DMatrix::from_row_slice(3, 3, &[0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0]);
+        self.fold(s)
+    }
+
+    /// The skew-symmetric matrix ṽ of a 3-vector.
+    pub fn skew(&mut self, v: &Val) -> Val {
+        if v.is_known() {
+            return self.skew_const(&v.num);
+        }
+        let n = &v.num;
+        let num = DMatrix::from_row_slice(3, 3, &[0.0, -n[2], n[1], n[2], 0.0, -n[0], -n[1], n[0], 0.0]);
+        let e = self.expr(v);
+        self.bind("t", 3, 3, quote!(#e.cross_matrix()), num, 0)
+    }
+
+    /// aᵀ b for vectors of equal length, a scalar.
+    pub fn dot(&mut self, a: &Val, b: &Val) -> Val {
+        let at = self.transpose(a);
+        self.mul(&at, b)
+    }
+
+    /// The `rows × cols` block of `a` at (`r0`, `c0`).
+    pub fn block(&mut self, a: &Val, r0: usize, c0: usize, rows: usize, cols: usize) -> Val {
+        let num = a.num.view((r0, c0), (rows, cols)).into_owned();
+        if rows == a.rows && cols == a.cols {
+            return a.clone();
+        }
+        if a.is_known() {
+            return self.fold(num);
+        }
+        let e = self.expr(a);
+        let (rl, cl) = (
+            proc_macro2::Literal::usize_unsuffixed(r0),
+            proc_macro2::Literal::usize_unsuffixed(c0),
+        );
+        let expr = if rows == 1 && cols == 1 {
+            if a.cols == 1 {
+                quote!(#e[#rl])
+            } else {
+                quote!(#e[(#rl, #cl)])
+            }
+        } else {
+            let (rn, cn) = (
+                proc_macro2::Literal::usize_unsuffixed(rows),
+                proc_macro2::Literal::usize_unsuffixed(cols),
+            );
+            quote!(#e.fixed_view::<#rn, #cn>(#rl, #cl).into_owned())
+        };
+        self.bind("t", rows, cols, expr, num, 0)
+    }
+
+    /// A matrix from a grid of blocks (rows of equal heights, columns of
+    /// equal widths); zero blocks cost nothing.
+    pub fn grid(&mut self, hint: &str, blocks: &[Vec<Val>]) -> Val {
+        let heights: Vec<usize> = blocks.iter().map(|row| row[0].rows).collect();
+        let widths: Vec<usize> = blocks[0].iter().map(|b| b.cols).collect();
+        let (r, c) = (heights.iter().sum::<usize>(), widths.iter().sum::<usize>());
+        let mut num = zeros(r, c);
+        let mut ro = 0;
+        for (row, h) in blocks.iter().zip(&heights) {
+            let mut co = 0;
+            for (b, w) in row.iter().zip(&widths) {
+                assert_eq!((b.rows, b.cols), (*h, *w), "grid block shape");
+                num.view_mut((ro, co), (*h, *w)).copy_from(&b.num);
+                co += w;
+            }
+            ro += h;
+        }
+        if blocks.len() == 1 && blocks[0].len() == 1 {
+            return blocks[0][0].clone();
+        }
+        if blocks.iter().flatten().all(Val::is_known) {
+            return self.fold(num);
+        }
+        let t = matrix_type(r, c);
+        let name = self.fresh(&format!("{hint}_parts"));
+        let id = format_ident!("{}", name);
+        self.passes[self.current]
+            .stmts
+            .push(Stmt::Raw(quote!(let mut #id = <#t>::zeros();)));
+        let mut ro = 0;
+        for (row, h) in blocks.iter().zip(&heights) {
+            let mut co = 0;
+            for (b, w) in row.iter().zip(&widths) {
+                if !b.is_zero() {
+                    let e = self.expr(b);
+                    let (rl, cl) = (
+                        proc_macro2::Literal::usize_unsuffixed(ro),
+                        proc_macro2::Literal::usize_unsuffixed(co),
+                    );
+                    let stmt = if b.is_scalar() {
+                        if c == 1 {
+                            quote!(#id[#rl] = #e;)
+                        } else {
+                            quote!(#id[(#rl, #cl)] = #e;)
+                        }
+                    } else {
+                        let (hl, wl) = (
+                            proc_macro2::Literal::usize_unsuffixed(*h),
+                            proc_macro2::Literal::usize_unsuffixed(*w),
+                        );
+                        quote!(#id.fixed_view_mut::<#hl, #wl>(#rl, #cl).copy_from(&#e);)
+                    };
+                    self.passes[self.current].stmts.push(Stmt::Raw(stmt));
+                }
+                co += w;
+            }
+            ro += h;
+        }
+        let v = Val {
+            rows: r,
+            cols: c,
+            kind: Kind::Var {
+                name: name.clone(),
+                pass: self.current,
+            },
+            num,
+        };
+        // Re-bind immutably, so that later passes can read it as a field.
+        self.name(hint, v)
+    }
+
+    /// Stacks column vectors (or column blocks) side by side.
+    pub fn hstack(&mut self, hint: &str, parts: &[Val]) -> Val {
+        self.grid(hint, &[parts.to_vec()])
+    }
+
+    /// Stacks blocks on top of each other.
+    pub fn vstack(&mut self, hint: &str, parts: &[Val]) -> Val {
+        let rows: Vec<Vec<Val>> = parts.iter().map(|p| vec![p.clone()]).collect();
+        self.grid(hint, &rows)
+    }
+
+    /// A scalar function of a scalar, evaluated by a runtime helper.
+    pub fn scalar_fn(&mut self, hint: &str, f: &str, x: &Val, eval: fn(f64) -> f64) -> Val {
+        let num = DMatrix::from_element(1, 1, eval(x.num[(0, 0)]));
+        if x.is_known() {
+            return self.fold(num);
+        }
+        let (xe, fi) = (self.expr(x), format_ident!("{}", f));
+        self.bind(hint, 1, 1, quote!(spatial::#fi(#xe)), num, 1)
+    }
+
+    /// 1 / x, failing at run time when x is not positive (a pivot of a
+    /// positive definite matrix).
+    pub fn reciprocal_positive(&mut self, hint: &str, x: &Val, failure: Failure) -> Val {
+        let v = x.num[(0, 0)];
+        if !(v > 0.0) {
+            self.failure.get_or_insert(failure);
+        }
+        let num = DMatrix::from_element(1, 1, 1.0 / v);
+        if x.is_known() {
+            return self.fold(num);
+        }
+        let (xe, err) = (self.expr(x), failure.tokens());
+        let name = self.fresh(hint);
+        self.passes[self.current]
+            .stmts
+            .push(Stmt::Raw(quote!(if !(#xe > 0.0) { return Err(#err); })));
+        self.passes[self.current].stmts.push(Stmt::Let {
+            name: name.clone(),
+            ty: quote!(f64),
+            expr: quote!(1.0 / #xe),
+        });
+        self.flops(1);
+        Val {
+            rows: 1,
+            cols: 1,
+            kind: Kind::Var {
+                name,
+                pass: self.current,
+            },
+            num,
+        }
+    }
+
+    /// The inverse of a symmetric positive definite matrix (Cholesky), or of
+    /// a general one (LU) when `symmetric` is false; folded for constants.
+    pub fn inverse(&mut self, hint: &str, a: &Val, symmetric: bool, failure: Failure) -> Val {
+        let n = a.rows;
+        if n == 1 {
+            return self.reciprocal_positive(hint, a, failure);
+        }
+        let num = if symmetric {
+            a.num.clone().cholesky().map(|c| c.inverse())
+        } else {
+            a.num.clone().try_inverse()
+        };
+        let num = num.unwrap_or_else(|| {
+            self.failure.get_or_insert(failure);
+            DMatrix::from_element(n, n, f64::NAN)
+        });
+        if a.kind == Kind::Identity {
+            return a.clone();
+        }
+        if a.is_known() {
+            return self.fold(num);
+        }
+        let (ae, err) = (self.expr(a), failure.tokens());
+        let n3 = (n * n * n) as u64;
+        let (expr, flops) = if symmetric {
+            // Factor n³/3, invert from the factor ≈ 2n³/3.
+            (quote!(#ae.cholesky().ok_or(#err)?.inverse()), n3)
+        } else {
+            (quote!(#ae.try_inverse().ok_or(#err)?), 2 * n3)
+        };
+        self.bind(hint, n, n, expr, num, flops)
+    }
+
+    /// a⁻¹ b by LU (folded for constants); fails at run time on a singular a.
+    pub fn solve(&mut self, hint: &str, a: &Val, b: &Val, failure: Failure) -> Val {
+        let n = a.rows;
+        let num = a.num.clone().lu().solve(&b.num).unwrap_or_else(|| {
+            self.failure.get_or_insert(failure);
+            DMatrix::from_element(n, b.cols, f64::NAN)
+        });
+        if a.is_known() && b.is_known() {
+            return self.fold(num);
+        }
+        let (ae, be, err) = (self.expr(a), self.expr(b), failure.tokens());
+        let flops = (2 * n * n * n / 3 + 2 * n * n * b.cols) as u64;
+        self.bind(
+            hint,
+            n,
+            b.cols,
+            quote!(#ae.lu().solve(&#be).ok_or(#err)?),
+            num,
+            flops,
+        )
+    }
+
+    /// Calls a runtime helper `spatial::<f>(args…)` returning a value of the
+    /// given size; `fallible` helpers return a `Result`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn call(
+        &mut self,
+        hint: &str,
+        f: &str,
+        args: &[&Val],
+        rows: usize,
+        cols: usize,
+        num: DMatrix<f64>,
+        flops: u64,
+        fallible: bool,
+    ) -> Val {
+        let fi = format_ident!("{}", f);
+        let es: Vec<TokenStream> = args.iter().map(|a| self.expr(a)).collect();
+        let expr = if fallible {
+            quote!(spatial::#fi(#(&#es),*)?)
+        } else {
+            quote!(spatial::#fi(#(&#es),*))
+        };
+        self.bind(hint, rows, cols, expr, num, flops)
+    }
+
+    /// Declares an output vector of the current pass, assembled by [`Self::write`].
+    pub fn output(&mut self, name: &str, len: usize) {
+        let id = format_ident!("{}", name);
+        let t = matrix_type(len, 1);
+        self.passes[self.current]
+            .stmts
+            .push(Stmt::Raw(quote!(let mut #id = <#t>::zeros();)));
+        self.passes[self.current].outputs.push((name.to_string(), len));
+        self.outputs.insert(name.to_string(), zeros(len, 1));
+    }
+
+    /// Writes a value into an output vector at `offset`.
+    pub fn write(&mut self, name: &str, offset: usize, v: &Val) {
+        if let Some(o) = self.outputs.get_mut(name) {
+            o.view_mut((offset, 0), (v.rows, 1)).copy_from(&v.num);
+        }
+        if v.is_zero() {
+            return;
+        }
+        let (id, e) = (format_ident!("{}", name), self.expr(v));
+        let off = proc_macro2::Literal::usize_unsuffixed(offset);
+        let stmt = if v.is_scalar() {
+            quote!(#id[#off] = #e;)
+        } else {
+            let n = proc_macro2::Literal::usize_unsuffixed(v.rows);
+            quote!(#id.fixed_rows_mut::<#n>(#off).copy_from(&#e);)
+        };
+        self.passes[self.current].stmts.push(Stmt::Raw(stmt));
+    }
+
+    /// Numeric value of an output vector.
+    pub fn output_value(&self, name: &str) -> Option<&DMatrix<f64>> {
+        self.outputs.get(name)
+    }
+
+    /// Emits a raw statement (control flow the algorithm needs).
+    pub fn raw(&mut self, stmt: TokenStream) {
+        self.passes[self.current].stmts.push(Stmt::Raw(stmt));
+    }
+
+    pub fn record_failure(&mut self, f: Failure) {
+        self.failure.get_or_insert(f);
+    }
+}
