@@ -59,6 +59,7 @@ pub mod diagnostic;
 pub mod mechanism;
 pub mod modal;
 pub mod schema;
+pub mod slots;
 pub mod topology;
 mod validate;
 
@@ -67,5 +68,6 @@ pub use mechanism::{
     Body, BodyId, BodySource, GroundNode, Joint, JointKind, JointSpring, LoadFrame, LoopJoint, LoopKind,
     MassProperties, Model, Node, NodeLoad, NodeRef, PointSpring,
 };
+pub use slots::SlotNames;
 pub use topology::Plan;
 pub use validate::{AXIS_TOL, is_identifier, load, load_str};

@@ -28,7 +28,7 @@ impl Directions {
     pub fn body_load(&self, em: &mut Emitter, rotation: &Val, sign: f64) -> BMat {
         let rt = em.transpose(rotation);
         let s = em.scalar(sign);
-        let mut part = |em: &mut Emitter, g: &Option<Val>, n: usize| -> Val {
+        let part = |em: &mut Emitter, g: &Option<Val>, n: usize| -> Val {
             match g {
                 Some(g) => {
                     let x = em.mul(&rt, g);
@@ -222,14 +222,7 @@ struct NodeAccel {
     ang: Option<(BMat, Val)>,
 }
 
-fn node_accel(
-    em: &mut Emitter,
-    ctx: &Ctx,
-    kin: &Kinematics,
-    r: NodeRef,
-    want_lin: bool,
-    want_ang: bool,
-) -> NodeAccel {
+fn node_accel(em: &mut Emitter, kin: &Kinematics, r: NodeRef, want_lin: bool, want_ang: bool) -> NodeAccel {
     let Some(b) = r.body else {
         return NodeAccel { lin: None, ang: None };
     };
@@ -345,8 +338,8 @@ pub fn loop_forces(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics, art: &Articula
     for (l, lp) in model.loops.iter().enumerate() {
         let d = &art.directions[l];
         let (na, nb) = (kin.node(lp.a), kin.node(lp.b));
-        let aa = node_accel(em, ctx, kin, lp.a, d.t > 0, d.r > 0);
-        let ab = node_accel(em, ctx, kin, lp.b, d.t > 0, d.r > 0);
+        let aa = node_accel(em, kin, lp.a, d.t > 0, d.r > 0);
+        let ab = node_accel(em, kin, lp.b, d.t > 0, d.r > 0);
         for (g, gd, lin, (xa, xb)) in [
             (&d.trans, &d.trans_rate, true, (&na.velocity, &nb.velocity)),
             (&d.rot, &d.rot_rate, false, (&na.omega, &nb.omega)),

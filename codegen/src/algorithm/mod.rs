@@ -123,5 +123,10 @@ pub fn run(model: &Model, plan: &Plan, point: &Point, specialize: bool) -> Run {
     let lambda = (!model.loops.is_empty()).then(|| loops::loop_forces(&mut em, &ctx, &kin, &art));
     accelerations::accelerations(&mut em, &ctx, &art, lambda.as_ref());
     let energy = energy::energy(&mut em, &ctx, &kin);
+    if let Some(l) = &lambda {
+        em.root(l);
+    }
+    em.root(&energy);
+    em.finish();
     Run { em, lambda, energy }
 }

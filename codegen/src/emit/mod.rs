@@ -20,7 +20,7 @@ pub use tokens::{matrix_type, number};
 use nalgebra::DMatrix;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 
 /// The structure of a value, known at generation time.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,26 +77,46 @@ impl Failure {
     }
 }
 
-pub enum Stmt {
+/// What a statement does.
+pub enum StmtKind {
+    /// `let <defines>: ty = expr;`
     Let {
-        name: String,
         ty: TokenStream,
         expr: TokenStream,
     },
+    /// A statement written as is: the assembly of a mutable value, or a
+    /// run-time failure check.
     Raw(TokenStream),
     Comment(String),
 }
 
+/// One statement of a pass, with what liveness analysis needs.
+pub struct Stmt {
+    pub kind: StmtKind,
+    /// The variable it binds or updates; it is live when that variable is.
+    pub defines: Option<String>,
+    /// The variables it reads, as (pass, name).
+    pub reads: Vec<(usize, String)>,
+    /// Whether it reads the evaluation's input (`x.q`, `x.u`, …).
+    pub reads_input: bool,
+    pub flops: u64,
+}
+
 /// One generated function: its statements, the fields it exports to later
-/// passes, and its operation count.
+/// passes, and its operation count (filled in by [`Emitter::finish`]).
 pub struct Pass {
     /// Variable the pass's result is bound to in later passes.
     pub var: &'static str,
     pub struct_name: &'static str,
     pub fn_name: &'static str,
     pub stmts: Vec<Stmt>,
-    /// Fields read by later passes, with their types.
+    /// Types of the variables bound in the pass.
+    types: HashMap<String, TokenStream>,
+    /// Fields read by later passes (or roots), with their types.
     pub exports: BTreeMap<String, TokenStream>,
+    /// Earlier passes it reads.
+    pub reads: BTreeSet<usize>,
+    pub reads_input: bool,
     pub flops: u64,
     /// Output vectors assembled by this pass (name, length).
     pub outputs: Vec<(String, usize)>,
@@ -117,6 +137,11 @@ pub struct Emitter {
     outputs: HashMap<String, DMatrix<f64>>,
     /// The first run-time failure the numeric shadow met, if any.
     pub failure: Option<Failure>,
+    /// Reads of the expressions built since the last statement.
+    pending: Vec<(usize, String)>,
+    pending_input: bool,
+    /// Values the generated code returns besides the outputs: (pass, name).
+    roots: Vec<(usize, String)>,
 }
 
 /// The numeric shadow of a freshly created value of given size.
@@ -135,6 +160,9 @@ impl Emitter {
             names: HashSet::new(),
             outputs: HashMap::new(),
             failure: None,
+            pending: Vec::new(),
+            pending_input: false,
+            roots: Vec::new(),
         }
     }
 
@@ -145,7 +173,10 @@ impl Emitter {
             struct_name,
             fn_name,
             stmts: Vec::new(),
+            types: HashMap::new(),
             exports: BTreeMap::new(),
+            reads: BTreeSet::new(),
+            reads_input: false,
             flops: 0,
             outputs: Vec::new(),
         });
@@ -153,11 +184,21 @@ impl Emitter {
     }
 
     pub fn comment(&mut self, text: impl Into<String>) {
-        self.passes[self.current].stmts.push(Stmt::Comment(text.into()));
+        self.push(StmtKind::Comment(text.into()), None, 0);
     }
 
-    pub fn flops(&mut self, n: u64) {
-        self.passes[self.current].flops += n;
+    /// Appends a statement to the current pass; it reads what the
+    /// expressions built since the previous statement read.
+    fn push(&mut self, kind: StmtKind, defines: Option<String>, flops: u64) {
+        let reads = core::mem::take(&mut self.pending);
+        let reads_input = core::mem::take(&mut self.pending_input);
+        self.passes[self.current].stmts.push(Stmt {
+            kind,
+            defines,
+            reads,
+            reads_input,
+            flops,
+        });
     }
 
     /// A name unique within the current pass, from a hint.
@@ -198,12 +239,8 @@ impl Emitter {
     ) -> Val {
         let name = self.fresh(hint);
         let ty = matrix_type(rows, cols);
-        self.passes[self.current].stmts.push(Stmt::Let {
-            name: name.clone(),
-            ty,
-            expr,
-        });
-        self.flops(flops);
+        self.passes[self.current].types.insert(name.clone(), ty.clone());
+        self.push(StmtKind::Let { ty, expr }, Some(name.clone()), flops);
         Val {
             rows,
             cols,
@@ -247,13 +284,12 @@ impl Emitter {
                 quote!(#n)
             }
             Kind::Var { name, pass } => {
+                self.pending.push((*pass, name.clone()));
                 let n = format_ident!("{}", name);
                 if *pass == self.current {
                     quote!(#n)
                 } else {
-                    let p = &mut self.passes[*pass];
-                    p.exports.insert(name.clone(), matrix_type(r, c));
-                    let var = format_ident!("{}", p.var);
+                    let var = format_ident!("{}", self.passes[*pass].var);
                     quote!(#var.#n)
                 }
             }
@@ -340,6 +376,7 @@ impl Emitter {
         expr: TokenStream,
         num: DMatrix<f64>,
     ) -> Val {
+        self.pending_input = true;
         self.bind(hint, rows, cols, expr, num, 0)
     }
 
@@ -710,9 +747,12 @@ impl Emitter {
         let t = matrix_type(r, c);
         let name = self.fresh(&format!("{hint}_parts"));
         let id = format_ident!("{}", name);
-        self.passes[self.current]
-            .stmts
-            .push(Stmt::Raw(quote!(let mut #id = <#t>::zeros();)));
+        self.passes[self.current].types.insert(name.clone(), t.clone());
+        self.push(
+            StmtKind::Raw(quote!(let mut #id = <#t>::zeros();)),
+            Some(name.clone()),
+            0,
+        );
         let mut ro = 0;
         for (row, h) in blocks.iter().zip(&heights) {
             let mut co = 0;
@@ -736,7 +776,7 @@ impl Emitter {
                         );
                         quote!(#id.fixed_view_mut::<#hl, #wl>(#rl, #cl).copy_from(&#e);)
                     };
-                    self.passes[self.current].stmts.push(Stmt::Raw(stmt));
+                    self.push(StmtKind::Raw(stmt), Some(name.clone()), 0);
                 }
                 co += w;
             }
@@ -789,15 +829,23 @@ impl Emitter {
         }
         let (xe, err) = (self.expr(x), failure.tokens());
         let name = self.fresh(hint);
-        self.passes[self.current]
-            .stmts
-            .push(Stmt::Raw(quote!(if !(#xe > 0.0) { return Err(#err); })));
-        self.passes[self.current].stmts.push(Stmt::Let {
-            name: name.clone(),
-            ty: quote!(f64),
-            expr: quote!(1.0 / #xe),
-        });
-        self.flops(1);
+        // The check lives and dies with the reciprocal.
+        let reads = self.pending.clone();
+        self.push(
+            StmtKind::Raw(quote!(if !(#xe > 0.0) { return Err(#err); })),
+            Some(name.clone()),
+            0,
+        );
+        self.pending = reads;
+        self.passes[self.current].types.insert(name.clone(), quote!(f64));
+        self.push(
+            StmtKind::Let {
+                ty: quote!(f64),
+                expr: quote!(1.0 / #xe),
+            },
+            Some(name.clone()),
+            1,
+        );
         Val {
             rows: 1,
             cols: 1,
@@ -893,8 +941,14 @@ impl Emitter {
         let id = format_ident!("{}", name);
         let t = matrix_type(len, 1);
         self.passes[self.current]
-            .stmts
-            .push(Stmt::Raw(quote!(let mut #id = <#t>::zeros();)));
+            .types
+            .insert(name.to_string(), t.clone());
+        self.push(
+            StmtKind::Raw(quote!(let mut #id = <#t>::zeros();)),
+            Some(name.to_string()),
+            0,
+        );
+        self.roots.push((self.current, name.to_string()));
         self.passes[self.current].outputs.push((name.to_string(), len));
         self.outputs.insert(name.to_string(), zeros(len, 1));
     }
@@ -915,7 +969,7 @@ impl Emitter {
             let n = proc_macro2::Literal::usize_unsuffixed(v.rows);
             quote!(#id.fixed_rows_mut::<#n>(#off).copy_from(&#e);)
         };
-        self.passes[self.current].stmts.push(Stmt::Raw(stmt));
+        self.push(StmtKind::Raw(stmt), Some(name.to_string()), 0);
     }
 
     /// Numeric value of an output vector.
@@ -923,12 +977,63 @@ impl Emitter {
         self.outputs.get(name)
     }
 
-    /// Emits a raw statement (control flow the algorithm needs).
-    pub fn raw(&mut self, stmt: TokenStream) {
-        self.passes[self.current].stmts.push(Stmt::Raw(stmt));
-    }
-
     pub fn record_failure(&mut self, f: Failure) {
         self.failure.get_or_insert(f);
+    }
+
+    /// Marks a value as returned by the generated code (λ, the energy).
+    pub fn root(&mut self, v: &Val) {
+        if let Kind::Var { name, pass } = &v.kind {
+            self.roots.push((*pass, name.clone()));
+        }
+    }
+
+    /// Liveness from the roots (outputs and [`Self::root`] values): drops
+    /// every statement whose result is never used, and comments left
+    /// without code, then fills in each pass's exports, the passes it reads
+    /// and its operation count.
+    pub fn finish(&mut self) {
+        let mut live: HashSet<(usize, String)> = self.roots.iter().cloned().collect();
+        for (p, name) in &self.roots {
+            let ty = self.passes[*p].types[name].clone();
+            self.passes[*p].exports.insert(name.clone(), ty);
+        }
+        let mut reads_from: Vec<(usize, usize, String)> = Vec::new();
+        for p in (0..self.passes.len()).rev() {
+            let pass = &mut self.passes[p];
+            let mut keep = vec![false; pass.stmts.len()];
+            for (i, st) in pass.stmts.iter().enumerate().rev() {
+                let Some(d) = &st.defines else { continue };
+                if !live.contains(&(p, d.clone())) {
+                    continue;
+                }
+                keep[i] = true;
+                pass.flops += st.flops;
+                pass.reads_input |= st.reads_input;
+                for r in &st.reads {
+                    live.insert(r.clone());
+                    if r.0 != p {
+                        reads_from.push((p, r.0, r.1.clone()));
+                    }
+                }
+            }
+            // A comment survives when code follows it before the next one.
+            let mut code_follows = false;
+            for (i, st) in pass.stmts.iter().enumerate().rev() {
+                if matches!(st.kind, StmtKind::Comment(_)) {
+                    keep[i] = code_follows;
+                    code_follows = false;
+                } else {
+                    code_follows |= keep[i];
+                }
+            }
+            let mut k = keep.into_iter();
+            pass.stmts.retain(|_| k.next().unwrap_or(false));
+        }
+        for (reader, p, name) in reads_from {
+            self.passes[reader].reads.insert(p);
+            let ty = self.passes[p].types[&name].clone();
+            self.passes[p].exports.insert(name, ty);
+        }
     }
 }

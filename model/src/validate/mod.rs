@@ -179,15 +179,29 @@ fn all<T>(items: Vec<Option<T>>) -> Option<Vec<T>> {
 /// `name = "..."`, else the file stem; an identifier either way.
 fn mechanism_name(ck: &mut Checker, raw: &RawMechanism) -> Option<String> {
     if let Some(n) = &raw.name {
-        return names::check_name(ck, n, "mechanism").then(|| n.get_ref().clone());
+        if !names::check_name(ck, n, "mechanism") {
+            return None;
+        }
+        if names::is_keyword(n.get_ref()) {
+            ck.error(
+                n.span(),
+                format!(
+                    "mechanism name `{}` is a Rust keyword; it names the generated module",
+                    n.get_ref()
+                ),
+                "choose another name, e.g. with a suffix: `name = \"my_mechanism\"`",
+            );
+            return None;
+        }
+        return Some(n.get_ref().clone());
     }
     let stem = ck.src.path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-    if is_identifier(stem) {
+    if is_identifier(stem) && !names::is_keyword(stem) {
         return Some(stem.to_string());
     }
     ck.error(
         0..0,
-        format!("the file name `{stem}` is not an identifier, so it cannot name the mechanism"),
+        format!("the file name `{stem}` is not an identifier (or is a Rust keyword), so it cannot name the mechanism"),
         "add `name = \"my_mechanism\"` at the top of the file",
     );
     None

@@ -13,6 +13,19 @@ pub fn is_identifier(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// True for Rust keywords (strict, reserved and `_`), which cannot name the
+/// generated module.
+pub fn is_keyword(s: &str) -> bool {
+    const KEYWORDS: &[&str] = &[
+        "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "crate",
+        "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl", "in",
+        "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref", "return",
+        "self", "Self", "static", "struct", "super", "trait", "true", "try", "type", "typeof", "union",
+        "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+    ];
+    KEYWORDS.contains(&s)
+}
+
 /// Checks a name's spelling; records an error and returns false otherwise.
 pub fn check_name(ck: &mut Checker, name: &Spanned<String>, what: &str) -> bool {
     if is_identifier(name.get_ref()) {
