@@ -1,5 +1,6 @@
-//! `flexloop`: check mechanism files and compute modal data.
+//! `flexloop`: check mechanism files, compute modal data, generate solvers.
 
+mod generate;
 mod modal_beam;
 mod summary;
 
@@ -25,6 +26,8 @@ enum Command {
         /// Mechanism file (TOML).
         file: PathBuf,
     },
+    /// Generate the solver source of a mechanism (what a build script does).
+    Generate(generate::GenerateArgs),
     /// Compute modal data.
     Modal {
         #[command(subcommand)]
@@ -43,6 +46,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check { file } => check(&file),
+        Command::Generate(args) => generate::run(&args),
         Command::Modal {
             what: ModalCommand::Beam(args),
         } => modal_beam::run(&args),

@@ -3,5 +3,10 @@
 #![forbid(unsafe_code)]
 
 pub mod algorithm;
+pub mod builder;
 pub mod emit;
 pub mod eval;
+pub mod render;
+
+pub use builder::{BuildError, Builder, Output, mechanism};
+pub use render::{GenerateError, Generated, Options, Report, generate};

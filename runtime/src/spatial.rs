@@ -72,7 +72,7 @@ pub fn exp_rotation_body_rate(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) ->
 /// The rotation matrix of the unit quaternion e/|e|, e = [w, x, y, z].
 pub fn quaternion_rotation(e: &Vector4<f64>) -> Result<Matrix3<f64>, SolverError> {
     let n2 = e.norm_squared();
-    if !(n2 > 1e-200) {
+    if n2.is_nan() || n2 <= 1e-200 {
         return Err(if n2.is_finite() {
             SolverError::ZeroQuaternion
         } else {

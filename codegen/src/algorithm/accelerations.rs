@@ -12,7 +12,10 @@ use crate::emit::{Emitter, Val};
 pub fn accelerations(em: &mut Emitter, ctx: &Ctx, art: &Articulated, lambda: Option<&Val>) {
     let (model, plan) = (ctx.model, ctx.plan);
     let l = &plan.layout;
-    em.begin_pass("acc", "Accelerations", "accelerations");
+    em.begin_pass(
+        ("acc", "Accelerations", "accelerations"),
+        "The final forward pass: U̇ from the articulated quantities and λ (Eqs. 37, 53, 57), and the loads that hold prescribed dofs.",
+    );
     em.output("udot", l.speeds);
     em.output("prescribed_loads", l.prescribed.len());
     let mut wdot: Vec<Option<BMat>> = (0..model.bodies.len()).map(|_| None).collect();

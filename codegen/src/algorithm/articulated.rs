@@ -113,7 +113,10 @@ fn uses_rotational_speeds(kind: &JointKind) -> bool {
 
 pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated {
     let (model, plan) = (ctx.model, ctx.plan);
-    em.begin_pass("art", "Articulated", "articulated");
+    em.begin_pass(
+        ("art", "Articulated", "articulated"),
+        "The backward pass: articulated inertias, bias loads and loop-load coefficients, tip to base (Eqs. 53–80, A6–A9).",
+    );
     let dirs: Vec<Directions> = (0..model.loops.len())
         .map(|l| directions(em, ctx, kin, l))
         .collect();

@@ -8,7 +8,10 @@ use nalgebra::DMatrix;
 
 pub fn energy(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Val {
     let model = ctx.model;
-    em.begin_pass("en", "Energy", "energy");
+    em.begin_pass(
+        ("en", "Energy", "energy"),
+        "Total energy: kinetic, elastic, joint and point springs, gravity.",
+    );
     let half = em.scalar(0.5);
     let mut total = em.scalar(0.0);
     let g = konst(em, "gravity", &model.gravity);

@@ -242,7 +242,10 @@ pub fn node(em: &mut Emitter, ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) -> ()
 /// The kinematics pass; its output vector `qdot` is q̇ = W(q) U.
 pub fn kinematics(em: &mut Emitter, ctx: &Ctx) -> Kinematics {
     let (model, plan) = (ctx.model, ctx.plan);
-    em.begin_pass("kin", "Kinematics", "kinematics");
+    em.begin_pass(
+        ("kin", "Kinematics", "kinematics"),
+        "The forward kinematics pass: orientations, velocities, coordinate rates q̇ = W U (Eq. 7) and velocity-product accelerations ζ (Eqs. 7, 15, 22–23, 30–35).",
+    );
     em.output("qdot", plan.layout.coordinates);
     let mut kin = Kinematics {
         bodies: (0..model.bodies.len()).map(|_| None).collect(),

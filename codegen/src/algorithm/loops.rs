@@ -148,7 +148,13 @@ fn vee(em: &mut Emitter, m: &Val) -> Val {
 /// definitions as the reference (see `flexloop_reference`'s constraints).
 pub fn closure(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) {
     let m = ctx.plan.layout.constraint_rows;
-    em.begin_pass("clo", "Closure", "closure");
+    if m == 0 {
+        return;
+    }
+    em.begin_pass(
+        ("clo", "Closure", "closure"),
+        "Loop closure: the position residual p(q) and velocity residual A_c U of every loop.",
+    );
     em.output("residual", m);
     em.output("velocity", m);
     for (l, lp) in ctx.model.loops.iter().enumerate() {
@@ -264,7 +270,10 @@ fn node_accel(em: &mut Emitter, kin: &Kinematics, r: NodeRef, want_lin: bool, wa
 pub fn loop_forces(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Val {
     let (model, plan) = (ctx.model, ctx.plan);
     let m = plan.layout.constraint_rows;
-    em.begin_pass("lam", "LoopForces", "loop_forces");
+    em.begin_pass(
+        ("lam", "LoopForces", "loop_forces"),
+        "Loop forces: accelerations as F + H λ for the bodies the loops reach (Eqs. 103–114), then 𝒜 λ = r (Eq. 115).",
+    );
     let reach: BTreeSet<usize> = (0..model.loops.len())
         .flat_map(|l| loop_bodies(model, plan, l))
         .collect();

@@ -22,8 +22,6 @@ pub mod loops;
 use crate::emit::{Emitter, Val};
 use flexloop_model::{Model, Plan};
 use nalgebra::{DMatrix, DVector};
-use proc_macro2::TokenStream;
-use quote::quote;
 
 /// A state and inputs to evaluate at (the numeric shadows), laid out by the plan.
 #[derive(Debug, Clone)]
@@ -68,7 +66,7 @@ pub struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// `x.<field>` rows `start..start + len` of a state or input vector.
-    pub fn slice(&self, em: &mut Emitter, hint: &str, field: &str, start: usize, len: usize) -> Val {
+    pub fn slice(&self, em: &mut Emitter, hint: &str, field: &'static str, start: usize, len: usize) -> Val {
         let v = match field {
             "q" => &self.point.q,
             "u" => &self.point.u,
@@ -76,17 +74,7 @@ impl Ctx<'_> {
             _ => &self.point.prescribed,
         };
         let num = DMatrix::from_column_slice(len, 1, &v.as_slice()[start..start + len]);
-        let f = proc_macro2::Ident::new(field, proc_macro2::Span::call_site());
-        let (s, n) = (
-            proc_macro2::Literal::usize_unsuffixed(start),
-            proc_macro2::Literal::usize_unsuffixed(len),
-        );
-        let expr: TokenStream = if len == 1 {
-            quote!(x.#f[#s])
-        } else {
-            quote!(x.#f.fixed_rows::<#n>(#s).into_owned())
-        };
-        em.input(hint, len, 1, expr, num)
+        em.input(hint, field, start, num)
     }
 
     /// The name prefix of a body in generated identifiers.
@@ -123,10 +111,8 @@ pub fn run(model: &Model, plan: &Plan, point: &Point, specialize: bool) -> Run {
     let lambda = (!model.loops.is_empty()).then(|| loops::loop_forces(&mut em, &ctx, &kin, &art));
     accelerations::accelerations(&mut em, &ctx, &art, lambda.as_ref());
     let energy = energy::energy(&mut em, &ctx, &kin);
-    if let Some(l) = &lambda {
-        em.root(l);
-    }
-    em.root(&energy);
+    let lambda = lambda.map(|l| em.root(&l));
+    let energy = em.root(&energy);
     em.finish();
     Run { em, lambda, energy }
 }

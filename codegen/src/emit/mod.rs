@@ -15,7 +15,7 @@
 
 mod tokens;
 
-pub use tokens::{matrix_type, number};
+pub use tokens::{matrix_literal, matrix_path, matrix_type, number, vector_type};
 
 use nalgebra::DMatrix;
 use proc_macro2::TokenStream;
@@ -67,6 +67,17 @@ pub enum Failure {
 }
 
 impl Failure {
+    /// The runtime error the generated code returns.
+    pub fn error(self) -> flexloop_runtime::SolverError {
+        use flexloop_runtime::SolverError as E;
+        match self {
+            Failure::SingularMassMatrix => E::SingularMassMatrix,
+            Failure::NonFiniteResult => E::NonFiniteResult,
+            Failure::DegenerateSpring => E::DegenerateSpring,
+            Failure::SingularConstraints => E::SingularConstraints,
+        }
+    }
+
     fn tokens(self) -> TokenStream {
         match self {
             Failure::SingularMassMatrix => quote!(SolverError::SingularMassMatrix),
@@ -97,8 +108,10 @@ pub struct Stmt {
     pub defines: Option<String>,
     /// The variables it reads, as (pass, name).
     pub reads: Vec<(usize, String)>,
-    /// Whether it reads the evaluation's input (`x.q`, `x.u`, …).
-    pub reads_input: bool,
+    /// The fields of the evaluation's input it reads (`q`, `u`, …).
+    pub inputs: Vec<&'static str>,
+    /// The constant items it reads.
+    pub consts: Vec<usize>,
     pub flops: u64,
 }
 
@@ -109,6 +122,8 @@ pub struct Pass {
     pub var: &'static str,
     pub struct_name: &'static str,
     pub fn_name: &'static str,
+    /// What the pass computes, for its doc comment.
+    pub doc: &'static str,
     pub stmts: Vec<Stmt>,
     /// Types of the variables bound in the pass.
     types: HashMap<String, TokenStream>,
@@ -116,7 +131,8 @@ pub struct Pass {
     pub exports: BTreeMap<String, TokenStream>,
     /// Earlier passes it reads.
     pub reads: BTreeSet<usize>,
-    pub reads_input: bool,
+    /// Fields of the evaluation's input it reads.
+    pub inputs: BTreeSet<&'static str>,
     pub flops: u64,
     /// Output vectors assembled by this pass (name, length).
     pub outputs: Vec<(String, usize)>,
@@ -139,10 +155,23 @@ pub struct Emitter {
     pub failure: Option<Failure>,
     /// Reads of the expressions built since the last statement.
     pending: Vec<(usize, String)>,
-    pending_input: bool,
+    pending_inputs: Vec<&'static str>,
+    pending_consts: Vec<usize>,
+    /// The constant items live statements read (filled in by [`Self::finish`]).
+    pub live_consts: BTreeSet<usize>,
     /// Values the generated code returns besides the outputs: (pass, name).
     roots: Vec<(usize, String)>,
+    /// Variables bound as −operand: (pass, name) → operand.
+    negations: HashMap<(usize, String), Val>,
+    /// Variables some statement reads.
+    read: HashSet<(usize, String)>,
+    /// Renamed variables: (pass, old name) → new name.
+    aliases: HashMap<(usize, String), String>,
 }
+
+/// Identifiers of the generated functions that variables must not shadow:
+/// the input and the pass results.
+const RESERVED: [&str; 7] = ["x", "kin", "clo", "art", "lam", "acc", "en"];
 
 /// The numeric shadow of a freshly created value of given size.
 fn zeros(r: usize, c: usize) -> DMatrix<f64> {
@@ -161,22 +190,30 @@ impl Emitter {
             outputs: HashMap::new(),
             failure: None,
             pending: Vec::new(),
-            pending_input: false,
+            pending_inputs: Vec::new(),
+            pending_consts: Vec::new(),
+            live_consts: BTreeSet::new(),
             roots: Vec::new(),
+            read: HashSet::new(),
+            negations: HashMap::new(),
+            aliases: HashMap::new(),
         }
     }
 
-    /// Starts a new pass; values bound from now on belong to it.
-    pub fn begin_pass(&mut self, var: &'static str, struct_name: &'static str, fn_name: &'static str) {
+    /// Starts a new pass named (variable, struct, function); values bound
+    /// from now on belong to it.
+    pub fn begin_pass(&mut self, names: (&'static str, &'static str, &'static str), doc: &'static str) {
+        let (var, struct_name, fn_name) = names;
         self.passes.push(Pass {
             var,
             struct_name,
             fn_name,
+            doc,
             stmts: Vec::new(),
             types: HashMap::new(),
             exports: BTreeMap::new(),
             reads: BTreeSet::new(),
-            reads_input: false,
+            inputs: BTreeSet::new(),
             flops: 0,
             outputs: Vec::new(),
         });
@@ -191,12 +228,15 @@ impl Emitter {
     /// expressions built since the previous statement read.
     fn push(&mut self, kind: StmtKind, defines: Option<String>, flops: u64) {
         let reads = core::mem::take(&mut self.pending);
-        let reads_input = core::mem::take(&mut self.pending_input);
+        self.read.extend(reads.iter().cloned());
+        let inputs = core::mem::take(&mut self.pending_inputs);
+        let consts = core::mem::take(&mut self.pending_consts);
         self.passes[self.current].stmts.push(Stmt {
             kind,
             defines,
             reads,
-            reads_input,
+            inputs,
+            consts,
             flops,
         });
     }
@@ -215,6 +255,8 @@ impl Emitter {
             .collect();
         let base = if base.is_empty() || base.starts_with(|c: char| c.is_ascii_digit()) {
             format!("v_{base}")
+        } else if RESERVED.contains(&base.as_str()) || flexloop_model::is_keyword(&base) {
+            format!("{base}_")
         } else {
             base
         };
@@ -254,32 +296,77 @@ impl Emitter {
 
     /// Gives a value a readable name in the generated code (a no-op for
     /// constants, zeros and identities).
+    ///
+    /// A value not read yet is renamed in place (holders of the old value
+    /// see the new name); one already read, or from another pass, keeps its
+    /// name.
     pub fn name(&mut self, hint: &str, v: Val) -> Val {
-        match &v.kind {
-            Kind::Var { .. } => {
-                let e = self.expr(&v);
-                self.bind(hint, v.rows, v.cols, e, v.num.clone(), 0)
-            }
-            _ => v,
+        let v = self.resolved(&v);
+        let Kind::Var { name, pass } = &v.kind else { return v };
+        let pass = *pass;
+        let key = (pass, name.clone());
+        if pass != self.current || self.read.contains(&key) || self.pending.contains(&key) {
+            return v;
+        }
+        let bound_by_let = self.passes[pass]
+            .stmts
+            .iter()
+            .any(|st| matches!(st.kind, StmtKind::Let { .. }) && st.defines.as_ref() == Some(name));
+        if !bound_by_let {
+            return v;
+        }
+        let new = self.fresh(hint);
+        let p = &mut self.passes[pass];
+        // The binding, and a failure check that lives with it.
+        for st in p.stmts.iter_mut().filter(|st| st.defines.as_ref() == Some(name)) {
+            st.defines = Some(new.clone());
+        }
+        if let Some(ty) = p.types.remove(name) {
+            p.types.insert(new.clone(), ty);
+        }
+        self.aliases.insert((pass, name.clone()), new.clone());
+        Val {
+            kind: Kind::Var { name: new, pass },
+            ..v
+        }
+    }
+
+    /// The value under its current name (see [`Self::name`]).
+    pub fn resolved(&self, v: &Val) -> Val {
+        let Kind::Var { name, pass } = &v.kind else {
+            return v.clone();
+        };
+        let mut name = name;
+        while let Some(n) = self.aliases.get(&(*pass, name.clone())) {
+            name = n;
+        }
+        Val {
+            kind: Kind::Var {
+                name: name.clone(),
+                pass: *pass,
+            },
+            ..v.clone()
         }
     }
 
     /// The expression that denotes a value in the current pass.
     pub fn expr(&mut self, v: &Val) -> TokenStream {
+        let v = &self.resolved(v);
         let (r, c) = (v.rows, v.cols);
         match &v.kind {
             Kind::Zero if v.is_scalar() => quote!(0.0),
             Kind::Zero => {
-                let t = matrix_type(r, c);
-                quote!(<#t>::zeros())
+                let t = matrix_path(r, c);
+                quote!(#t::zeros())
             }
             Kind::Identity if v.is_scalar() => quote!(1.0),
             Kind::Identity => {
-                let t = matrix_type(r, c);
-                quote!(<#t>::identity())
+                let t = matrix_path(r, c);
+                quote!(#t::identity())
             }
             Kind::Const(_) if v.is_scalar() => number(v.num[(0, 0)]),
             Kind::Const(i) => {
+                self.pending_consts.push(*i);
                 let n = format_ident!("{}", self.consts[*i].name);
                 quote!(#n)
             }
@@ -347,6 +434,7 @@ impl Emitter {
         // Ablation: the constant lives in a variable the optimizer may not see through.
         let e = match &v.kind {
             Kind::Const(i) => {
+                self.pending_consts.push(*i);
                 let n = format_ident!("{}", self.consts[*i].name);
                 quote!(#n)
             }
@@ -367,17 +455,19 @@ impl Emitter {
         self.constant("identity", DMatrix::identity(n, n))
     }
 
-    /// A value given by an expression the caller builds (state slices, inputs).
-    pub fn input(
-        &mut self,
-        hint: &str,
-        rows: usize,
-        cols: usize,
-        expr: TokenStream,
-        num: DMatrix<f64>,
-    ) -> Val {
-        self.pending_input = true;
-        self.bind(hint, rows, cols, expr, num, 0)
+    /// Rows `start..start + num.len()` of the evaluation's input vector
+    /// `x.<field>` (`q`, `u`, `inputs` or `prescribed`), a column.
+    pub fn input(&mut self, hint: &str, field: &'static str, start: usize, num: DMatrix<f64>) -> Val {
+        let f = format_ident!("{}", field);
+        let (s, len) = (proc_macro2::Literal::usize_unsuffixed(start), num.nrows());
+        let expr = if len == 1 {
+            quote!(x.#f[#s])
+        } else {
+            let n = proc_macro2::Literal::usize_unsuffixed(len);
+            quote!(x.#f.fixed_rows::<#n>(#s).into_owned())
+        };
+        self.pending_inputs.push(field);
+        self.bind(hint, len, 1, expr, num, 0)
     }
 
     fn fold(&mut self, value: DMatrix<f64>) -> Val {
@@ -487,15 +577,8 @@ impl Emitter {
                 });
             }
         }
-        let t = matrix_type(m.rows, m.cols);
-        self.bind(
-            "t",
-            m.rows,
-            m.cols,
-            quote!(<#t>::from_row_slice(&[#(#cells),*])),
-            num,
-            flops,
-        )
+        let expr = matrix_literal(m.rows, m.cols, &cells);
+        self.bind("t", m.rows, m.cols, expr, num, flops)
     }
 
     /// Const × Var or Var × Const written out entry by entry, skipping zero
@@ -566,8 +649,7 @@ impl Emitter {
         let expr = if r == 1 && c == 1 {
             cells.pop().unwrap_or_else(|| quote!(0.0))
         } else {
-            let t = matrix_type(r, c);
-            quote!(<#t>::from_row_slice(&[#(#cells),*]))
+            matrix_literal(r, c, &cells)
         };
         Some(self.bind("t", r, c, expr, num.clone(), flops))
     }
@@ -575,6 +657,15 @@ impl Emitter {
     fn combine(&mut self, a: &Val, b: &Val, sign: f64) -> Val {
         assert_eq!((a.rows, a.cols), (b.rows, b.cols), "shapes");
         let num = &a.num + &b.num * sign;
+        if sign < 0.0 && a.kind == b.kind && !a.is_zero() {
+            // x − x: exactly zero for the finite values a solver continues with.
+            return Val {
+                rows: a.rows,
+                cols: a.cols,
+                kind: Kind::Zero,
+                num: zeros(a.rows, a.cols),
+            };
+        }
         if b.is_zero() {
             return a.clone();
         }
@@ -609,8 +700,18 @@ impl Emitter {
         if a.is_known() {
             return self.fold(num);
         }
-        let e = self.expr(a);
-        self.bind("t", a.rows, a.cols, quote!(-#e), num, (a.rows * a.cols) as u64)
+        let a = self.resolved(a);
+        if let Kind::Var { name, pass } = &a.kind {
+            if let Some(inner) = self.negations.get(&(*pass, name.clone())) {
+                return self.resolved(inner);
+            }
+        }
+        let e = self.expr(&a);
+        let v = self.bind("t", a.rows, a.cols, quote!(-#e), num, (a.rows * a.cols) as u64);
+        if let Kind::Var { name, pass } = &v.kind {
+            self.negations.insert((*pass, name.clone()), a.clone());
+        }
+        v
     }
 
     pub fn transpose(&mut self, a: &Val) -> Val {
@@ -745,11 +846,11 @@ impl Emitter {
             return self.fold(num);
         }
         let t = matrix_type(r, c);
-        let name = self.fresh(&format!("{hint}_parts"));
+        let name = self.fresh(hint);
         let id = format_ident!("{}", name);
         self.passes[self.current].types.insert(name.clone(), t.clone());
         self.push(
-            StmtKind::Raw(quote!(let mut #id = <#t>::zeros();)),
+            StmtKind::Raw(quote!(let mut #id: #t = SMatrix::zeros();)),
             Some(name.clone()),
             0,
         );
@@ -774,7 +875,11 @@ impl Emitter {
                             proc_macro2::Literal::usize_unsuffixed(*h),
                             proc_macro2::Literal::usize_unsuffixed(*w),
                         );
-                        quote!(#id.fixed_view_mut::<#hl, #wl>(#rl, #cl).copy_from(&#e);)
+                        if c == 1 {
+                            quote!(#id.fixed_rows_mut::<#hl>(#rl).copy_from(&#e);)
+                        } else {
+                            quote!(#id.fixed_view_mut::<#hl, #wl>(#rl, #cl).copy_from(&#e);)
+                        }
                     };
                     self.push(StmtKind::Raw(stmt), Some(name.clone()), 0);
                 }
@@ -791,8 +896,7 @@ impl Emitter {
             },
             num,
         };
-        // Re-bind immutably, so that later passes can read it as a field.
-        self.name(hint, v)
+        v
     }
 
     /// Stacks column vectors (or column blocks) side by side.
@@ -832,7 +936,7 @@ impl Emitter {
         // The check lives and dies with the reciprocal.
         let reads = self.pending.clone();
         self.push(
-            StmtKind::Raw(quote!(if !(#xe > 0.0) { return Err(#err); })),
+            StmtKind::Raw(quote!(if #xe.is_nan() || #xe <= 0.0 { return Err(#err); })),
             Some(name.clone()),
             0,
         );
@@ -937,17 +1041,12 @@ impl Emitter {
     }
 
     /// Declares an output vector of the current pass, assembled by [`Self::write`].
+    /// Its declaration comes with the first write; one never written is
+    /// declared as zeros when the pass is rendered.
     pub fn output(&mut self, name: &str, len: usize) {
-        let id = format_ident!("{}", name);
-        let t = matrix_type(len, 1);
-        self.passes[self.current]
-            .types
-            .insert(name.to_string(), t.clone());
-        self.push(
-            StmtKind::Raw(quote!(let mut #id = <#t>::zeros();)),
-            Some(name.to_string()),
-            0,
-        );
+        let t = vector_type(len);
+        self.names.insert((self.current, name.to_string()));
+        self.passes[self.current].types.insert(name.to_string(), t);
         self.roots.push((self.current, name.to_string()));
         self.passes[self.current].outputs.push((name.to_string(), len));
         self.outputs.insert(name.to_string(), zeros(len, 1));
@@ -961,7 +1060,14 @@ impl Emitter {
         if v.is_zero() {
             return;
         }
-        let (id, e) = (format_ident!("{}", name), self.expr(v));
+        let id = format_ident!("{}", name);
+        let p = &self.passes[self.current];
+        if !p.stmts.iter().any(|st| st.defines.as_deref() == Some(name)) {
+            let t = &p.types[name];
+            let decl = quote!(let mut #id: #t = SMatrix::zeros(););
+            self.push(StmtKind::Raw(decl), Some(name.to_string()), 0);
+        }
+        let e = self.expr(v);
         let off = proc_macro2::Literal::usize_unsuffixed(offset);
         let stmt = if v.is_scalar() {
             quote!(#id[#off] = #e;)
@@ -981,11 +1087,14 @@ impl Emitter {
         self.failure.get_or_insert(f);
     }
 
-    /// Marks a value as returned by the generated code (λ, the energy).
-    pub fn root(&mut self, v: &Val) {
+    /// Marks a value as returned by the generated code (λ, the energy);
+    /// returns it under its final name.
+    pub fn root(&mut self, v: &Val) -> Val {
+        let v = self.resolved(v);
         if let Kind::Var { name, pass } = &v.kind {
             self.roots.push((*pass, name.clone()));
         }
+        v
     }
 
     /// Liveness from the roots (outputs and [`Self::root`] values): drops
@@ -1009,7 +1118,8 @@ impl Emitter {
                 }
                 keep[i] = true;
                 pass.flops += st.flops;
-                pass.reads_input |= st.reads_input;
+                pass.inputs.extend(st.inputs.iter().copied());
+                self.live_consts.extend(st.consts.iter().copied());
                 for r in &st.reads {
                     live.insert(r.clone());
                     if r.0 != p {

@@ -12,7 +12,7 @@ mod rotation;
 mod tree;
 
 pub use check::AXIS_TOL;
-pub use names::is_identifier;
+pub use names::{is_identifier, is_keyword};
 
 use crate::diagnostic::{Diagnostic, Diagnostics, Source};
 use crate::mechanism::{Body, GroundNode, Model, ORIGIN_NODE};

@@ -1,0 +1,57 @@
+//! `flexloop generate`: the solver source of a mechanism, to a file or stdout.
+
+use flexloop_codegen::{Options, Report};
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct GenerateArgs {
+    /// Mechanism file (TOML).
+    file: PathBuf,
+    /// Write the source here instead of stdout.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Ablation: emit every block dense, without skipping zeros or folding
+    /// constants (same numbers, more operations).
+    #[arg(long)]
+    dense: bool,
+}
+
+pub fn run(args: &GenerateArgs) -> Result<(), String> {
+    let model = flexloop_model::load(&args.file).map_err(|e| e.to_string())?;
+    let options = Options {
+        specialize: !args.dense,
+    };
+    let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
+    match &args.output {
+        Some(path) => write(path, &generated.source)?,
+        None => print!("{}", generated.source),
+    }
+    eprint!("{}", describe(&generated.report));
+    Ok(())
+}
+
+fn write(path: &Path, source: &str) -> Result<(), String> {
+    std::fs::write(path, source).map_err(|e| format!("error: cannot write `{}`: {e}", path.display()))
+}
+
+/// The report as a few lines for the terminal.
+pub fn describe(r: &Report) -> String {
+    let mut s = format!(
+        "solver `{}`: NQ = {}, NU = {}, NC = {}, NI = {}, NP = {}\n",
+        r.name, r.coordinates, r.speeds, r.constraint_rows, r.inputs, r.prescribed
+    );
+    s.push_str(&format!(
+        "  {} floating-point operations per derivatives call; {} statements, {} constants\n",
+        r.derivative_flops, r.statements, r.constants
+    ));
+    for (pass, flops) in &r.passes {
+        s.push_str(&format!("  {pass:<14} {flops:>8} flops\n"));
+    }
+    if let Some(f) = r.initial_failure {
+        s.push_str(&format!(
+            "  warning: at the initial state the solver fails: {}\n",
+            f.error()
+        ));
+    }
+    s
+}

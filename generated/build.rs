@@ -1,0 +1,49 @@
+//! Generates a solver for every bundled mechanism (the library's modules),
+//! for the test mechanisms of the reference crate, and dense ablation builds
+//! of a few (both for the tests in `tests/`).
+
+use std::path::Path;
+
+const BUNDLED: [&str; 6] = [
+    "pendulum",
+    "double_pendulum",
+    "four_bar",
+    "slider_crank",
+    "flexible_arm",
+    "satellite_boom",
+];
+
+const TEST: [&str; 12] = [
+    "zoo_rigid",
+    "zoo_flexible",
+    "loop_spherical",
+    "loop_revolute",
+    "loop_hooke",
+    "loop_weld",
+    "loop_components",
+    "loop_spherical_flexible",
+    "loop_revolute_flexible",
+    "loop_hooke_flexible",
+    "loop_weld_flexible",
+    "loop_components_flexible",
+];
+
+/// Mechanisms also built without structure exploitation (ablation).
+const DENSE: [&str; 3] = ["zoo_rigid", "loop_spherical", "loop_hooke"];
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for m in BUNDLED {
+        flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml"))).build();
+    }
+    let data = root.join("reference/tests/data");
+    for m in TEST {
+        flexloop_codegen::mechanism(data.join(format!("{m}.toml"))).build();
+    }
+    for m in DENSE {
+        flexloop_codegen::mechanism(data.join(format!("{m}.toml")))
+            .module(format!("{m}_dense"))
+            .skip_zero_blocks(false)
+            .build();
+    }
+}
