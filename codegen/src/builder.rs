@@ -1,11 +1,9 @@
 //! The build-script interface: mechanism file in, solver source in
 //! `OUT_DIR`, for `flexloop_runtime::include_solver!`.
 //!
+//! In `build.rs`'s `main`:
 //! ```no_run
-//! // build.rs
-//! fn main() {
-//!     flexloop_codegen::mechanism("mechanisms/arm.toml").build();
-//! }
+//! flexloop_codegen::mechanism("mechanisms/arm.toml").build();
 //! ```
 //! and in the crate: `flexloop_runtime::include_solver!("arm");`, which
 //! makes `arm::Solver` available.
@@ -59,7 +57,9 @@ pub enum BuildError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("error: module name `{0}` is not a Rust identifier: use letters, digits and `_`, and not a keyword")]
+    #[error(
+        "error: module name `{0}` is not a Rust identifier: use letters, digits and `_`, and not a keyword"
+    )]
     ModuleName(String),
     #[error("error: no output folder: set `OUT_DIR` (cargo does for build scripts) or call `out_dir`")]
     NoOutDir,
@@ -101,7 +101,9 @@ impl Builder {
         let generated = generate(&model, &self.options)?;
         let dir = match &self.out_dir {
             Some(d) => d.clone(),
-            None => std::env::var_os("OUT_DIR").map(PathBuf::from).ok_or(BuildError::NoOutDir)?,
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(BuildError::NoOutDir)?,
         };
         std::fs::create_dir_all(&dir).map_err(|source| BuildError::Io {
             what: "cannot create folder",
@@ -142,10 +144,10 @@ impl Builder {
 fn inputs(mechanism: &Path, model: &Model) -> Vec<PathBuf> {
     let mut files = vec![mechanism.to_path_buf()];
     for b in &model.bodies {
-        if let BodySource::Modal { file: Some(f) } = &b.source {
-            if !files.contains(f) {
-                files.push(f.clone());
-            }
+        if let BodySource::Modal { file: Some(f) } = &b.source
+            && !files.contains(f)
+        {
+            files.push(f.clone());
         }
     }
     files

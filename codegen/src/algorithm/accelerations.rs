@@ -42,11 +42,11 @@ pub fn accelerations(em: &mut Emitter, ctx: &Ctx, art: &Articulated, lambda: Opt
                 let ll = em.block(lam, r.start, 0, r.len(), 1);
                 let t = BMat::mul(em, g, &BMat::column(vec![ll.clone()]));
                 gl = BMat::add(em, &gl, &t);
-                if let (Some(m), Some(acc)) = (&a.modal, g2l.as_mut()) {
-                    if let Some((_, g2)) = m.g2.iter().find(|(x, _)| x == li) {
-                        let t = em.mul(g2, &ll);
-                        *acc = em.add(acc, &t);
-                    }
+                if let (Some(m), Some(acc)) = (&a.modal, g2l.as_mut())
+                    && let Some((_, g2)) = m.g2.iter().find(|(x, _)| x == li)
+                {
+                    let t = em.mul(g2, &ll);
+                    *acc = em.add(acc, &t);
                 }
             }
         }

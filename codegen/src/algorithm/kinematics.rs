@@ -99,7 +99,7 @@ fn psi_e_inv(ctx: &Ctx, body: BodyId, node: usize) -> DMatrix<f64> {
 }
 
 /// Computes (once) and stores the kinematics of node `r`.
-pub fn node(em: &mut Emitter, ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) -> () {
+pub fn node(em: &mut Emitter, ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
     if kin.nodes.contains_key(&(r.body, r.node)) {
         return;
     }

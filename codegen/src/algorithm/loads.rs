@@ -47,16 +47,17 @@ pub fn node_loads(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Vec<NodeLoad
         let b = load.node.body.expect("loads act on bodies");
         let mut comps = [None, None];
         for input in &ctx.plan.layout.inputs {
-            if let InputSource::Load { load: li, component } = input.source {
-                if li == l && component % 3 == 0 {
-                    comps[component / 3] = Some(ctx.slice(
-                        em,
-                        &format!("{}_{}", load.name, if component < 3 { "force" } else { "torque" }),
-                        "inputs",
-                        input.index,
-                        3,
-                    ));
-                }
+            if let InputSource::Load { load: li, component } = input.source
+                && li == l
+                && component % 3 == 0
+            {
+                comps[component / 3] = Some(ctx.slice(
+                    em,
+                    &format!("{}_{}", load.name, if component < 3 { "force" } else { "torque" }),
+                    "inputs",
+                    input.index,
+                    3,
+                ));
             }
         }
         let rt = em.transpose(&kin.body(b).rotation);

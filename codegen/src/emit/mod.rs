@@ -302,7 +302,9 @@ impl Emitter {
     /// name.
     pub fn name(&mut self, hint: &str, v: Val) -> Val {
         let v = self.resolved(&v);
-        let Kind::Var { name, pass } = &v.kind else { return v };
+        let Kind::Var { name, pass } = &v.kind else {
+            return v;
+        };
         let pass = *pass;
         let key = (pass, name.clone());
         if pass != self.current || self.read.contains(&key) || self.pending.contains(&key) {
@@ -539,10 +541,10 @@ impl Emitter {
                 return self.neg(m);
             }
         }
-        if let (Kind::Var { .. }, Kind::Const(_) | Kind::Identity) = (&s.kind, &m.kind) {
-            if !m.is_scalar() {
-                return self.scaled_constant(s, m, num);
-            }
+        if let (Kind::Var { .. }, Kind::Const(_) | Kind::Identity) = (&s.kind, &m.kind)
+            && !m.is_scalar()
+        {
+            return self.scaled_constant(s, m, num);
         }
         let (se, me) = (self.expr(s), self.expr(m));
         self.bind(
@@ -701,10 +703,10 @@ impl Emitter {
             return self.fold(num);
         }
         let a = self.resolved(a);
-        if let Kind::Var { name, pass } = &a.kind {
-            if let Some(inner) = self.negations.get(&(*pass, name.clone())) {
-                return self.resolved(inner);
-            }
+        if let Kind::Var { name, pass } = &a.kind
+            && let Some(inner) = self.negations.get(&(*pass, name.clone()))
+        {
+            return self.resolved(inner);
         }
         let e = self.expr(&a);
         let v = self.bind("t", a.rows, a.cols, quote!(-#e), num, (a.rows * a.cols) as u64);
@@ -887,7 +889,8 @@ impl Emitter {
             }
             ro += h;
         }
-        let v = Val {
+
+        Val {
             rows: r,
             cols: c,
             kind: Kind::Var {
@@ -895,8 +898,7 @@ impl Emitter {
                 pass: self.current,
             },
             num,
-        };
-        v
+        }
     }
 
     /// Stacks column vectors (or column blocks) side by side.
@@ -924,7 +926,7 @@ impl Emitter {
     /// positive definite matrix).
     pub fn reciprocal_positive(&mut self, hint: &str, x: &Val, failure: Failure) -> Val {
         let v = x.num[(0, 0)];
-        if !(v > 0.0) {
+        if v.is_nan() || v <= 0.0 {
             self.failure.get_or_insert(failure);
         }
         let num = DMatrix::from_element(1, 1, 1.0 / v);

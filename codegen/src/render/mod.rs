@@ -137,7 +137,12 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
     let quats = quats.iter().map(|q| usize_lit(*q));
     let names = SlotNames::new(model, plan);
     let tables = [
-        names_const("COORDINATES", "NQ", &names.coordinates, "Names of the coordinates q."),
+        names_const(
+            "COORDINATES",
+            "NQ",
+            &names.coordinates,
+            "Names of the coordinates q.",
+        ),
         names_const("SPEEDS", "NU", &names.speeds, "Names of the speeds U."),
         names_const(
             "CONSTRAINTS",
@@ -145,8 +150,18 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
             &names.constraints,
             "Names of the loop constraint rows (and of λ).",
         ),
-        names_const("INPUTS", "NI", &names.inputs, "Names of the inputs (actuators, then load components)."),
-        names_const("PRESCRIBED", "NP", &names.prescribed, "Names of the prescribed speeds."),
+        names_const(
+            "INPUTS",
+            "NI",
+            &names.inputs,
+            "Names of the inputs (actuators, then load components).",
+        ),
+        names_const(
+            "PRESCRIBED",
+            "NP",
+            &names.prescribed,
+            "Names of the prescribed speeds.",
+        ),
     ];
     let initial = Point::initial(model, plan);
     let (q0, u0) = (vector_literal(&initial.q), vector_literal(&initial.u));

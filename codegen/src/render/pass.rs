@@ -26,7 +26,10 @@ pub fn pass(p: &Pass, passes: &[Pass]) -> TokenStream {
     }
     let body = p.stmts.iter().map(stmt);
     let unwritten = p.outputs.iter().filter_map(|(name, _)| {
-        let declared = p.stmts.iter().any(|st| st.defines.as_deref() == Some(name.as_str()));
+        let declared = p
+            .stmts
+            .iter()
+            .any(|st| st.defines.as_deref() == Some(name.as_str()));
         let (n, ty) = (ident(name), &p.exports[name]);
         (!declared).then(|| quote!(let #n: #ty = SMatrix::zeros();))
     });

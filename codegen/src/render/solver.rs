@@ -39,7 +39,13 @@ fn size_of(field: &str) -> &'static str {
 }
 
 /// `let x = Input { … };` from the given source expression of each field.
-fn input_value(passes: &[Pass], q: TokenStream, u: TokenStream, i: TokenStream, p: TokenStream) -> TokenStream {
+fn input_value(
+    passes: &[Pass],
+    q: TokenStream,
+    u: TokenStream,
+    i: TokenStream,
+    p: TokenStream,
+) -> TokenStream {
     let used = used_inputs(passes);
     if used.is_empty() {
         return TokenStream::new();
@@ -125,7 +131,13 @@ pub fn solver_impl(run: &Run) -> TokenStream {
         zero_prescribed.clone(),
     );
     // Linear maps of U (W and A_c) column by column, at U = e_k.
-    let unit = input_value(passes, quote!(q), quote!(&u), zero_loads.clone(), zero_prescribed.clone());
+    let unit = input_value(
+        passes,
+        quote!(q),
+        quote!(&u),
+        zero_loads.clone(),
+        zero_prescribed.clone(),
+    );
     let reads_u = used_inputs(passes).contains("u");
     let w_mut = if reads_u { quote!(mut) } else { TokenStream::new() };
     let columns = |calls: TokenStream, m: TokenStream, column: TokenStream| {
