@@ -1,0 +1,186 @@
+//! Compiled solvers under the runtime's integrators and projections:
+//! energy conservation of an undamped loop mechanism, trajectories against
+//! the reference solver through the same integrator, and no heap
+//! allocation per evaluation or step.
+
+mod common;
+
+use common::reference;
+use flexloop_generated::{four_bar, satellite_boom};
+use flexloop_runtime::{
+    Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
+    project_positions, project_velocities,
+};
+use nalgebra::SVector;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+type FourBarState = State<{ four_bar::NQ }, { four_bar::NU }>;
+
+/// The four-bar released from its file state with a spin on the crank,
+/// assembled onto the loop.
+fn four_bar_start() -> FourBarState {
+    let mut y = four_bar::INITIAL;
+    y.u[0] = 2.0;
+    let mut free = SVector::from_element(true);
+    free[0] = false;
+    let (report, velocity) = assemble(
+        &four_bar::Solver,
+        &mut y,
+        &free,
+        Weighting::Euclidean,
+        &NewtonOptions::default(),
+    )
+    .unwrap();
+    assert!(report.converged && velocity < 1e-12);
+    y
+}
+
+fn no_inputs<const NQ: usize, const NU: usize, const NI: usize, const NP: usize>(
+    _t: f64,
+    _y: &State<NQ, NU>,
+) -> Inputs<NI, NP> {
+    Inputs::zeros()
+}
+
+/// Undamped, unactuated four-bar under gravity: energy is conserved. With
+/// rtol 1e-10 and the state projected back onto p = 0 and A_c U = 0 after
+/// every step, the drift over 3 s (about two crank turns) stays at the
+/// integration tolerance times the number of steps, far below 1e-7.
+#[test]
+fn an_undamped_four_bar_conserves_energy() {
+    let solver = four_bar::Solver;
+    let mut y = four_bar_start();
+    let e0 = solver.energy(&y).unwrap();
+    let mut integrator = Adaptive::new(
+        Embedded::DormandPrince,
+        AdaptiveOptions {
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..AdaptiveOptions::default()
+        },
+    );
+    let free = SVector::from_element(true);
+    let (mut t, mut worst) = (0.0, 0.0f64);
+    while t < 3.0 {
+        t = integrator.step(&solver, t, &mut y, 3.0, &mut no_inputs).unwrap();
+        project_positions(&solver, &mut y.q, &free, Weighting::Euclidean, &NewtonOptions::default()).unwrap();
+        project_velocities(&solver, &mut y, &free, Weighting::Euclidean).unwrap();
+        integrator.state_changed();
+        let e = solver.energy(&y).unwrap();
+        worst = worst.max((e - e0).abs() / e0.abs().max(1.0));
+    }
+    assert!(worst < 1e-7, "energy drift {worst:e}");
+    let crank_turned = y.q[0] - four_bar::INITIAL.q[0];
+    assert!(crank_turned.abs() > 1.0, "the crank moved by {crank_turned} rad only");
+}
+
+/// The same ODE integrated with the same adaptive method from the same
+/// state to `t_end`: the step sequences must match, and the trajectories
+/// then differ by rounding alone (the solvers agree to ~1e-14 per
+/// evaluation), grown over ~1000 steps of at most 1 s of motion; observed
+/// ~4e-14, so 1e-9 is a wide margin.
+fn same_trajectory<S, R, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    reference: &R,
+    start: State<NQ, NU>,
+    inputs: Inputs<NI, NP>,
+    t_end: f64,
+) -> f64
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+    R: Solver<NQ, NU, NC, NI, NP>,
+{
+    let options = AdaptiveOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..AdaptiveOptions::default()
+    };
+    let mut ends = [start; 2];
+    let mut a = Adaptive::new(Embedded::KuttaMerson, options);
+    a.integrate(solver, 0.0, &mut ends[0], t_end, &mut |_, _| inputs).unwrap();
+    let mut b = Adaptive::new(Embedded::KuttaMerson, options);
+    b.integrate(reference, 0.0, &mut ends[1], t_end, &mut |_, _| inputs).unwrap();
+    let d = State {
+        q: ends[0].q - ends[1].q,
+        u: ends[0].u - ends[1].u,
+    };
+    eprintln!("{} steps; largest difference {:e}", a.stats.accepted, d.q.amax().max(d.u.amax()));
+    assert_eq!(a.stats.accepted, b.stats.accepted, "the step sequences diverged");
+    d.q.amax().max(d.u.amax())
+}
+
+#[test]
+fn four_bar_follows_the_reference_trajectory() {
+    let r = reference::<{ four_bar::NQ }, { four_bar::NU }, { four_bar::NC }, { four_bar::NI }, { four_bar::NP }>(
+        "mechanisms/four_bar.toml",
+    );
+    let mut torque = Inputs::<{ four_bar::NI }, { four_bar::NP }>::zeros();
+    torque.loads[0] = 5.0;
+    let d = same_trajectory(&four_bar::Solver, &r, four_bar_start(), torque, 1.0);
+    assert!(d < 1e-9, "trajectories differ by {d:e}");
+}
+
+#[test]
+fn satellite_boom_follows_the_reference_trajectory() {
+    use satellite_boom as m;
+    let r = reference::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>("mechanisms/satellite_boom.toml");
+    let mut inputs = Inputs::<{ m::NI }, { m::NP }>::zeros();
+    for (i, x) in inputs.loads.iter_mut().enumerate() {
+        *x = 10.0 * (i as f64 + 1.0);
+    }
+    // The boom's stiff modes need small steps, and the reference is slow
+    // in debug builds: a shorter run still covers about a thousand steps.
+    let d = same_trajectory(&m::Solver, &r, m::INITIAL, inputs, 0.05);
+    assert!(d < 1e-9, "trajectories differ by {d:e}");
+}
+
+#[test]
+fn evaluations_and_steps_do_not_allocate() {
+    let solver = four_bar::Solver;
+    let mut y = four_bar_start();
+    let boom = satellite_boom::INITIAL;
+    let mut integrator = Adaptive::new(Embedded::DormandPrince, AdaptiveOptions::default());
+    let free = SVector::from_element(true);
+    let mut sink = 0.0;
+    let n = allocations_in(|| {
+        for _ in 0..10 {
+            let d = solver.derivatives(&y, &Inputs::zeros()).unwrap();
+            let c = solver.constraints(&y.q).unwrap();
+            let w = solver.rate_matrix(&y.q).unwrap();
+            let b = satellite_boom::Solver.derivatives(&boom, &Inputs::zeros()).unwrap();
+            sink += d.rate.u[0] + c.residual[0] + w[(0, 0)] + b.rate.u[0] + solver.energy(&y).unwrap();
+            let t = integrator.step(&solver, 0.0, &mut y, 1e-2, &mut no_inputs).unwrap();
+            sink += t;
+            project_positions(&solver, &mut y.q, &free, Weighting::Euclidean, &NewtonOptions::default()).unwrap();
+        }
+    });
+    assert!(sink.is_finite());
+    assert_eq!(n, 0, "{n} heap allocations");
+}
