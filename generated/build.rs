@@ -29,7 +29,13 @@ const TEST: [&str; 12] = [
 ];
 
 /// Mechanisms also built without structure exploitation (ablation).
-const DENSE: [&str; 3] = ["zoo_rigid", "loop_spherical", "loop_hooke"];
+const DENSE: [&str; 5] = [
+    "zoo_rigid",
+    "zoo_flexible",
+    "loop_spherical",
+    "loop_hooke",
+    "loop_hooke_flexible",
+];
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

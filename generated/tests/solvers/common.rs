@@ -1,8 +1,6 @@
 //! Shared by the tests of compiled solvers: random states laid out by the
 //! generated name tables, and the reference solver of the same file.
 
-#![allow(dead_code)]
-
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::{Inputs, State};
 use std::path::{Path, PathBuf};

@@ -2,25 +2,8 @@
 //! and Hooke joints computed, constants not folded) computes the same
 //! numbers with strictly more operations.
 
-mod common;
-
-use common::{Rng, random_state};
+use crate::common::{Rng, random_state};
 use flexloop_runtime::Solver;
-
-macro_rules! include_test_solvers {
-    ($($m:ident),*) => {
-        $(include!(concat!(env!("OUT_DIR"), "/", stringify!($m), ".rs"));)*
-    };
-}
-
-include_test_solvers!(
-    zoo_rigid,
-    zoo_rigid_dense,
-    loop_spherical,
-    loop_spherical_dense,
-    loop_hooke,
-    loop_hooke_dense
-);
 
 /// Both builds perform the same algorithm; the dense one adds products with
 /// exact zeros and ones, and sums in a different order inside dense
@@ -47,27 +30,38 @@ fn same<A, B, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
 }
 
 macro_rules! ablation_test {
-    ($name:ident, $fast:ident, $dense:ident) => {
+    ($name:ident, $fast:path, $dense:path) => {
         #[test]
         fn $name() {
+            use $dense as d;
             use $fast as m;
             same::<_, _, { m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>(
                 &m::Solver,
-                &$dense::Solver,
+                &d::Solver,
                 &m::COORDINATES,
             );
             eprintln!(
                 "{}: {} flops specialized, {} dense ({:.2}x)",
-                stringify!($fast),
-                $fast::FLOPS,
-                $dense::FLOPS,
-                $dense::FLOPS as f64 / $fast::FLOPS as f64
+                stringify!($name),
+                m::FLOPS,
+                d::FLOPS,
+                d::FLOPS as f64 / m::FLOPS as f64
             );
-            assert!($fast::FLOPS < $dense::FLOPS);
+            assert!(m::FLOPS < d::FLOPS);
         }
     };
 }
 
-ablation_test!(all_joint_kinds, zoo_rigid, zoo_rigid_dense);
-ablation_test!(spherical_loop, loop_spherical, loop_spherical_dense);
-ablation_test!(hooke_loop, loop_hooke, loop_hooke_dense);
+ablation_test!(all_joint_kinds, crate::zoo_rigid, crate::zoo_rigid_dense);
+ablation_test!(
+    all_joint_kinds_flexible,
+    crate::zoo_flexible,
+    crate::zoo_flexible_dense
+);
+ablation_test!(spherical_loop, crate::loop_spherical, crate::loop_spherical_dense);
+ablation_test!(hooke_loop, crate::loop_hooke, crate::loop_hooke_dense);
+ablation_test!(
+    hooke_loop_flexible,
+    crate::loop_hooke_flexible,
+    crate::loop_hooke_flexible_dense
+);

@@ -2,32 +2,9 @@
 //! equations assembled and solved densely, independent code) at random
 //! states: derivatives, λ, prescribed-dof loads, energy, W(q), p(q), A_c(q).
 
-mod common;
-
-use common::{Rng, random_state, reference};
+use crate::common::{Rng, random_state, reference};
 use flexloop_runtime::{Solver, State};
 use nalgebra::SMatrix;
-
-macro_rules! include_test_solvers {
-    ($($m:ident),*) => {
-        $(include!(concat!(env!("OUT_DIR"), "/", stringify!($m), ".rs"));)*
-    };
-}
-
-include_test_solvers!(
-    zoo_rigid,
-    zoo_flexible,
-    loop_spherical,
-    loop_revolute,
-    loop_hooke,
-    loop_weld,
-    loop_components,
-    loop_spherical_flexible,
-    loop_revolute_flexible,
-    loop_hooke_flexible,
-    loop_weld_flexible,
-    loop_components_flexible
-);
 
 fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
     if R * C == 0 {
@@ -97,95 +74,12 @@ fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
     eprintln!("{file}: worst relative error {worst:e} over {STATES} states");
 }
 
-macro_rules! compare_test {
-    ($name:ident, $module:path, $file:expr) => {
-        #[test]
-        fn $name() {
-            use $module as m;
-            compare::<_, { m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>(
-                $file,
-                &m::Solver,
-                &m::COORDINATES,
-            );
-        }
-    };
-}
-
-compare_test!(pendulum, flexloop_generated::pendulum, "mechanisms/pendulum.toml");
-compare_test!(
-    double_pendulum,
-    flexloop_generated::double_pendulum,
-    "mechanisms/double_pendulum.toml"
-);
-compare_test!(four_bar, flexloop_generated::four_bar, "mechanisms/four_bar.toml");
-compare_test!(
-    slider_crank,
-    flexloop_generated::slider_crank,
-    "mechanisms/slider_crank.toml"
-);
-compare_test!(
-    flexible_arm,
-    flexloop_generated::flexible_arm,
-    "mechanisms/flexible_arm.toml"
-);
-compare_test!(
-    satellite_boom,
-    flexloop_generated::satellite_boom,
-    "mechanisms/satellite_boom.toml"
-);
-compare_test!(zoo_rigid_, zoo_rigid, "reference/tests/data/zoo_rigid.toml");
-compare_test!(
-    zoo_flexible_,
-    zoo_flexible,
-    "reference/tests/data/zoo_flexible.toml"
-);
-compare_test!(
-    loop_spherical_,
-    loop_spherical,
-    "reference/tests/data/loop_spherical.toml"
-);
-compare_test!(
-    loop_revolute_,
-    loop_revolute,
-    "reference/tests/data/loop_revolute.toml"
-);
-compare_test!(loop_hooke_, loop_hooke, "reference/tests/data/loop_hooke.toml");
-compare_test!(loop_weld_, loop_weld, "reference/tests/data/loop_weld.toml");
-compare_test!(
-    loop_components_,
-    loop_components,
-    "reference/tests/data/loop_components.toml"
-);
-compare_test!(
-    loop_spherical_flexible_,
-    loop_spherical_flexible,
-    "reference/tests/data/loop_spherical_flexible.toml"
-);
-compare_test!(
-    loop_revolute_flexible_,
-    loop_revolute_flexible,
-    "reference/tests/data/loop_revolute_flexible.toml"
-);
-compare_test!(
-    loop_hooke_flexible_,
-    loop_hooke_flexible,
-    "reference/tests/data/loop_hooke_flexible.toml"
-);
-compare_test!(
-    loop_weld_flexible_,
-    loop_weld_flexible,
-    "reference/tests/data/loop_weld_flexible.toml"
-);
-compare_test!(
-    loop_components_flexible_,
-    loop_components_flexible,
-    "reference/tests/data/loop_components_flexible.toml"
-);
+every_mechanism!(compare);
 
 #[test]
 fn the_initial_state_table_is_the_mechanism_files() {
     use flexloop_generated::four_bar as m;
-    let model = flexloop_model::load(common::root().join("mechanisms/four_bar.toml")).unwrap();
+    let model = flexloop_model::load(crate::common::root().join("mechanisms/four_bar.toml")).unwrap();
     let angles: Vec<f64> = model
         .bodies
         .iter()

@@ -3,9 +3,7 @@
 //! the reference solver through the same integrator, and no heap
 //! allocation per evaluation or step.
 
-mod common;
-
-use common::reference;
+use crate::common::reference;
 use flexloop_generated::{four_bar, satellite_boom};
 use flexloop_runtime::{
     Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
@@ -90,7 +88,14 @@ fn an_undamped_four_bar_conserves_energy() {
     let (mut t, mut worst) = (0.0, 0.0f64);
     while t < 3.0 {
         t = integrator.step(&solver, t, &mut y, 3.0, &mut no_inputs).unwrap();
-        project_positions(&solver, &mut y.q, &free, Weighting::Euclidean, &NewtonOptions::default()).unwrap();
+        project_positions(
+            &solver,
+            &mut y.q,
+            &free,
+            Weighting::Euclidean,
+            &NewtonOptions::default(),
+        )
+        .unwrap();
         project_velocities(&solver, &mut y, &free, Weighting::Euclidean).unwrap();
         integrator.state_changed();
         let e = solver.energy(&y).unwrap();
@@ -98,7 +103,10 @@ fn an_undamped_four_bar_conserves_energy() {
     }
     assert!(worst < 1e-7, "energy drift {worst:e}");
     let crank_turned = y.q[0] - four_bar::INITIAL.q[0];
-    assert!(crank_turned.abs() > 1.0, "the crank moved by {crank_turned} rad only");
+    assert!(
+        crank_turned.abs() > 1.0,
+        "the crank moved by {crank_turned} rad only"
+    );
 }
 
 /// The same ODE integrated with the same adaptive method from the same
@@ -106,7 +114,15 @@ fn an_undamped_four_bar_conserves_energy() {
 /// then differ by rounding alone (the solvers agree to ~1e-14 per
 /// evaluation), grown over ~1000 steps of at most 1 s of motion; observed
 /// ~4e-14, so 1e-9 is a wide margin.
-fn same_trajectory<S, R, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+fn same_trajectory<
+    S,
+    R,
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
     solver: &S,
     reference: &R,
     start: State<NQ, NU>,
@@ -124,23 +140,33 @@ where
     };
     let mut ends = [start; 2];
     let mut a = Adaptive::new(Embedded::KuttaMerson, options);
-    a.integrate(solver, 0.0, &mut ends[0], t_end, &mut |_, _| inputs).unwrap();
+    a.integrate(solver, 0.0, &mut ends[0], t_end, &mut |_, _| inputs)
+        .unwrap();
     let mut b = Adaptive::new(Embedded::KuttaMerson, options);
-    b.integrate(reference, 0.0, &mut ends[1], t_end, &mut |_, _| inputs).unwrap();
+    b.integrate(reference, 0.0, &mut ends[1], t_end, &mut |_, _| inputs)
+        .unwrap();
     let d = State {
         q: ends[0].q - ends[1].q,
         u: ends[0].u - ends[1].u,
     };
-    eprintln!("{} steps; largest difference {:e}", a.stats.accepted, d.q.amax().max(d.u.amax()));
+    eprintln!(
+        "{} steps; largest difference {:e}",
+        a.stats.accepted,
+        d.q.amax().max(d.u.amax())
+    );
     assert_eq!(a.stats.accepted, b.stats.accepted, "the step sequences diverged");
     d.q.amax().max(d.u.amax())
 }
 
 #[test]
 fn four_bar_follows_the_reference_trajectory() {
-    let r = reference::<{ four_bar::NQ }, { four_bar::NU }, { four_bar::NC }, { four_bar::NI }, { four_bar::NP }>(
-        "mechanisms/four_bar.toml",
-    );
+    let r = reference::<
+        { four_bar::NQ },
+        { four_bar::NU },
+        { four_bar::NC },
+        { four_bar::NI },
+        { four_bar::NP },
+    >("mechanisms/four_bar.toml");
     let mut torque = Inputs::<{ four_bar::NI }, { four_bar::NP }>::zeros();
     torque.loads[0] = 5.0;
     let d = same_trajectory(&four_bar::Solver, &r, four_bar_start(), torque, 1.0);
@@ -150,7 +176,8 @@ fn four_bar_follows_the_reference_trajectory() {
 #[test]
 fn satellite_boom_follows_the_reference_trajectory() {
     use satellite_boom as m;
-    let r = reference::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>("mechanisms/satellite_boom.toml");
+    let r =
+        reference::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>("mechanisms/satellite_boom.toml");
     let mut inputs = Inputs::<{ m::NI }, { m::NP }>::zeros();
     for (i, x) in inputs.loads.iter_mut().enumerate() {
         *x = 10.0 * (i as f64 + 1.0);
@@ -174,11 +201,22 @@ fn evaluations_and_steps_do_not_allocate() {
             let d = solver.derivatives(&y, &Inputs::zeros()).unwrap();
             let c = solver.constraints(&y.q).unwrap();
             let w = solver.rate_matrix(&y.q).unwrap();
-            let b = satellite_boom::Solver.derivatives(&boom, &Inputs::zeros()).unwrap();
+            let b = satellite_boom::Solver
+                .derivatives(&boom, &Inputs::zeros())
+                .unwrap();
             sink += d.rate.u[0] + c.residual[0] + w[(0, 0)] + b.rate.u[0] + solver.energy(&y).unwrap();
-            let t = integrator.step(&solver, 0.0, &mut y, 1e-2, &mut no_inputs).unwrap();
+            let t = integrator
+                .step(&solver, 0.0, &mut y, 1e-2, &mut no_inputs)
+                .unwrap();
             sink += t;
-            project_positions(&solver, &mut y.q, &free, Weighting::Euclidean, &NewtonOptions::default()).unwrap();
+            project_positions(
+                &solver,
+                &mut y.q,
+                &free,
+                Weighting::Euclidean,
+                &NewtonOptions::default(),
+            )
+            .unwrap();
         }
     });
     assert!(sink.is_finite());
