@@ -12,8 +12,10 @@ use crate::render::{GenerateError, Options, Report, generate};
 use flexloop_model::{BodySource, Diagnostics, Model};
 use std::path::{Path, PathBuf};
 
-/// Generates one mechanism's solver; see [`mechanism`].
-#[derive(Debug, Clone)]
+/// Generates one mechanism's solver:
+/// `Builder::new().mechanism(path).out_dir(dir).generate()`, or
+/// [`mechanism`]`(path).build()` in a build script.
+#[derive(Debug, Clone, Default)]
 pub struct Builder {
     mechanism: PathBuf,
     out_dir: Option<PathBuf>,
@@ -23,12 +25,7 @@ pub struct Builder {
 
 /// Starts a build of the solver of the mechanism file at `path`.
 pub fn mechanism(path: impl Into<PathBuf>) -> Builder {
-    Builder {
-        mechanism: path.into(),
-        out_dir: None,
-        module: None,
-        options: Options::default(),
-    }
+    Builder::new().mechanism(path)
 }
 
 /// What [`Builder::generate`] wrote.
@@ -66,6 +63,16 @@ pub enum BuildError {
 }
 
 impl Builder {
+    pub fn new() -> Self {
+        Builder::default()
+    }
+
+    /// The mechanism file (TOML) to generate the solver of.
+    pub fn mechanism(mut self, path: impl Into<PathBuf>) -> Self {
+        self.mechanism = path.into();
+        self
+    }
+
     /// Writes into `dir` instead of `$OUT_DIR`.
     pub fn out_dir(mut self, dir: impl Into<PathBuf>) -> Self {
         self.out_dir = Some(dir.into());

@@ -67,20 +67,35 @@ pub struct GenerateError {
 
 /// Generates the solver module of a validated model.
 pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateError> {
-    let plan = Plan::new(model);
-    let point = Point::initial(model, &plan);
-    let r = run(model, &plan, &point, options.specialize);
-    let report = report(model, &plan, &r);
-    let tokens = module(model, &plan, &r, &report);
-    let file: syn::File = syn::parse2(tokens).map_err(|e| GenerateError {
+    let (tokens, report) = assemble(model, options);
+    let body = format::pretty(tokens).map_err(|message| GenerateError {
         mechanism: model.name.clone(),
-        message: e.to_string(),
+        message,
     })?;
-    let body = format::comments(&prettyplease::unparse(&file));
     Ok(Generated {
         source: format!("{}{body}", format::header(model, &report, options)),
         report,
     })
+}
+
+/// The solver source of a model with default options. Never fails: should
+/// the tokens not parse (a bug), they are returned unformatted, and the
+/// compiler will point at the problem.
+pub fn generate_source(model: &Model) -> String {
+    let options = Options::default();
+    let (tokens, report) = assemble(model, &options);
+    let text = tokens.to_string();
+    let body = format::pretty(tokens).unwrap_or(text);
+    format!("{}{body}", format::header(model, &report, &options))
+}
+
+/// Runs the algorithm at the model's initial state and assembles the module.
+fn assemble(model: &Model, options: &Options) -> (TokenStream, Report) {
+    let plan = Plan::new(model);
+    let point = Point::initial(model, &plan);
+    let r = run(model, &plan, &point, options.specialize);
+    let report = report(model, &plan, &r);
+    (module(model, &plan, &r, &report), report)
 }
 
 fn report(model: &Model, plan: &Plan, r: &Run) -> Report {
