@@ -1,12 +1,14 @@
 //! The `flexloop check` report.
 
+use flexloop_codegen::Report;
 use flexloop_model::{BodySource, Model, Plan};
 use std::fmt::Write;
 
 const KINDS: [&str; 6] = ["revolute", "hooke", "spherical", "slider", "free", "weld"];
 
-/// Counts first (one `key value` per line), then per-body, loop, input and mode tables.
-pub fn summary(model: &Model, plan: &Plan) -> String {
+/// Counts first (one `key value` per line), then per-body, loop, input and
+/// mode tables. `flops` are the generated solver's and its dense ablation's.
+pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report)) -> String {
     let l = &plan.layout;
     let mut out = String::new();
     let mut line = |key: &str, value: String| writeln!(out, "{key:<13}{value}").unwrap();
@@ -60,6 +62,17 @@ pub fn summary(model: &Model, plan: &Plan) -> String {
     line("modes", modes.to_string());
     line("inputs", l.inputs.len().to_string());
     line("prescribed", l.prescribed.len().to_string());
+    let (fast, dense) = flops;
+    let passes: Vec<String> = fast.passes.iter().map(|(p, f)| format!("{p} {f}")).collect();
+    line(
+        "flops",
+        format!(
+            "{} per derivatives call, {} without structure exploitation; per pass: {}",
+            fast.derivative_flops,
+            dense.derivative_flops,
+            passes.join(", ")
+        ),
+    );
     if plan.joint_mobility(model) < 0 {
         writeln!(
             out,

@@ -43,6 +43,21 @@ fn check_reports_the_counts_of_the_four_bar() {
     assert_eq!(c["constraints"], "2");
     assert!(c["mobility"].starts_with("1 "), "{}", c["mobility"]);
     assert_eq!(c["inputs"], "1");
+    // The operation count is the one `flexloop generate` writes in the
+    // header, and the dense ablation's is larger.
+    let flops: Vec<u64> = c["flops"]
+        .split(|ch: char| !ch.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let generated = flexloop(&["generate", "mechanisms/four_bar.toml"]);
+    let header = String::from_utf8(generated.stdout).unwrap();
+    let per_call = format!("Floating-point operations: {} per derivatives call", flops[0]);
+    assert!(
+        header.lines().nth(2).unwrap().contains(&per_call),
+        "{}",
+        c["flops"]
+    );
+    assert!(flops[0] > 0 && flops[1] > flops[0], "{}", c["flops"]);
 }
 
 #[test]

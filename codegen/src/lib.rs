@@ -9,4 +9,4 @@ pub mod eval;
 pub mod render;
 
 pub use builder::{BuildError, Builder, Output, mechanism};
-pub use render::{GenerateError, Generated, Options, Report, generate, generate_source};
+pub use render::{GenerateError, Generated, Options, Report, generate, generate_source, report_only};

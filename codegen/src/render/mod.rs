@@ -89,6 +89,14 @@ pub fn generate_source(model: &Model) -> String {
     format!("{}{body}", format::header(model, &report, &options))
 }
 
+/// Sizes and operation counts of the solver `generate` would emit, without
+/// formatting its source.
+pub fn report_only(model: &Model, options: &Options) -> Report {
+    let plan = Plan::new(model);
+    let r = run(model, &plan, &Point::initial(model, &plan), options.specialize);
+    report(model, &plan, &r)
+}
+
 /// Runs the algorithm at the model's initial state and assembles the module.
 fn assemble(model: &Model, options: &Options) -> (TokenStream, Report) {
     let plan = Plan::new(model);
