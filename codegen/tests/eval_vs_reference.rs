@@ -1,138 +1,11 @@
 //! The recursive algorithm, evaluated at generation time, against the dense
 //! reference formulation.
 
-use flexloop_codegen::algorithm::Point;
-use flexloop_codegen::eval::evaluate;
-use flexloop_model::{JointKind, Model, Plan, load};
-use flexloop_reference::{Reference, State};
-use nalgebra::{DVector, UnitQuaternion};
+mod common;
+
+use common::compare;
+use flexloop_model::load;
 use std::path::Path;
-
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        a + (b - a) * (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
-    let mut p = Point::initial(model, plan);
-    for (b, s) in model.bodies.iter().zip(&plan.layout.bodies) {
-        let jc = s.joint_coordinates.start;
-        match &b.joint.kind {
-            JointKind::Spherical | JointKind::Free => {
-                let e = UnitQuaternion::from_euler_angles(
-                    rng.uniform(-3.0, 3.0),
-                    rng.uniform(-1.5, 1.5),
-                    rng.uniform(-3.0, 3.0),
-                );
-                p.q.rows_mut(jc, 4)
-                    .copy_from(&DVector::from_vec(vec![e.w, e.i, e.j, e.k]));
-                for i in jc + 4..s.joint_coordinates.end {
-                    p.q[i] = rng.uniform(-1.0, 1.0);
-                }
-            }
-            _ => {
-                for i in s.joint_coordinates.clone() {
-                    p.q[i] = rng.uniform(-2.0, 2.0);
-                }
-            }
-        }
-        for i in s.modal_coordinates.clone() {
-            p.q[i] = rng.uniform(-0.02, 0.02);
-        }
-    }
-    for x in p.u.iter_mut() {
-        *x = rng.uniform(-1.0, 1.0);
-    }
-    for x in p.inputs.iter_mut() {
-        *x = rng.uniform(-3.0, 3.0);
-    }
-    for x in p.prescribed.iter_mut() {
-        *x = rng.uniform(-2.0, 2.0);
-    }
-    p
-}
-
-fn rel(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
-    if a.len() == 0 {
-        return 0.0;
-    }
-    (a - b).norm() / b.norm().max(1e-12)
-}
-
-fn compare(path: &Path, states: usize) {
-    let model = load(path).unwrap();
-    let plan = Plan::new(&model);
-    let reference = Reference::new(model.clone());
-    let mut rng = Rng(7);
-    let mut worst = [0.0f64; 4];
-    for i in 0..states {
-        let p = random_point(&model, &plan, &mut rng);
-        let expect = reference
-            .evaluate(
-                &State {
-                    q: p.q.clone(),
-                    u: p.u.clone(),
-                },
-                p.inputs.as_slice(),
-                p.prescribed.as_slice(),
-            )
-            .unwrap();
-        let got =
-            evaluate(&model, &plan, &p).unwrap_or_else(|e| panic!("{} state {i}: {e:?}", path.display()));
-        let errs = [
-            rel(&got.qdot, &expect.qdot),
-            rel(&got.udot, &expect.udot),
-            rel(&got.lambda, &expect.lambda),
-            rel(&got.prescribed_loads, &expect.prescribed_loads),
-        ];
-        for (w, e) in worst.iter_mut().zip(errs) {
-            *w = w.max(e);
-        }
-        assert!(
-            errs.iter().all(|e| *e < 1e-9),
-            "{} state {i}: qdot {:e}, udot {:e}, lambda {:e}, loads {:e}\n got {}\nwant {}",
-            path.display(),
-            errs[0],
-            errs[1],
-            errs[2],
-            errs[3],
-            got.udot,
-            expect.udot
-        );
-        let e = reference
-            .energy(&State {
-                q: p.q.clone(),
-                u: p.u.clone(),
-            })
-            .unwrap()
-            .total();
-        assert!(
-            (got.energy - e).abs() <= 1e-9 * e.abs().max(1.0),
-            "{}: energy {} vs {e}",
-            path.display(),
-            got.energy
-        );
-        let (a, pr) = reference.constraints(&p.q).unwrap();
-        assert!(
-            rel(&got.residual, &pr) < 1e-9 && rel(&got.velocity_residual, &(&a * &p.u)) < 1e-9,
-            "{}: closure",
-            path.display()
-        );
-    }
-    eprintln!(
-        "{}: worst qdot {:e} udot {:e} lambda {:e} loads {:e}",
-        path.display(),
-        worst[0],
-        worst[1],
-        worst[2],
-        worst[3]
-    );
-}
 
 fn root() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -148,7 +21,8 @@ fn bundled_mechanisms() {
         "flexible_arm",
         "satellite_boom",
     ] {
-        compare(&root().join(format!("mechanisms/{f}.toml")), 20);
+        let path = root().join(format!("mechanisms/{f}.toml"));
+        compare(&load(&path).unwrap(), &path.display().to_string(), 20, 7);
     }
 }
 
@@ -168,6 +42,7 @@ fn test_mechanisms() {
         "loop_components_flexible",
         "zoo_flexible",
     ] {
-        compare(&root().join(format!("reference/tests/data/{f}.toml")), 20);
+        let path = root().join(format!("reference/tests/data/{f}.toml"));
+        compare(&load(&path).unwrap(), &path.display().to_string(), 20, 7);
     }
 }

@@ -171,6 +171,24 @@ impl Reference {
         ))
     }
 
+    /// σ_min / σ_max of A_c(q) restricted to the speeds that are not
+    /// prescribed: how far q is from a configuration where the loop
+    /// constraints lose rank (1 for orthonormal rows, 0 at a singular one,
+    /// 1 without loops). Every formulation's λ loses about log10(1/ratio²)
+    /// digits there.
+    pub fn constraint_conditioning(&self, q: &DVector<f64>) -> Result<f64, Error> {
+        let (a, _) = self.constraints(q)?;
+        let prescribed: Vec<usize> = self.plan.layout.prescribed.iter().map(|p| p.speed).collect();
+        let free: Vec<usize> = (0..a.ncols()).filter(|c| !prescribed.contains(c)).collect();
+        if a.nrows() == 0 {
+            return Ok(1.0);
+        }
+        let af = a.select_columns(&free);
+        let eig = (&af * af.transpose()).symmetric_eigenvalues();
+        let (lo, hi) = (eig.min().max(0.0), eig.max());
+        Ok(if hi > 0.0 { (lo / hi).sqrt() } else { 0.0 })
+    }
+
     pub fn energy(&self, state: &State) -> Result<Energy<f64>, Error> {
         self.check(state)?;
         let kin = Kinematics::new(&self.model, &self.plan, &self.real, &state.q)?;

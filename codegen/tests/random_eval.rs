@@ -1,0 +1,20 @@
+//! The algorithm on 200 seeded random mechanisms (every joint and loop
+//! kind, 0–6 modes, prescribed dofs; see `flexloop-testkit`), evaluated at
+//! generation time against the dense reference. The compiled path is
+//! tested on a subset in `tests/random` (its build script compiles them).
+//! A failure names the seed; `flexloop-testkit`'s `random_mechanism(seed)`
+//! gives the file.
+
+mod common;
+
+use flexloop_model::load_str;
+use flexloop_testkit::random_mechanism;
+
+#[test]
+fn two_hundred_random_mechanisms_match_the_reference() {
+    for seed in 0..200 {
+        let text = random_mechanism(seed);
+        let model = load_str(&text, format!("random_{seed}.toml")).unwrap();
+        common::compare(&model, &format!("random mechanism seed {seed}"), 3, seed);
+    }
+}
