@@ -5,9 +5,12 @@
 //!
 //! [`random_mechanism`] returns mechanism-file text (TOML), so a failing
 //! case can be saved, checked and generated like any user file. The same
-//! seed gives the same text on every machine.
+//! seed gives the same text on every machine. With the `check` feature,
+//! [`check`] compares a compiled solver with the reference.
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "check")]
+pub mod check;
 mod generate;
 mod rng;
 mod text;

@@ -519,7 +519,12 @@ impl Emitter {
 
     /// A product with a scalar factor (either side).
     fn scale(&mut self, a: &Val, b: &Val) -> Val {
-        let (s, m) = if a.is_scalar() { (a, b) } else { (b, a) };
+        // The scalar factor; of two scalars, the known one (so ±1 is recognized).
+        let (s, m) = if a.is_scalar() && (!b.is_scalar() || a.is_known()) {
+            (a, b)
+        } else {
+            (b, a)
+        };
         let num = &m.num * s.num[(0, 0)];
         if s.is_zero() || m.is_zero() {
             return Val {

@@ -57,7 +57,7 @@ fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
 }
 
 fn rel(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
-    if a.len() == 0 {
+    if a.is_empty() {
         return 0.0;
     }
     (a - b).norm() / b.norm().max(1e-12)

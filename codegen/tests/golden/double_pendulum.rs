@@ -339,7 +339,7 @@ pub mod double_pendulum {
         // body `upper`
         let t: f64 = -art.upper_x_hat[1];
         let t_2: f64 = -t;
-        let upper_udot: f64 = t_2 * art.upper_nu_inv;
+        let upper_udot: f64 = art.upper_nu_inv * t_2;
         let mut udot: SVector<f64, 2> = SMatrix::zeros();
         udot[0] = upper_udot;
         let upper_nu_dot: SVector<f64, 3> = SMatrix::from_array_storage(
@@ -395,7 +395,7 @@ pub mod double_pendulum {
         );
         let t_2: SMatrix<f64, 1, 6> = upper_speeds.transpose();
         let t_3: f64 = (t_2 * t)[(0, 0)];
-        let t_4: f64 = 0.5 * t_3;
+        let t_4: f64 = t_3 * 0.5;
         let t_5: SVector<f64, 3> = SMatrix::from_array_storage(
             ArrayStorage([
                 [
@@ -424,7 +424,7 @@ pub mod double_pendulum {
         );
         let t_9: SMatrix<f64, 1, 6> = lower_speeds.transpose();
         let t_10: f64 = (t_9 * t_8)[(0, 0)];
-        let t_11: f64 = 0.5 * t_10;
+        let t_11: f64 = t_10 * 0.5;
         let t_12: f64 = t_7 + t_11;
         let t_13: SVector<f64, 3> = SMatrix::from_array_storage(
             ArrayStorage([

@@ -2,8 +2,9 @@
 //! and Hooke joints computed, constants not folded) computes the same
 //! numbers with strictly more operations.
 
-use crate::common::{Rng, random_state};
 use flexloop_runtime::Solver;
+use flexloop_testkit::Rng;
+use flexloop_testkit::check::random_state;
 
 /// Both builds perform the same algorithm; the dense one adds products with
 /// exact zeros and ones, and sums in a different order inside dense
@@ -19,7 +20,7 @@ fn same<A, B, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
     A: Solver<NQ, NU, NC, NI, NP>,
     B: Solver<NQ, NU, NC, NI, NP>,
 {
-    let mut rng = Rng(0xab1a7e);
+    let mut rng = Rng::new(0xab1a7e);
     for _ in 0..20 {
         let (s, i) = random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, a.quaternions());
         let (x, y) = (a.derivatives(&s, &i).unwrap(), b.derivatives(&s, &i).unwrap());

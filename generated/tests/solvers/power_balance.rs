@@ -4,8 +4,10 @@
 //! inputs and prescribed-dof loads minus what the dampers dissipate, at
 //! random states whose speeds satisfy A_c U = 0 (so λ does no work).
 
-use crate::common::{Rng, random_state, reference};
+use crate::common::reference;
 use flexloop_runtime::{Solver, Weighting, project_velocities};
+use flexloop_testkit::Rng;
+use flexloop_testkit::check::random_state;
 use nalgebra::{DVector, SVector};
 
 /// dE/dt and the power terms are sums of O(10²) products of the state;
@@ -23,7 +25,7 @@ fn balance<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
 {
     let fixed = reference::<NQ, NU, NC, NI, NP>(file);
     let r = fixed.reference();
-    let mut rng = Rng(0x90e7);
+    let mut rng = Rng::new(0x90e7);
     let mut worst = 0.0f64;
     for i in 0..STATES {
         let (mut state, inputs) = random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, solver.quaternions());

@@ -1,0 +1,148 @@
+//! Compiled solvers against the reference formulation (feature `check`):
+//! random states laid out by a generated solver's name tables, and the
+//! comparison every compiled-solver test makes.
+
+use crate::Rng;
+use flexloop_reference::{FixedSize, Reference};
+use flexloop_runtime::{Inputs, Solver, State};
+use nalgebra::SMatrix;
+use std::path::Path;
+
+/// Both solvers evaluate the same equations in double precision along
+/// different routes (an O(n) recursion against dense assembly and Gaussian
+/// elimination); they agree to ~1e-13 at well-conditioned states, and the
+/// mechanisms compared keep the mass matrix's condition number below ~1e5,
+/// which leaves a wide margin at 1e-9.
+pub const TOL: f64 = 1e-9;
+
+/// States where the loop constraints are this close to losing rank
+/// (σ_min/σ_max of A_c, see [`Reference::constraint_conditioning`]) are
+/// redrawn: λ is ill-conditioned there in any formulation. Assembled loops
+/// stay far from it; random unassembled states rarely come near.
+pub const CONDITIONING: f64 = 1e-3;
+
+/// The reference solver of a mechanism file.
+pub fn reference<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &Path,
+) -> FixedSize<NQ, NU, NC, NI, NP> {
+    let model = flexloop_model::load(file).unwrap_or_else(|e| panic!("{e}"));
+    FixedSize::new(Reference::new(model)).expect("generated sizes match the reference's")
+}
+
+/// A random state: angles and displacements in [−2, 2], unit quaternions of
+/// random orientation, modal coordinates (named `body.modeK`) of a few
+/// centimetres, speeds in [−1, 1]; random inputs and prescribed accelerations.
+pub fn random_state<const NQ: usize, const NU: usize, const NI: usize, const NP: usize>(
+    rng: &mut Rng,
+    coordinates: &[&str],
+    quaternions: &[usize],
+) -> (State<NQ, NU>, Inputs<NI, NP>) {
+    let mut s = State::<NQ, NU>::zeros();
+    for (i, name) in coordinates.iter().enumerate() {
+        s.q[i] = if name.contains(".mode") {
+            rng.uniform(-0.02, 0.02)
+        } else {
+            rng.uniform(-2.0, 2.0)
+        };
+    }
+    for &at in quaternions {
+        for k in 0..4 {
+            s.q[at + k] = rng.uniform(-1.0, 1.0);
+        }
+    }
+    s.normalize_quaternions(quaternions);
+    for x in s.u.iter_mut() {
+        *x = rng.uniform(-1.0, 1.0);
+    }
+    let mut inputs = Inputs::<NI, NP>::zeros();
+    for x in inputs.loads.iter_mut().chain(inputs.prescribed.iter_mut()) {
+        *x = rng.uniform(-3.0, 3.0);
+    }
+    (s, inputs)
+}
+
+/// ‖a − b‖ / ‖b‖ (0 for empty matrices).
+pub fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+    if R * C == 0 {
+        return 0.0;
+    }
+    (a - b).norm() / b.norm().max(1e-12)
+}
+
+/// Compares a solver with the reference of `file` at `states` random
+/// states: derivatives, λ, prescribed-dof loads, energy, W(q), p(q), A_c(q),
+/// each to [`TOL`]. Returns the worst relative error, or what failed first.
+pub fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &Path,
+    solver: &S,
+    coordinates: &[&str],
+    states: usize,
+    seed: u64,
+) -> Result<f64, String>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let fixed = reference::<NQ, NU, NC, NI, NP>(file);
+    let name = file.display();
+    let mut rng = Rng::new(seed);
+    let (mut worst, mut i, mut skipped) = (0.0f64, 0, 0);
+    while i < states {
+        let (state, inputs) = random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, solver.quaternions());
+        let q = nalgebra::DVector::from_column_slice(state.q.as_slice());
+        let c = fixed
+            .reference()
+            .constraint_conditioning(&q)
+            .map_err(|e| format!("{name}: {e}"))?;
+        if c < CONDITIONING {
+            skipped += 1;
+            if skipped > 10 * states {
+                return Err(format!(
+                    "{name}: the loop constraints are near-singular at every state"
+                ));
+            }
+            continue;
+        }
+        i += 1;
+        let fail = |what: String| format!("{name} state {i} (seed {seed}): {what}");
+        let want = fixed
+            .derivatives(&state, &inputs)
+            .map_err(|e| fail(format!("reference: {e}")))?;
+        let got = solver
+            .derivatives(&state, &inputs)
+            .map_err(|e| fail(e.to_string()))?;
+        let errs = [
+            rel(&got.rate.q, &want.rate.q),
+            rel(&got.rate.u, &want.rate.u),
+            rel(&got.lambda, &want.lambda),
+            rel(&got.prescribed_loads, &want.prescribed_loads),
+        ];
+        if !errs.iter().all(|e| *e < TOL) {
+            return Err(fail(format!(
+                "relative errors of q̇, U̇, λ, prescribed loads {errs:?}\n  got U̇ {}\n want U̇ {}",
+                got.rate.u, want.rate.u
+            )));
+        }
+        let (e, ew) = (
+            solver.energy(&state).map_err(|e| fail(e.to_string()))?,
+            fixed.energy(&state).map_err(|e| fail(e.to_string()))?,
+        );
+        let energy_agrees = (e - ew).abs() <= TOL * ew.abs().max(1.0);
+        if !energy_agrees {
+            return Err(fail(format!("energy {e} against {ew}")));
+        }
+        let c = solver.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
+        let cw = fixed.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
+        let w = solver.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
+        let ww = fixed.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
+        let maps = [
+            rel(&c.residual, &cw.residual),
+            rel(&c.jacobian, &cw.jacobian),
+            rel(&w, &ww),
+        ];
+        if !maps.iter().all(|e| *e < TOL) {
+            return Err(fail(format!("relative errors of p, A_c, W {maps:?}")));
+        }
+        worst = errs.into_iter().chain(maps).fold(worst, f64::max);
+    }
+    Ok(worst)
+}
