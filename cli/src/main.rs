@@ -1,5 +1,6 @@
 //! `flexloop`: check mechanism files, compute modal data, generate solvers.
 
+mod bench_report;
 mod generate;
 mod modal_beam;
 mod summary;
@@ -28,6 +29,8 @@ enum Command {
     },
     /// Generate the solver source of a mechanism (what a build script does).
     Generate(generate::GenerateArgs),
+    /// Print the benchmark table (times and ratios) from criterion's output.
+    BenchReport(bench_report::BenchReportArgs),
     /// Compute modal data.
     Modal {
         #[command(subcommand)]
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => check(&file),
         Command::Generate(args) => generate::run(&args),
+        Command::BenchReport(args) => bench_report::run(&args),
         Command::Modal {
             what: ModalCommand::Beam(args),
         } => modal_beam::run(&args),

@@ -939,27 +939,38 @@ impl Emitter {
             return self.fold(num);
         }
         let (xe, err) = (self.expr(x), failure.tokens());
+        let check = quote!(if #xe.is_nan() || #xe <= 0.0 { return Err(#err); });
+        self.checked(hint, 1, 1, check, quote!(1.0 / #xe), num, 1)
+    }
+
+    /// `if <check> { return Err(..) }` then `let <name> = <expr>;`, the
+    /// check living and dying with the value (both read what the
+    /// expressions built since the last statement read).
+    #[allow(clippy::too_many_arguments)]
+    fn checked(
+        &mut self,
+        hint: &str,
+        rows: usize,
+        cols: usize,
+        check: TokenStream,
+        expr: TokenStream,
+        num: DMatrix<f64>,
+        flops: u64,
+    ) -> Val {
         let name = self.fresh(hint);
-        // The check lives and dies with the reciprocal.
-        let reads = self.pending.clone();
-        self.push(
-            StmtKind::Raw(quote!(if #xe.is_nan() || #xe <= 0.0 { return Err(#err); })),
-            Some(name.clone()),
-            0,
+        let (reads, inputs, consts) = (
+            self.pending.clone(),
+            self.pending_inputs.clone(),
+            self.pending_consts.clone(),
         );
-        self.pending = reads;
-        self.passes[self.current].types.insert(name.clone(), quote!(f64));
-        self.push(
-            StmtKind::Let {
-                ty: quote!(f64),
-                expr: quote!(1.0 / #xe),
-            },
-            Some(name.clone()),
-            1,
-        );
+        self.push(StmtKind::Raw(check), Some(name.clone()), 0);
+        (self.pending, self.pending_inputs, self.pending_consts) = (reads, inputs, consts);
+        let ty = matrix_type(rows, cols);
+        self.passes[self.current].types.insert(name.clone(), ty.clone());
+        self.push(StmtKind::Let { ty, expr }, Some(name.clone()), flops);
         Val {
-            rows: 1,
-            cols: 1,
+            rows,
+            cols,
             kind: Kind::Var {
                 name,
                 pass: self.current,
@@ -1012,6 +1023,11 @@ impl Emitter {
             return self.fold(num);
         }
         let (ae, be, err) = (self.expr(a), self.expr(b), failure.tokens());
+        if n == 1 {
+            // A scalar: the LU of a 1×1 matrix is the division itself.
+            let check = quote!(if #ae == 0.0 { return Err(#err); });
+            return self.checked(hint, 1, b.cols, check, quote!(#be / #ae), num, b.cols as u64);
+        }
         let flops = (2 * n * n * n / 3 + 2 * n * n * b.cols) as u64;
         self.bind(
             hint,

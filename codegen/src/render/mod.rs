@@ -198,6 +198,13 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
     let input = solver::input_struct(&r.em.passes);
     let passes = r.em.passes.iter().map(|p| pass::pass(p, &r.em.passes));
     let imp = solver::solver_impl(r);
+    let body = quote!(#(#passes)* #imp);
+    // Mechanisms without rotations call no trigonometry.
+    let spatial = body.to_string().contains("spatial ::").then(|| {
+        quote!(
+            use ::flexloop_runtime::spatial;
+        )
+    });
     let module = ident(&model.name);
     let flops = Literal::u64_unsuffixed(report.derivative_flops);
     let doc = format!(
@@ -215,7 +222,8 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
         #[allow(clippy::approx_constant)]
         pub mod #module {
             use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-            use ::flexloop_runtime::{spatial, Constraints, Derivatives, Inputs, SolverError, State};
+            use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
+            #spatial
 
             /// Number of coordinates q.
             pub const NQ: usize = #nq;
@@ -241,8 +249,7 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
 
             #(#consts)*
             #input
-            #(#passes)*
-            #imp
+            #body
         }
     }
 }

@@ -111,7 +111,7 @@ fn value(run: &Run, v: &Val) -> TokenStream {
 pub fn solver_impl(run: &Run) -> TokenStream {
     let passes = &run.em.passes;
     let idx = |name: &str| pass_index(passes, name);
-    let (kin, acc, en) = (idx("kinematics"), idx("accelerations"), idx("energy"));
+    let (kin, acc) = (idx("kinematics"), idx("accelerations"));
     let (clo, lam) = (idx("closure"), idx("loop_forces"));
     let all = |v: &[Option<usize>]| v.iter().flatten().copied().collect::<Vec<_>>();
     let zero_loads = quote!(&SVector::<f64, NI>::zeros());
@@ -156,8 +156,17 @@ pub fn solver_impl(run: &Run) -> TokenStream {
     };
     let derivative_calls = calls(passes, &all(&[kin, lam, acc]));
     let w_columns = columns(calls(passes, &all(&[kin])), quote!(w), quote!(kin.qdot));
-    let energy_calls = calls(passes, &all(&[kin, en]));
+    // Only what the energy reads (nothing when it is a constant).
+    let energy_calls = match &run.energy.kind {
+        Kind::Var { pass, .. } => calls(passes, &[*pass]),
+        _ => TokenStream::new(),
+    };
     let lambda = match &run.lambda {
+        // One constraint row: λ is a scalar in the passes.
+        Some(l) if l.is_scalar() => {
+            let v = value(run, l);
+            quote!(SVector::from_element(#v))
+        }
         Some(l) => value(run, l),
         None => quote!(SVector::zeros()),
     };

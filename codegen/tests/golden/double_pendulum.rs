@@ -6,9 +6,8 @@
 #[allow(clippy::approx_constant)]
 pub mod double_pendulum {
     use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-    use ::flexloop_runtime::{
-        spatial, Constraints, Derivatives, Inputs, SolverError, State,
-    };
+    use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
+    use ::flexloop_runtime::spatial;
     /// Number of coordinates q.
     pub const NQ: usize = 2;
     /// Number of speeds U.

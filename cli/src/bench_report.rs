@@ -1,0 +1,105 @@
+//! `flexloop bench-report`: criterion's measurements of the `derivatives`
+//! bench as a table of times and ratios (reference / generated, dense
+//! ablation / generated), all measured in one run.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct BenchReportArgs {
+    /// Criterion's output folder.
+    #[arg(long, default_value = "target/criterion")]
+    criterion: PathBuf,
+    /// The benchmark group.
+    #[arg(long, default_value = "derivatives")]
+    group: String,
+}
+
+/// Mean time (ns) of criterion's latest run of one benchmark.
+fn mean_ns(estimates: &Path) -> Result<f64, String> {
+    let text = std::fs::read_to_string(estimates)
+        .map_err(|e| format!("error: cannot read {}: {e}", estimates.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("error: {}: {e}", estimates.display()))?;
+    v["mean"]["point_estimate"]
+        .as_f64()
+        .ok_or_else(|| format!("error: {}: no mean.point_estimate", estimates.display()))
+}
+
+/// function → parameter → mean time (ns).
+type Times = BTreeMap<String, BTreeMap<String, f64>>;
+
+fn read(dir: &Path) -> Result<Times, String> {
+    let list = |d: &Path| -> Result<Vec<PathBuf>, String> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| format!("error: cannot read {}: {e} (run `cargo bench -p flexloop-benches --bench solvers` first)", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "report"))
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    let mut times = Times::new();
+    for function in list(dir)? {
+        for param in list(&function)? {
+            let estimates = param.join("new/estimates.json");
+            if estimates.exists() {
+                let name = |p: &Path| {
+                    p.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default()
+                };
+                times
+                    .entry(name(&function))
+                    .or_default()
+                    .insert(name(&param), mean_ns(&estimates)?);
+            }
+        }
+    }
+    Ok(times)
+}
+
+fn format_time(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.2} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{ns:.0} ns")
+    }
+}
+
+pub fn run(args: &BenchReportArgs) -> Result<(), String> {
+    let times = read(&args.criterion.join(&args.group))?;
+    let get = |f: &str, p: &str| times.get(f).and_then(|m| m.get(p)).copied();
+    let params: Vec<&String> = times
+        .get("generated")
+        .map(|m| m.keys().collect())
+        .unwrap_or_default();
+    if params.is_empty() {
+        return Err(format!(
+            "error: no `generated` measurements in {}; run `cargo bench -p flexloop-benches --bench solvers`",
+            args.criterion.join(&args.group).display()
+        ));
+    }
+    println!(
+        "| mechanism | reference | generated | dense ablation | reference / generated | dense / generated |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    for p in params {
+        let cell = |f: &str| get(f, p).map_or("–".to_string(), format_time);
+        let ratio = |f: &str| match (get(f, p), get("generated", p)) {
+            (Some(a), Some(b)) => format!("{:.1}", a / b),
+            _ => "–".to_string(),
+        };
+        println!(
+            "| {p} | {} | {} | {} | {} | {} |",
+            cell("reference"),
+            cell("generated"),
+            cell("generated_dense"),
+            ratio("reference"),
+            ratio("generated_dense")
+        );
+    }
+    Ok(())
+}
