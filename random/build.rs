@@ -4,8 +4,14 @@
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// Compiled in CI; `FLEXLOOP_RANDOM_MECHANISMS` sets another count.
+/// Seeds 0..count are compiled; `FLEXLOOP_RANDOM_MECHANISMS` sets another
+/// count (200 in the long mode).
 const DEFAULT_COUNT: u64 = 40;
+
+/// Always compiled too: rare shapes the long mode found the generator's
+/// output to break on — a loop of one constraint row (a scalar λ) and a
+/// mechanism without speeds (a welded body).
+const EDGE_SEEDS: [u64; 2] = [114, 186];
 
 fn main() {
     println!("cargo::rerun-if-env-changed=FLEXLOOP_RANDOM_MECHANISMS");
@@ -18,7 +24,8 @@ fn main() {
     };
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     let (mut includes, mut calls) = (String::new(), String::new());
-    for seed in 0..count {
+    let seeds: std::collections::BTreeSet<u64> = (0..count).chain(EDGE_SEEDS).collect();
+    for &seed in &seeds {
         let name = format!("random_{seed}");
         let file = out.join(format!("{name}.toml"));
         write_if_changed(&file, &flexloop_testkit::random_mechanism(seed));
@@ -37,7 +44,8 @@ fn main() {
     let cases = format!(
         "{includes}\n/// Calls `$check(case, &Solver, &COORDINATES, args…)` for every random mechanism.\n\
          macro_rules! for_each_case {{\n    ($check:ident $(, $arg:expr)*) => {{\n{calls}    }};\n}}\n\n\
-         /// Number of random mechanisms compiled.\npub const COUNT: usize = {count};\n"
+         /// Number of random mechanisms compiled.\npub const COUNT: usize = {};\n",
+        seeds.len()
     );
     write_if_changed(&out.join("cases.rs"), &cases);
 }

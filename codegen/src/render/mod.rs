@@ -195,9 +195,13 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
         let v = matrix_literal(c.value.nrows(), c.value.ncols(), &cells);
         quote!(const #n: #t = #v;)
     });
-    let input = solver::input_struct(&r.em.passes);
-    let passes = r.em.passes.iter().map(|p| pass::pass(p, &r.em.passes));
-    let imp = solver::solver_impl(r);
+    let calls = solver::Plan::new(r);
+    let input = calls.input_struct();
+    let passes = calls
+        .used()
+        .into_iter()
+        .map(|i| pass::pass(&r.em.passes[i], &r.em.passes));
+    let imp = solver::solver_impl(r, &calls);
     let body = quote!(#(#passes)* #imp);
     // Mechanisms without rotations call no trigonometry.
     let spatial = body.to_string().contains("spatial ::").then(|| {

@@ -8,24 +8,155 @@ use proc_macro2::TokenStream;
 use quote::quote;
 use std::collections::BTreeSet;
 
-/// The fields of `Input` some pass reads.
-fn used_inputs(passes: &[Pass]) -> BTreeSet<&'static str> {
-    passes.iter().flat_map(|p| p.inputs.iter().copied()).collect()
+/// What the methods need: the passes each calls (with everything they
+/// read), and the passes rendered at all.
+pub struct Plan<'a> {
+    passes: &'a [Pass],
+    derivatives: BTreeSet<usize>,
+    /// W(q), column by column.
+    kinematics: BTreeSet<usize>,
+    /// p(q), and A_c(q) column by column.
+    closure: BTreeSet<usize>,
+    energy: BTreeSet<usize>,
+    /// The fields of `Input` the rendered passes read.
+    inputs: BTreeSet<&'static str>,
 }
 
-/// `struct Input<'a> { q: &'a SVector<f64, NQ>, … }` with the used fields.
-pub fn input_struct(passes: &[Pass]) -> TokenStream {
-    let used = used_inputs(passes);
-    if used.is_empty() {
-        return TokenStream::new();
+/// The targets and every pass they read, directly or not.
+fn needed(passes: &[Pass], targets: &[Option<usize>]) -> BTreeSet<usize> {
+    let mut need: BTreeSet<usize> = targets.iter().flatten().copied().collect();
+    for i in (0..passes.len()).rev() {
+        if need.contains(&i) {
+            need.extend(passes[i].reads.iter().copied());
+        }
     }
-    let fields = used.iter().map(|f| {
-        let (n, size) = (ident(f), ident(size_of(f)));
-        quote!(#n: &'a SVector<f64, #size>)
-    });
-    quote! {
-        /// What the passes read: the state and the inputs of one evaluation.
-        struct Input<'a> { #(#fields,)* }
+    need
+}
+
+/// The pass a root value lives in (`None` for a constant).
+fn pass_of(v: &Val) -> Option<usize> {
+    match &v.kind {
+        Kind::Var { pass, .. } => Some(*pass),
+        _ => None,
+    }
+}
+
+impl<'a> Plan<'a> {
+    pub fn new(run: &'a Run) -> Self {
+        let passes = &run.em.passes[..];
+        let idx = |name: &str| passes.iter().position(|p| p.fn_name == name);
+        let lambda = run.lambda.as_ref().and_then(pass_of);
+        let derivatives = needed(passes, &[idx("kinematics"), lambda, idx("accelerations")]);
+        let kinematics = needed(passes, &[idx("kinematics")]);
+        let closure = needed(passes, &[idx("closure")]);
+        let energy = needed(passes, &[pass_of(&run.energy)]);
+        let used: BTreeSet<usize> = [&derivatives, &kinematics, &closure, &energy]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
+        let inputs = used
+            .iter()
+            .flat_map(|&i| passes[i].inputs.iter().copied())
+            .collect();
+        Plan {
+            passes,
+            derivatives,
+            kinematics,
+            closure,
+            energy,
+            inputs,
+        }
+    }
+
+    /// Every pass some method calls: the ones to render.
+    pub fn used(&self) -> BTreeSet<usize> {
+        [&self.derivatives, &self.kinematics, &self.closure, &self.energy]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect()
+    }
+
+    /// `struct Input<'a> { q: &'a SVector<f64, NQ>, … }` with the fields read.
+    pub fn input_struct(&self) -> TokenStream {
+        if self.inputs.is_empty() {
+            return TokenStream::new();
+        }
+        let fields = self.inputs.iter().map(|f| {
+            let (n, size) = (ident(f), ident(size_of(f)));
+            quote!(#n: &'a SVector<f64, #size>)
+        });
+        quote! {
+            /// What the passes read: the state and the inputs of one evaluation.
+            struct Input<'a> { #(#fields,)* }
+        }
+    }
+
+    fn reads(&self, called: &BTreeSet<usize>, field: &str) -> bool {
+        called.iter().any(|&i| self.passes[i].inputs.contains(field))
+    }
+
+    /// `let x = Input { … };` (when the passes read it) from the source of
+    /// each field `[q, u, inputs, prescribed]`, then the calls in order.
+    fn invoke(&self, called: &BTreeSet<usize>, sources: [TokenStream; 4]) -> TokenStream {
+        let x = called
+            .iter()
+            .any(|&i| !self.passes[i].inputs.is_empty())
+            .then(|| {
+                let fields = self.inputs.iter().map(|f| {
+                    let v = &sources[["q", "u", "inputs", "prescribed"]
+                        .iter()
+                        .position(|n| n == f)
+                        .unwrap_or(3)];
+                    let n = ident(f);
+                    if v.to_string() == *f {
+                        quote!(#n)
+                    } else {
+                        quote!(#n: #v)
+                    }
+                });
+                quote!(let x = Input { #(#fields),* };)
+            });
+        let calls = called.iter().map(|&i| {
+            let p = &self.passes[i];
+            let (v, f) = (ident(p.var), ident(p.fn_name));
+            let mut args = Vec::new();
+            if !p.inputs.is_empty() {
+                args.push(quote!(&x));
+            }
+            args.extend(p.reads.iter().map(|&r| {
+                let a = ident(self.passes[r].var);
+                quote!(&#a)
+            }));
+            quote!(let #v = #f(#(#args),*)?;)
+        });
+        quote!(#x #(#calls)*)
+    }
+
+    /// A linear map of U assembled column by column, at U = e_k: `m` gets
+    /// `column` after the `called` passes. Zero (and immutable) when they
+    /// do not read U.
+    fn columns(
+        &self,
+        called: &BTreeSet<usize>,
+        m: TokenStream,
+        ty: TokenStream,
+        column: TokenStream,
+    ) -> TokenStream {
+        if !self.reads(called, "u") {
+            return quote!(let #m = #ty::zeros(););
+        }
+        let invoke = self.invoke(called, [quote!(q), quote!(&u), zero("NI"), zero("NP")]);
+        quote! {
+            let mut #m = #ty::zeros();
+            for k in 0..NU {
+                let mut u = SVector::<f64, NU>::zeros();
+                u[k] = 1.0;
+                #invoke
+                #m.set_column(k, &#column);
+            }
+        }
     }
 }
 
@@ -38,61 +169,9 @@ fn size_of(field: &str) -> &'static str {
     }
 }
 
-/// `let x = Input { … };` from the given source expression of each field.
-fn input_value(
-    passes: &[Pass],
-    q: TokenStream,
-    u: TokenStream,
-    i: TokenStream,
-    p: TokenStream,
-) -> TokenStream {
-    let used = used_inputs(passes);
-    if used.is_empty() {
-        return TokenStream::new();
-    }
-    let fields = used.iter().map(|f| {
-        let v = match *f {
-            "q" => &q,
-            "u" => &u,
-            "inputs" => &i,
-            _ => &p,
-        };
-        let n = ident(f);
-        if v.to_string() == *f {
-            quote!(#n)
-        } else {
-            quote!(#n: #v)
-        }
-    });
-    quote!(let x = Input { #(#fields),* };)
-}
-
-/// Calls, in order, every pass the `targets` need.
-fn calls(passes: &[Pass], targets: &[usize]) -> TokenStream {
-    let mut need: BTreeSet<usize> = targets.iter().copied().collect();
-    for i in (0..passes.len()).rev() {
-        if need.contains(&i) {
-            need.extend(passes[i].reads.iter().copied());
-        }
-    }
-    let stmts = need.iter().map(|&i| {
-        let p = &passes[i];
-        let (v, f) = (ident(p.var), ident(p.fn_name));
-        let mut args = Vec::new();
-        if !p.inputs.is_empty() {
-            args.push(quote!(&x));
-        }
-        args.extend(p.reads.iter().map(|&r| {
-            let a = ident(passes[r].var);
-            quote!(&#a)
-        }));
-        quote!(let #v = #f(#(#args),*)?;)
-    });
-    quote!(#(#stmts)*)
-}
-
-fn pass_index(passes: &[Pass], fn_name: &str) -> Option<usize> {
-    passes.iter().position(|p| p.fn_name == fn_name)
+fn zero(size: &str) -> TokenStream {
+    let n = ident(size);
+    quote!(&SVector::<f64, #n>::zeros())
 }
 
 /// A root value as read from its pass's result.
@@ -108,59 +187,26 @@ fn value(run: &Run, v: &Val) -> TokenStream {
 }
 
 /// `impl flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver`.
-pub fn solver_impl(run: &Run) -> TokenStream {
-    let passes = &run.em.passes;
-    let idx = |name: &str| pass_index(passes, name);
-    let (kin, acc) = (idx("kinematics"), idx("accelerations"));
-    let (clo, lam) = (idx("closure"), idx("loop_forces"));
-    let all = |v: &[Option<usize>]| v.iter().flatten().copied().collect::<Vec<_>>();
-    let zero_loads = quote!(&SVector::<f64, NI>::zeros());
-    let zero_prescribed = quote!(&SVector::<f64, NP>::zeros());
-    let full = input_value(
-        passes,
-        quote!(&state.q),
-        quote!(&state.u),
-        quote!(&inputs.loads),
-        quote!(&inputs.prescribed),
+pub fn solver_impl(run: &Run, plan: &Plan) -> TokenStream {
+    let derivatives = plan.invoke(
+        &plan.derivatives,
+        [
+            quote!(&state.q),
+            quote!(&state.u),
+            quote!(&inputs.loads),
+            quote!(&inputs.prescribed),
+        ],
     );
-    let state_only = input_value(
-        passes,
-        quote!(&state.q),
-        quote!(&state.u),
-        zero_loads.clone(),
-        zero_prescribed.clone(),
+    let energy_calls = plan.invoke(
+        &plan.energy,
+        [quote!(&state.q), quote!(&state.u), zero("NI"), zero("NP")],
     );
-    // Linear maps of U (W and A_c) column by column, at U = e_k.
-    let unit = input_value(
-        passes,
-        quote!(q),
-        quote!(&u),
-        zero_loads.clone(),
-        zero_prescribed.clone(),
+    let w = plan.columns(
+        &plan.kinematics,
+        quote!(w),
+        quote!(SMatrix::<f64, NQ, NU>),
+        quote!(kin.qdot),
     );
-    let reads_u = used_inputs(passes).contains("u");
-    let w_mut = if reads_u { quote!(mut) } else { TokenStream::new() };
-    let columns = |calls: TokenStream, m: TokenStream, column: TokenStream| {
-        if !reads_u {
-            return TokenStream::new();
-        }
-        quote! {
-            for k in 0..NU {
-                let mut u = SVector::<f64, NU>::zeros();
-                u[k] = 1.0;
-                #unit
-                #calls
-                #m.set_column(k, &#column);
-            }
-        }
-    };
-    let derivative_calls = calls(passes, &all(&[kin, lam, acc]));
-    let w_columns = columns(calls(passes, &all(&[kin])), quote!(w), quote!(kin.qdot));
-    // Only what the energy reads (nothing when it is a constant).
-    let energy_calls = match &run.energy.kind {
-        Kind::Var { pass, .. } => calls(passes, &[*pass]),
-        _ => TokenStream::new(),
-    };
     let lambda = match &run.lambda {
         // One constraint row: λ is a scalar in the passes.
         Some(l) if l.is_scalar() => {
@@ -171,26 +217,27 @@ pub fn solver_impl(run: &Run) -> TokenStream {
         None => quote!(SVector::zeros()),
     };
     let energy = value(run, &run.energy);
-    let constraints = match clo {
-        Some(c) => {
-            let closure_calls = calls(passes, &[c]);
-            let still = input_value(passes, quote!(q), zero_u(), zero_loads, zero_prescribed);
-            let a_columns = columns(closure_calls.clone(), quote!(jacobian), quote!(clo.velocity));
-            quote! {
-                let residual = {
-                    #still
-                    #closure_calls
-                    clo.residual
-                };
-                let #w_mut jacobian = SMatrix::<f64, NC, NU>::zeros();
-                #a_columns
-                Ok(Constraints { residual, jacobian })
-            }
-        }
-        None => quote!(Ok(Constraints {
+    let constraints = if plan.closure.is_empty() {
+        quote!(Ok(Constraints {
             residual: SVector::zeros(),
             jacobian: SMatrix::zeros(),
-        })),
+        }))
+    } else {
+        let still = plan.invoke(&plan.closure, [quote!(q), zero("NU"), zero("NI"), zero("NP")]);
+        let a = plan.columns(
+            &plan.closure,
+            quote!(jacobian),
+            quote!(SMatrix::<f64, NC, NU>),
+            quote!(clo.velocity),
+        );
+        quote! {
+            let residual = {
+                #still
+                clo.residual
+            };
+            #a
+            Ok(Constraints { residual, jacobian })
+        }
     };
     quote! {
         fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
@@ -210,8 +257,7 @@ pub fn solver_impl(run: &Run) -> TokenStream {
                 if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {
                     return Err(SolverError::NonFiniteState);
                 }
-                #full
-                #derivative_calls
+                #derivatives
                 let d = Derivatives {
                     rate: State { q: kin.qdot, u: acc.udot },
                     lambda: #lambda,
@@ -228,8 +274,7 @@ pub fn solver_impl(run: &Run) -> TokenStream {
                 if !finite(q) {
                     return Err(SolverError::NonFiniteState);
                 }
-                let #w_mut w = SMatrix::<f64, NQ, NU>::zeros();
-                #w_columns
+                #w
                 Ok(w)
             }
 
@@ -244,14 +289,9 @@ pub fn solver_impl(run: &Run) -> TokenStream {
                 if !state.is_finite() {
                     return Err(SolverError::NonFiniteState);
                 }
-                #state_only
                 #energy_calls
                 Ok(#energy)
             }
         }
     }
-}
-
-fn zero_u() -> TokenStream {
-    quote!(&SVector::<f64, NU>::zeros())
 }
