@@ -1003,11 +1003,17 @@ impl Emitter {
         }
         let (ae, err) = (self.expr(a), failure.tokens());
         let n3 = (n * n * n) as u64;
+        // A `match`, not `.ok_or(..)?`: clippy's `ok_or` lints take time
+        // quadratic in the function's length on these long unrolled bodies.
         let (expr, flops) = if symmetric {
             // Factor n³/3, invert from the factor ≈ 2n³/3.
-            (quote!(#ae.cholesky().ok_or(#err)?.inverse()), n3)
+            let expr = quote!(match #ae.cholesky() { Some(f) => f.inverse(), None => return Err(#err) });
+            (expr, n3)
         } else {
-            (quote!(#ae.try_inverse().ok_or(#err)?), 2 * n3)
+            (
+                quote!(match #ae.try_inverse() { Some(inverse) => inverse, None => return Err(#err) }),
+                2 * n3,
+            )
         };
         self.bind(hint, n, n, expr, num, flops)
     }
@@ -1033,7 +1039,7 @@ impl Emitter {
             hint,
             n,
             b.cols,
-            quote!(#ae.lu().solve(&#be).ok_or(#err)?),
+            quote!(match #ae.lu().solve(&#be) { Some(x) => x, None => return Err(#err) }),
             num,
             flops,
         )
