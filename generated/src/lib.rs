@@ -1,12 +1,47 @@
 //! Solvers generated from the bundled `mechanisms/*.toml` by this crate's
 //! build script: `flexloop_generated::four_bar::Solver` and so on. Each
-//! module also holds its sizes (`NQ`, `NU`, …), slot names and initial state.
+//! module also holds its sizes (`NQ`, `NU`, …), slot names, initial state and
+//! `DIGEST`; [`find`] picks the module a mechanism file generates.
 #![no_std]
 #![forbid(unsafe_code)]
 
-flexloop_runtime::include_solver!("pendulum");
-flexloop_runtime::include_solver!("double_pendulum");
-flexloop_runtime::include_solver!("four_bar");
-flexloop_runtime::include_solver!("slider_crank");
-flexloop_runtime::include_solver!("flexible_arm");
-flexloop_runtime::include_solver!("satellite_boom");
+mod bundled;
+
+pub use bundled::{Bundled, Visit, find, names};
+
+macro_rules! bundled {
+    ($($m:ident),* $(,)?) => {
+        $(include!(concat!(env!("OUT_DIR"), "/", stringify!($m), ".rs"));)*
+
+        /// Calls `visitor` on the bundled module whose `DIGEST` is `digest`.
+        fn visit_digest<V: Visit>(digest: u64, visitor: V) -> Result<V::Output, V> {
+            $(
+                if digest == $m::DIGEST {
+                    return Ok(visitor.visit(Bundled {
+                        name: stringify!($m),
+                        solver: &$m::Solver,
+                        coordinates: &$m::COORDINATES,
+                        speeds: &$m::SPEEDS,
+                        constraints: &$m::CONSTRAINTS,
+                        inputs: &$m::INPUTS,
+                        prescribed: &$m::PRESCRIBED,
+                        initial: $m::INITIAL,
+                    }));
+                }
+            )*
+            Err(visitor)
+        }
+
+        /// The bundled mechanisms, by name.
+        const NAMES: &[&str] = &[$(stringify!($m)),*];
+    };
+}
+
+bundled!(
+    pendulum,
+    double_pendulum,
+    four_bar,
+    slider_crank,
+    flexible_arm,
+    satellite_boom,
+);

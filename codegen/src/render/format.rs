@@ -43,6 +43,21 @@ fn comments(source: &str) -> String {
     out
 }
 
+/// The source with its `DIGEST` constant set to the FNV-1a hash of the
+/// text as emitted (the constant zero), and that hash.
+pub fn stamp(source: String) -> (String, u64) {
+    const PLACEHOLDER: &str = "pub const DIGEST: u64 = 0;";
+    let digest = source.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    let stamped = source.replacen(
+        PLACEHOLDER,
+        &format!("pub const DIGEST: u64 = {digest:#018x};"),
+        1,
+    );
+    (stamped, digest)
+}
+
 /// `// Generated …` lines: what, from where, sizes and operation counts.
 pub fn header(model: &Model, report: &Report, options: &Options) -> String {
     let mut h = String::new();

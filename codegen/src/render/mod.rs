@@ -55,6 +55,9 @@ pub struct Report {
 pub struct Generated {
     pub source: String,
     pub report: Report,
+    /// The module's `DIGEST`: a hash of its source, by which a program can
+    /// tell whether a compiled solver is the one a mechanism file generates.
+    pub digest: u64,
 }
 
 /// The generator produced tokens that do not parse: a bug in flexloop.
@@ -72,9 +75,11 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         mechanism: model.name.clone(),
         message,
     })?;
+    let (source, digest) = format::stamp(format!("{}{body}", format::header(model, &report, options)));
     Ok(Generated {
-        source: format!("{}{body}", format::header(model, &report, options)),
+        source,
         report,
+        digest,
     })
 }
 
@@ -86,7 +91,7 @@ pub fn generate_source(model: &Model) -> String {
     let (tokens, report) = assemble(model, &options);
     let text = tokens.to_string();
     let body = format::pretty(tokens).unwrap_or(text);
-    format!("{}{body}", format::header(model, &report, &options))
+    format::stamp(format!("{}{body}", format::header(model, &report, &options))).0
 }
 
 /// Sizes and operation counts of the solver `generate` would emit, without
@@ -243,6 +248,10 @@ fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
             pub const QUATERNIONS: [usize; #nquat] = [#(#quats),*];
             /// Floating-point operations of one `derivatives` evaluation.
             pub const FLOPS: u64 = #flops;
+            /// Hash of this source (FNV-1a of the text with this value zero):
+            /// equal to `flexloop_codegen::Generated::digest` of the mechanism
+            /// file exactly when the file generates this solver.
+            pub const DIGEST: u64 = 0;
             #(#tables)*
             /// The initial state of the mechanism file (before loop assembly).
             pub const INITIAL: State<NQ, NU> = State { q: #q0, u: #u0 };

@@ -22,6 +22,10 @@ pub mod double_pendulum {
     pub const QUATERNIONS: [usize; 0] = [];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 505;
+    /// Hash of this source (FNV-1a of the text with this value zero):
+    /// equal to `flexloop_codegen::Generated::digest` of the mechanism
+    /// file exactly when the file generates this solver.
+    pub const DIGEST: u64 = 0xcba7c802d69f24d5;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.

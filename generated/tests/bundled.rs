@@ -1,0 +1,52 @@
+//! `find` returns the compiled solver a mechanism file generates, and only
+//! that one: the digest of every bundled file picks its own module, and an
+//! edited file (one parameter changed) picks none.
+
+use flexloop_generated::{Bundled, Visit, find, names};
+use flexloop_runtime::Solver;
+use std::path::Path;
+
+/// Reports the name of the module found.
+struct Name;
+
+impl Visit for Name {
+    type Output = &'static str;
+    fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+        self,
+        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
+    ) -> &'static str
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        bundled.name
+    }
+}
+
+fn digest(model: &flexloop_model::Model) -> u64 {
+    flexloop_codegen::generate(model, &flexloop_codegen::Options::default())
+        .expect("generates")
+        .digest
+}
+
+#[test]
+fn each_bundled_file_finds_its_own_solver() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms");
+    assert_eq!(names().len(), 6);
+    for &name in names() {
+        let model = flexloop_model::load(&root.join(format!("{name}.toml"))).expect("loads");
+        assert_eq!(find(digest(&model), Name).ok(), Some(name), "{name}");
+    }
+}
+
+#[test]
+fn an_edited_file_finds_none() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/pendulum.toml");
+    let text = std::fs::read_to_string(&path).expect("reads");
+    let edited = text.replacen("mass = ", "mass = 1.5 * 0 + ", 0);
+    assert_eq!(edited, text, "replacen(…, 0) must leave the text alone");
+    // Change the value of gravity, nothing else.
+    let edited = text.replacen("-9.81", "-9.80", 1);
+    assert_ne!(edited, text, "pendulum.toml states gravity as -9.81");
+    let model = flexloop_model::load_str(&edited, path.as_path()).expect("loads");
+    assert!(find(digest(&model), Name).is_err());
+}
