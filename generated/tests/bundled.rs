@@ -33,7 +33,7 @@ fn each_bundled_file_finds_its_own_solver() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms");
     assert_eq!(names().len(), 6);
     for &name in names() {
-        let model = flexloop_model::load(&root.join(format!("{name}.toml"))).expect("loads");
+        let model = flexloop_model::load(root.join(format!("{name}.toml"))).expect("loads");
         assert_eq!(find(digest(&model), Name).ok(), Some(name), "{name}");
     }
 }
