@@ -1,8 +1,12 @@
-//! `flexloop`: check mechanism files, compute modal data, generate solvers.
+//! `flexloop`: check mechanism files, compute modal data, generate and
+//! evaluate solvers.
 
 mod bench_report;
+mod choice;
+mod eval;
 mod generate;
 mod modal_beam;
+mod state_file;
 mod summary;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +33,8 @@ enum Command {
     },
     /// Generate the solver source of a mechanism (what a build script does).
     Generate(generate::GenerateArgs),
+    /// One derivative evaluation at a state, printed as JSON.
+    Eval(eval::EvalArgs),
     /// Print the benchmark table (times and ratios) from criterion's output.
     BenchReport(bench_report::BenchReportArgs),
     /// Compute modal data.
@@ -50,6 +56,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => check(&file),
         Command::Generate(args) => generate::run(&args),
+        Command::Eval(args) => eval::run(&args),
         Command::BenchReport(args) => bench_report::run(&args),
         Command::Modal {
             what: ModalCommand::Beam(args),

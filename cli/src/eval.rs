@@ -1,0 +1,172 @@
+//! `flexloop eval`: one derivative evaluation at a given state, printed as
+//! JSON (q̇, U̇, λ, prescribed-dof loads, energy, with the slot names), by
+//! the generated solver or the reference, for checking against other tools.
+
+use crate::choice::{Mechanism, SolverChoice};
+use crate::state_file::Point;
+use flexloop_generated::{Bundled, Visit};
+use flexloop_runtime::{Inputs, Solver, State};
+use nalgebra::{DVector, SVector};
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct EvalArgs {
+    /// Mechanism file (TOML).
+    file: PathBuf,
+    /// JSON state: {"q": [...], "u": [...], "inputs": [...],
+    /// "prescribed_accelerations": [...]}, each optional (default: the
+    /// file's initial state, zero inputs).
+    #[arg(long)]
+    state: Option<PathBuf>,
+    /// Which solver evaluates.
+    #[arg(long, value_enum, default_value_t)]
+    solver: SolverChoice,
+}
+
+/// The printed result: the point evaluated (itself a valid state file),
+/// the results, and the name of every entry.
+#[derive(Debug, Serialize)]
+pub struct Evaluation<'a> {
+    pub mechanism: &'a str,
+    pub solver: &'static str,
+    pub names: Names<'a>,
+    pub q: &'a [f64],
+    pub u: &'a [f64],
+    pub inputs: &'a [f64],
+    pub prescribed_accelerations: &'a [f64],
+    pub qdot: Vec<f64>,
+    pub udot: Vec<f64>,
+    pub lambda: Vec<f64>,
+    pub prescribed_loads: Vec<f64>,
+    /// Total energy (J).
+    pub energy: f64,
+}
+
+/// The slot names of q, U, λ, the inputs and the prescribed speeds.
+#[derive(Debug, Serialize)]
+pub struct Names<'a> {
+    pub coordinates: &'a [String],
+    pub speeds: &'a [String],
+    pub constraints: &'a [String],
+    pub inputs: &'a [String],
+    pub prescribed: &'a [String],
+}
+
+/// The four result vectors and the energy.
+struct Values {
+    qdot: Vec<f64>,
+    udot: Vec<f64>,
+    lambda: Vec<f64>,
+    prescribed_loads: Vec<f64>,
+    energy: f64,
+}
+
+pub fn run(args: &EvalArgs) -> Result<(), String> {
+    let mechanism = Mechanism::load(&args.file)?;
+    let reference = flexloop_reference::Reference::new(mechanism.model.clone());
+    let initial = reference.initial_state();
+    let mut point = Point::initial(
+        initial.q.as_slice().to_vec(),
+        initial.u.as_slice().to_vec(),
+        &mechanism.names,
+    );
+    if let Some(path) = &args.state {
+        point = point.read(path, &mechanism.names)?;
+    }
+    let (solver, values) = match mechanism.generated(args.solver, Generated { point: &point })? {
+        Ok(values) => ("generated", values?),
+        Err(_) => ("reference", evaluate_reference(&reference, &point)?),
+    };
+    let n = &mechanism.names;
+    let out = Evaluation {
+        mechanism: &mechanism.model.name,
+        solver,
+        names: Names {
+            coordinates: &n.coordinates,
+            speeds: &n.speeds,
+            constraints: &n.constraints,
+            inputs: &n.inputs,
+            prescribed: &n.prescribed,
+        },
+        q: &point.q,
+        u: &point.u,
+        inputs: &point.inputs,
+        prescribed_accelerations: &point.prescribed_accelerations,
+        qdot: values.qdot,
+        udot: values.udot,
+        lambda: values.lambda,
+        prescribed_loads: values.prescribed_loads,
+        energy: values.energy,
+    };
+    let json = serde_json::to_string_pretty(&out).map_err(|e| format!("error: {e}"))?;
+    println!("{json}");
+    Ok(())
+}
+
+fn failed(e: impl std::fmt::Display) -> String {
+    format!("error: the evaluation failed at this state: {e}")
+}
+
+fn evaluate_reference(reference: &flexloop_reference::Reference, p: &Point) -> Result<Values, String> {
+    let state = flexloop_reference::State {
+        q: DVector::from_column_slice(&p.q),
+        u: DVector::from_column_slice(&p.u),
+    };
+    let e = reference
+        .evaluate(&state, &p.inputs, &p.prescribed_accelerations)
+        .map_err(failed)?;
+    Ok(Values {
+        qdot: e.qdot.as_slice().to_vec(),
+        udot: e.udot.as_slice().to_vec(),
+        lambda: e.lambda.as_slice().to_vec(),
+        prescribed_loads: e.prescribed_loads.as_slice().to_vec(),
+        energy: e.energy.total(),
+    })
+}
+
+/// Evaluates with the compiled solver.
+struct Generated<'a> {
+    point: &'a Point,
+}
+
+impl Visit for Generated<'_> {
+    type Output = Result<Values, String>;
+    fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+        self,
+        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
+    ) -> Self::Output
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let p = self.point;
+        let state = State {
+            q: fixed::<NQ>(&p.q)?,
+            u: fixed::<NU>(&p.u)?,
+        };
+        let inputs = Inputs {
+            loads: fixed::<NI>(&p.inputs)?,
+            prescribed: fixed::<NP>(&p.prescribed_accelerations)?,
+        };
+        let d = bundled.solver.derivatives(&state, &inputs).map_err(failed)?;
+        Ok(Values {
+            qdot: d.rate.q.as_slice().to_vec(),
+            udot: d.rate.u.as_slice().to_vec(),
+            lambda: d.lambda.as_slice().to_vec(),
+            prescribed_loads: d.prescribed_loads.as_slice().to_vec(),
+            energy: bundled.solver.energy(&state).map_err(failed)?,
+        })
+    }
+}
+
+/// A slice as a fixed-size vector (the lengths were checked against the
+/// layout, which the compiled solver shares; this guards the invariant).
+pub fn fixed<const N: usize>(v: &[f64]) -> Result<SVector<f64, N>, String> {
+    if v.len() != N {
+        return Err(format!(
+            "internal error: {} entries where the compiled solver has {N}; please report it",
+            v.len()
+        ));
+    }
+    Ok(SVector::from_column_slice(v))
+}

@@ -1,0 +1,90 @@
+//! The JSON state file of `flexloop eval` and `flexloop simulate --state`:
+//! coordinates, speeds, inputs and prescribed accelerations, each optional
+//! (the mechanism file's initial state and zero inputs stand in).
+
+use flexloop_model::SlotNames;
+use serde::Deserialize;
+use std::path::Path;
+
+/// What a state file holds, as written.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateFile {
+    q: Option<Vec<f64>>,
+    u: Option<Vec<f64>>,
+    inputs: Option<Vec<f64>>,
+    prescribed_accelerations: Option<Vec<f64>>,
+}
+
+/// A complete point of evaluation, checked against the mechanism's layout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    pub q: Vec<f64>,
+    pub u: Vec<f64>,
+    pub inputs: Vec<f64>,
+    pub prescribed_accelerations: Vec<f64>,
+}
+
+impl Point {
+    /// The file's initial state (q₀, U₀) with zero inputs.
+    pub fn initial(q: Vec<f64>, u: Vec<f64>, names: &SlotNames) -> Self {
+        Point {
+            q,
+            u,
+            inputs: vec![0.0; names.inputs.len()],
+            prescribed_accelerations: vec![0.0; names.prescribed.len()],
+        }
+    }
+
+    /// Reads `path`, taking what it omits from `self`.
+    pub fn read(self, path: &Path, names: &SlotNames) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("error: cannot read state file {}: {e}", path.display()))?;
+        let file: StateFile = serde_json::from_str(&text).map_err(|e| {
+            // serde_json's message ends in " at line L column C": say it once.
+            let message = e.to_string();
+            let message = message.split(" at line ").next().unwrap_or_default();
+            format!(
+                "error: {}:{}:{}: {message}\n  = help: a state file is a JSON object with any of \
+                 \"q\", \"u\", \"inputs\", \"prescribed_accelerations\", each an array of numbers",
+                path.display(),
+                e.line(),
+                e.column()
+            )
+        })?;
+        let take = |given: Option<Vec<f64>>, default: Vec<f64>, key: &str, slots: &[String], what: &str| {
+            let v = given.unwrap_or(default);
+            if v.len() == slots.len() {
+                return Ok(v);
+            }
+            Err(format!(
+                "error: {}: \"{key}\" has {} entries; the mechanism has {} {what}{}",
+                path.display(),
+                v.len(),
+                slots.len(),
+                listed(slots)
+            ))
+        };
+        Ok(Point {
+            q: take(file.q, self.q, "q", &names.coordinates, "coordinates")?,
+            u: take(file.u, self.u, "u", &names.speeds, "speeds")?,
+            inputs: take(file.inputs, self.inputs, "inputs", &names.inputs, "inputs")?,
+            prescribed_accelerations: take(
+                file.prescribed_accelerations,
+                self.prescribed_accelerations,
+                "prescribed_accelerations",
+                &names.prescribed,
+                "prescribed speeds",
+            )?,
+        })
+    }
+}
+
+/// ` (a, b, c)`, or nothing for an empty list.
+fn listed(slots: &[String]) -> String {
+    if slots.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", slots.join(", "))
+    }
+}
