@@ -6,6 +6,7 @@ mod choice;
 mod eval;
 mod generate;
 mod modal_beam;
+mod simulate;
 mod state_file;
 mod summary;
 
@@ -33,6 +34,8 @@ enum Command {
     },
     /// Generate the solver source of a mechanism (what a build script does).
     Generate(generate::GenerateArgs),
+    /// Integrate a mechanism; write its time history (CSV) and a summary.
+    Simulate(Box<simulate::SimulateArgs>),
     /// One derivative evaluation at a state, printed as JSON.
     Eval(eval::EvalArgs),
     /// Print the benchmark table (times and ratios) from criterion's output.
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => check(&file),
         Command::Generate(args) => generate::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::BenchReport(args) => bench_report::run(&args),
         Command::Modal {

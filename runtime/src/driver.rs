@@ -155,14 +155,15 @@ impl<W: Write> Run<'_, W> {
         &mut self,
         s: &Sample<'_, NQ, NU, NC, NP>,
     ) -> std::io::Result<()> {
-        let mut line = format!("{}", s.t);
+        // `{:?}`: the shortest text that reads back to the same f64, in
+        // exponent form where that is shorter (1e-15, not 0.000…001).
+        let mut line = format!("{:?}", s.t);
         let values = s.state.q.iter().chain(s.state.u.iter());
         let values = values
             .chain(s.derivatives.lambda.iter())
             .chain(s.derivatives.prescribed_loads.iter());
         for v in values.chain([s.energy, s.position_drift, s.velocity_drift].iter()) {
-            line.push(',');
-            line.push_str(&v.to_string());
+            line.push_str(&format!(",{v:?}"));
         }
         line.push('\n');
         self.out.write_all(line.as_bytes())

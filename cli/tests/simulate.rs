@@ -1,0 +1,201 @@
+//! `flexloop simulate`, run as a user runs it: generated and reference
+//! solvers integrate the same trajectories, loops stay closed, energy is
+//! conserved where it should be, and failures exit non-zero with a clear
+//! message and keep the CSV rows written before them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn flexloop(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexloop"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flexloop-simulate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// The CSV's header and rows.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Runs `simulate` (1 s, defaults: Dormand–Prince, rtol 1e-8, atol 1e-10,
+/// projection after every step at 1e-12) and returns the summary text.
+fn simulate(file: &str, solver: &str, csv: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["simulate", file, "--solver", solver, "-o", csv.to_str().unwrap()];
+    args.extend(extra);
+    let out = flexloop(&args);
+    assert!(
+        out.status.success(),
+        "{file}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains(&format!("solver: {solver}")));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The number after `key` in the summary.
+fn summary_value(summary: &str, key: &str) -> f64 {
+    let at = summary
+        .find(key)
+        .unwrap_or_else(|| panic!("no `{key}` in\n{summary}"))
+        + key.len();
+    summary[at..].split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn generated_and_reference_trajectories_agree() {
+    for name in flexloop_generated::names() {
+        let file = format!("mechanisms/{name}.toml");
+        // Constant loads on every input, so that every mechanism moves.
+        let eval = flexloop(&["eval", &file]);
+        let eval: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+        let ni = eval["inputs"].as_array().unwrap().len();
+        let state = temp(&format!("{name}.json"));
+        std::fs::write(&state, format!("{{\"inputs\": {:?}}}", vec![0.2; ni])).unwrap();
+        let state = ["--state", state.to_str().unwrap()];
+        let (g, r) = (temp(&format!("{name}-g.csv")), temp(&format!("{name}-r.csv")));
+        let summary = simulate(&file, "generated", &g, &state);
+        simulate(&file, "reference", &r, &state);
+        let ((hg, rows_g), (hr, rows_r)) = (csv(&g), csv(&r));
+        assert_eq!(hg, hr);
+        assert_eq!(rows_g.len(), 101, "{name}: a row every 0.01 s from 0 to 1 s");
+        // Same equations, same integrator: the step sequences coincide and
+        // the runs differ by round-off (≈1e-13 seen); 1e-6 relative is 100×
+        // the integrator's rtol, the bound should step decisions diverge.
+        let mut worst: f64 = 0.0;
+        for (a, b) in rows_g.iter().zip(&rows_r) {
+            for (x, y) in a.iter().zip(b) {
+                worst = worst.max((x - y).abs() / y.abs().max(1.0));
+            }
+        }
+        assert!(
+            worst <= 1e-6,
+            "{name}: generated and reference differ by {worst:e}"
+        );
+        let nq = eval["q"].as_array().unwrap().len();
+        let (first, last) = (&rows_g[0], rows_g.last().unwrap());
+        let moved = (1..=nq).any(|i| first[i] != last[i]);
+        assert!(moved, "{name}: the loads must move the mechanism");
+        // Loops stay closed at the projection tolerance (1e-12 by default).
+        let drift = summary_value(&summary, "max constraint drift");
+        assert!(drift <= 1e-12, "{name}: constraint drift {drift:e}");
+    }
+}
+
+#[test]
+fn conservative_mechanisms_keep_their_energy() {
+    // No loads, no dampers: the pendulums and the four-bar conserve energy.
+    for name in ["pendulum", "double_pendulum", "four_bar"] {
+        let out = temp(&format!("{name}-energy.csv"));
+        let summary = simulate(&format!("mechanisms/{name}.toml"), "generated", &out, &[]);
+        let (header, rows) = csv(&out);
+        let e = header.iter().position(|h| h == "energy").unwrap();
+        let e0 = rows[0][e];
+        let drift = rows.iter().map(|r| (r[e] - e0).abs()).fold(0.0, f64::max);
+        // Each step's error is held to rtol = 1e-8 relative; over ~100–150
+        // steps the energy error stays within that order (3.7e-9 seen).
+        assert!(drift <= 1e-7 * e0.abs(), "{name}: energy drift {drift:e} of {e0}");
+        assert!(summary.contains("max drift"), "{summary}");
+    }
+}
+
+/// Runs a simulation expected to fail; returns its message and the CSV.
+fn failing(args: &[&str], csv_path: &Path) -> (String, Vec<Vec<f64>>) {
+    let mut all = vec!["simulate"];
+    all.extend(args);
+    all.extend(["-o", csv_path.to_str().unwrap()]);
+    let out = flexloop(&all);
+    assert!(!out.status.success(), "{args:?} must fail");
+    let message = String::from_utf8_lossy(&out.stderr).into_owned();
+    let rows = if csv_path.exists() {
+        csv(csv_path).1
+    } else {
+        Vec::new()
+    };
+    (message, rows)
+}
+
+#[test]
+fn failures_exit_nonzero_and_keep_the_rows_before_them() {
+    // A stiff flexible arm under RK4 with a step far beyond its stability
+    // limit diverges: the rows before the blow-up stay in the file.
+    let state = temp("arm.json");
+    std::fs::write(&state, r#"{"inputs": [0.5, 0, 0, 0]}"#).unwrap();
+    let out = temp("arm.csv");
+    let args = ["mechanisms/flexible_arm.toml", "--state", state.to_str().unwrap()];
+    let (message, rows) = failing(
+        &[
+            &args[..],
+            &["--integrator", "rk4", "--step", "0.05", "--end", "5"],
+        ]
+        .concat(),
+        &out,
+    );
+    assert!(message.contains("the simulation stopped at t = "), "{message}");
+    assert!(message.contains("non-finite"), "{message}");
+    assert!(
+        message.contains("holds every sample before the failure"),
+        "{message}"
+    );
+    assert!(rows.len() >= 2, "rows before the failure are kept");
+    assert!(
+        rows.iter().flatten().all(|v| v.is_finite()),
+        "and they are finite"
+    );
+    assert_eq!(rows[1][0], 0.01);
+
+    // One Newton iteration cannot reach 1e-15 after a large RK4 step.
+    let out = temp("newton.csv");
+    let (message, rows) = failing(
+        &[
+            "mechanisms/four_bar.toml",
+            "--integrator",
+            "rk4",
+            "--step",
+            "0.05",
+            "--newton-iterations",
+            "1",
+            "--newton-tol",
+            "1e-15",
+        ],
+        &out,
+    );
+    assert!(
+        message.contains("loop-closure projection did not converge"),
+        "{message}"
+    );
+    assert!(!rows.is_empty(), "the samples before the failure are kept");
+
+    // A malformed mechanism file: where, what, and no CSV.
+    let bad = temp("bad.toml");
+    std::fs::write(&bad, "gravity = [0.0, 0.0, -9.81]\n[[body]]\nname = 3\n").unwrap();
+    let out = temp("bad.csv");
+    let (message, rows) = failing(&[bad.to_str().unwrap()], &out);
+    assert!(message.contains("bad.toml:3:8"), "{message}");
+    assert!(rows.is_empty() && !out.exists());
+
+    // A file whose solver is not compiled in.
+    let (message, _) = failing(&["reference/tests/data/zoo_rigid.toml"], &temp("zoo.csv"));
+    assert!(
+        message.contains("`zoo_rigid` is not a bundled mechanism"),
+        "{message}"
+    );
+    assert!(message.contains("flexloop eval"), "{message}");
+}
