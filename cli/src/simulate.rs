@@ -4,6 +4,7 @@
 
 use crate::choice::{Mechanism, SolverChoice};
 use crate::eval::fixed;
+use crate::history::History;
 use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
 use flexloop_reference::{FixedSize, Reference};
@@ -55,6 +56,12 @@ pub struct SimulateArgs {
     /// CSV output (default: `<mechanism>.csv`).
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// SVG plot of the time history (default: the CSV path with `.svg`).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write no plot.
+    #[arg(long, conflicts_with = "plot")]
+    no_plot: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -159,101 +166,138 @@ impl Visit for Job<'_> {
                 .collect(),
             prescribed: bundled.prescribed.iter().map(|s| format!("load:{s}")).collect(),
         };
+        let mut run = Run {
+            args: self.args,
+            options: &self.options,
+            point: &self.point,
+            output: self.output,
+            columns,
+            solver: "generated",
+        };
         if self.args.solver == SolverChoice::Reference {
             let reference = FixedSize::<NQ, NU, NC, NI, NP>::new(self.reference)
                 .map_err(|e| format!("internal error: {e:?}; please report it"))?;
             eprintln!("solver: reference (dense formulation) for `{}`", bundled.name);
-            integrate(
-                &reference,
-                &self.point,
-                &self.options,
-                &columns,
-                self.output,
-                self.args,
-            )
+            run.solver = "reference";
+            run.integrate(&reference)
         } else {
             eprintln!("solver: generated (compiled in) for `{}`", bundled.name);
-            integrate(
-                bundled.solver,
-                &self.point,
-                &self.options,
-                &columns,
-                self.output,
-                self.args,
-            )
+            run.integrate(bundled.solver)
         }
     }
 }
 
-/// Assembles the initial state onto the loops, runs, prints the summary.
-fn integrate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-    solver: &S,
-    point: &Point,
-    options: &Options,
-    columns: &Columns,
-    output: &Path,
-    args: &SimulateArgs,
-) -> Result<(), String>
-where
-    S: Solver<NQ, NU, NC, NI, NP>,
-{
-    let mut state = State {
-        q: fixed::<NQ>(&point.q)?,
-        u: fixed::<NU>(&point.u)?,
-    };
-    let inputs = Inputs {
-        loads: fixed::<NI>(&point.inputs)?,
-        prescribed: fixed::<NP>(&point.prescribed_accelerations)?,
-    };
-    if NC > 0 {
-        // Assembly starts from a rough state: more iterations than a
-        // projection during the run needs.
-        let newton = NewtonOptions {
-            max_iterations: 50,
-            ..options.projection.newton
+/// A run's settings, whichever solver does it.
+struct Run<'a> {
+    args: &'a SimulateArgs,
+    options: &'a Options,
+    point: &'a Point,
+    output: &'a Path,
+    columns: Columns,
+    /// "generated" or "reference", for the plot's title.
+    solver: &'static str,
+}
+
+impl Run<'_> {
+    /// Assembles the initial state onto the loops, runs, prints the summary.
+    fn integrate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+        &self,
+        solver: &S,
+    ) -> Result<(), String>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let (point, options, columns, output, args) =
+            (self.point, self.options, &self.columns, self.output, self.args);
+        let mut state = State {
+            q: fixed::<NQ>(&point.q)?,
+            u: fixed::<NU>(&point.u)?,
         };
-        let free = SVector::<bool, NU>::repeat(true);
-        let (report, _) = assemble(solver, &mut state, &free, Weighting::Euclidean, &newton)
-            .map_err(|e| format!("error: cannot assemble the initial state onto the loops: {e}"))?;
-        if !report.converged {
-            return Err(format!(
-                "error: the loops do not close from the initial state (residual {:e} after {} \
+        let inputs = Inputs {
+            loads: fixed::<NI>(&point.inputs)?,
+            prescribed: fixed::<NP>(&point.prescribed_accelerations)?,
+        };
+        if NC > 0 {
+            // Assembly starts from a rough state: more iterations than a
+            // projection during the run needs.
+            let newton = NewtonOptions {
+                max_iterations: 50,
+                ..options.projection.newton
+            };
+            let free = SVector::<bool, NU>::repeat(true);
+            let (report, _) = assemble(solver, &mut state, &free, Weighting::Euclidean, &newton)
+                .map_err(|e| format!("error: cannot assemble the initial state onto the loops: {e}"))?;
+            if !report.converged {
+                return Err(format!(
+                    "error: the loops do not close from the initial state (residual {:e} after {} \
                  Newton iterations)\n  = help: start nearer a closed configuration (--state), or \
                  check the loop geometry with `flexloop check`",
-                report.residual, report.iterations
-            ));
+                    report.residual, report.iterations
+                ));
+            }
+        }
+        let file =
+            File::create(output).map_err(|e| format!("error: cannot create {}: {e}", output.display()))?;
+        let mut out = BufWriter::new(file);
+        let progress = ProgressBar::new(1000).with_style(
+            ProgressStyle::with_template("{bar:40} t = {msg} s  [{elapsed_precise}, {eta} left]")
+                .map_err(|e| format!("internal error: {e}"))?,
+        );
+        let span = (options.t_end - options.t_start).max(f64::MIN_POSITIVE);
+        let mut history = History::default();
+        let result = driver::simulate(
+            solver,
+            state,
+            |_, _| inputs,
+            options,
+            columns,
+            &mut out,
+            |s| {
+                progress.set_position(((s.t - options.t_start) / span * 1000.0) as u64);
+                progress.set_message(format!("{:.3}", s.t));
+                history.record(s);
+            },
+        );
+        progress.finish_and_clear();
+        // The plot shows whatever was sampled, up to a failure too.
+        let plot = plot_path(args, output);
+        let plotted = plot.as_ref().map(|path| {
+            let status = if result.is_ok() {
+                "complete"
+            } else {
+                "stopped early"
+            };
+            let name = args.file.file_name().unwrap_or_default().to_string_lossy();
+            let title = format!("{name}: {} solver, {status}", self.solver);
+            crate::plot::write_svg(path, &title, &history.t, &history.panels(columns))
+        });
+        match result {
+            Ok(summary) => {
+                plotted.transpose()?;
+                print!("{}", report(&summary, options, args, output));
+                if let Some(path) = &plot {
+                    println!("plot written to {}", path.display());
+                }
+                Ok(())
+            }
+            Err(e) => Err(format!(
+                "error: the simulation stopped {e}\n  = note: {} holds every sample before the failure{}",
+                output.display(),
+                match (&plot, plotted) {
+                    (Some(path), Some(Ok(()))) => format!(", and {} plots them", path.display()),
+                    _ => String::new(),
+                }
+            )),
         }
     }
-    let file = File::create(output).map_err(|e| format!("error: cannot create {}: {e}", output.display()))?;
-    let mut out = BufWriter::new(file);
-    let progress = ProgressBar::new(1000).with_style(
-        ProgressStyle::with_template("{bar:40} t = {msg} s  [{elapsed_precise}, {eta} left]")
-            .map_err(|e| format!("internal error: {e}"))?,
-    );
-    let span = (options.t_end - options.t_start).max(f64::MIN_POSITIVE);
-    let result = driver::simulate(
-        solver,
-        state,
-        |_, _| inputs,
-        options,
-        columns,
-        &mut out,
-        |s| {
-            progress.set_position(((s.t - options.t_start) / span * 1000.0) as u64);
-            progress.set_message(format!("{:.3}", s.t));
-        },
-    );
-    progress.finish_and_clear();
-    match result {
-        Ok(summary) => {
-            print!("{}", report(&summary, options, args, output));
-            Ok(())
-        }
-        Err(e) => Err(format!(
-            "error: the simulation stopped {e}\n  = note: {} holds every sample before the failure",
-            output.display()
-        )),
+}
+
+/// Where the plot goes, if anywhere.
+fn plot_path(args: &SimulateArgs, output: &Path) -> Option<PathBuf> {
+    if args.no_plot {
+        return None;
     }
+    Some(args.plot.clone().unwrap_or_else(|| output.with_extension("svg")))
 }
 
 /// The end-of-run summary.

@@ -93,6 +93,22 @@ fn generated_and_reference_trajectories_agree() {
         let (first, last) = (&rows_g[0], rows_g.last().unwrap());
         let moved = (1..=nq).any(|i| first[i] != last[i]);
         assert!(moved, "{name}: the loads must move the mechanism");
+        // The plot beside the CSV: a panel per kind of quantity it has.
+        let svg = std::fs::read_to_string(g.with_extension("svg")).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("generated solver, complete"),
+            "{name}"
+        );
+        assert!(svg.contains("energy change"), "{name}");
+        assert_eq!(
+            svg.contains("constraint forces"),
+            !eval["names"]["constraints"].as_array().unwrap().is_empty()
+        );
+        assert_eq!(
+            svg.contains("modal coordinates"),
+            hg.iter().any(|h| h.contains(".mode")),
+            "{name}"
+        );
         // Loops stay closed at the projection tolerance (1e-12 by default).
         let drift = summary_value(&summary, "max constraint drift");
         assert!(drift <= 1e-12, "{name}: constraint drift {drift:e}");
@@ -160,6 +176,12 @@ fn failures_exit_nonzero_and_keep_the_rows_before_them() {
         "and they are finite"
     );
     assert_eq!(rows[1][0], 0.01);
+    let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
+    assert!(
+        svg.contains("stopped early"),
+        "the plot shows the samples before the failure"
+    );
+    assert!(message.contains("arm.svg plots them"), "{message}");
 
     // One Newton iteration cannot reach 1e-15 after a large RK4 step.
     let out = temp("newton.csv");
@@ -189,7 +211,7 @@ fn failures_exit_nonzero_and_keep_the_rows_before_them() {
     let out = temp("bad.csv");
     let (message, rows) = failing(&[bad.to_str().unwrap()], &out);
     assert!(message.contains("bad.toml:3:8"), "{message}");
-    assert!(rows.is_empty() && !out.exists());
+    assert!(rows.is_empty() && !out.exists() && !out.with_extension("svg").exists());
 
     // A file whose solver is not compiled in.
     let (message, _) = failing(&["reference/tests/data/zoo_rigid.toml"], &temp("zoo.csv"));

@@ -1,0 +1,84 @@
+//! The samples of a run kept for plotting, and the panels drawn from them.
+
+use crate::plot::Panel;
+use flexloop_runtime::driver::{Columns, Sample};
+
+/// Every sampled value, by column.
+#[derive(Default)]
+pub struct History {
+    pub t: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    lambda: Vec<Vec<f64>>,
+    loads: Vec<Vec<f64>>,
+    energy: Vec<f64>,
+    position_drift: Vec<f64>,
+}
+
+impl History {
+    pub fn record<const NQ: usize, const NU: usize, const NC: usize, const NP: usize>(
+        &mut self,
+        s: &Sample<'_, NQ, NU, NC, NP>,
+    ) {
+        let push = |to: &mut Vec<Vec<f64>>, from: &[f64]| {
+            to.resize_with(from.len(), Vec::new);
+            to.iter_mut().zip(from).for_each(|(c, v)| c.push(*v));
+        };
+        self.t.push(s.t);
+        push(&mut self.q, s.state.q.as_slice());
+        push(&mut self.lambda, s.derivatives.lambda.as_slice());
+        push(&mut self.loads, s.derivatives.prescribed_loads.as_slice());
+        self.energy.push(s.energy);
+        self.position_drift.push(s.position_drift);
+    }
+
+    /// Joint coordinates, modal coordinates, constraint forces,
+    /// prescribed-dof loads, energy change and loop-closure error: each
+    /// panel only when the mechanism has such quantities.
+    pub fn panels(&self, columns: &Columns) -> Vec<Panel> {
+        let named = |names: &[String], values: &[Vec<f64>], keep: &dyn Fn(&str) -> bool| {
+            names
+                .iter()
+                .zip(values)
+                .filter(|(n, _)| keep(n))
+                .map(|(n, v)| (n.clone(), v.clone()))
+                .collect::<Vec<_>>()
+        };
+        let modal = |n: &str| n.contains(".mode");
+        let quaternion = |n: &str| [".qw", ".qx", ".qy", ".qz"].iter().any(|s| n.ends_with(s));
+        let mut panels = vec![
+            Panel {
+                title: "joint coordinates (rad, m)".into(),
+                curves: named(&columns.coordinates, &self.q, &|n| !modal(n) && !quaternion(n)),
+            },
+            Panel {
+                title: "orientation quaternions".into(),
+                curves: named(&columns.coordinates, &self.q, &quaternion),
+            },
+            Panel {
+                title: "modal coordinates".into(),
+                curves: named(&columns.coordinates, &self.q, &modal),
+            },
+            Panel {
+                title: "constraint forces λ (N, N·m)".into(),
+                curves: named(&columns.constraints, &self.lambda, &|_| true),
+            },
+            Panel {
+                title: "loads holding the prescribed dofs (N·m, N)".into(),
+                curves: named(&columns.prescribed, &self.loads, &|_| true),
+            },
+        ];
+        let e0 = self.energy.first().copied().unwrap_or(0.0);
+        panels.push(Panel {
+            title: format!("energy change E(t) − E(0), E(0) = {e0:.6e} J"),
+            curves: vec![("E − E(0)".into(), self.energy.iter().map(|e| e - e0).collect())],
+        });
+        if !columns.constraints.is_empty() {
+            panels.push(Panel {
+                title: "loop-closure error max |p(q)| (m, rad)".into(),
+                curves: vec![("max |p|".into(), self.position_drift.clone())],
+            });
+        }
+        panels.retain(|p| !p.curves.is_empty());
+        panels
+    }
+}
