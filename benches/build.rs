@@ -5,7 +5,16 @@
 
 use std::path::Path;
 
-const BUNDLED: [&str; 4] = ["pendulum", "four_bar", "flexible_arm", "satellite_boom"];
+const BUNDLED: [&str; 8] = [
+    "pendulum",
+    "four_bar",
+    "flexible_arm",
+    "satellite_boom",
+    "antenna_spacecraft",
+    "whirling_chain_4",
+    "whirling_chain_12",
+    "multiloop_0",
+];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
 
 fn main() {

@@ -23,6 +23,10 @@ include_solvers!(
     four_bar_dense,
     flexible_arm_dense,
     satellite_boom_dense,
+    antenna_spacecraft_dense,
+    whirling_chain_4_dense,
+    whirling_chain_12_dense,
+    multiloop_0_dense,
     zoo_rigid,
     zoo_rigid_dense,
     zoo_flexible,
@@ -100,6 +104,34 @@ fn derivatives(c: &mut Criterion) {
         bundled::satellite_boom,
         satellite_boom_dense,
         "mechanisms/satellite_boom.toml"
+    );
+    bench!(
+        g,
+        antenna_spacecraft,
+        bundled::antenna_spacecraft,
+        antenna_spacecraft_dense,
+        "mechanisms/antenna_spacecraft.toml"
+    );
+    bench!(
+        g,
+        whirling_chain_4,
+        bundled::whirling_chain_4,
+        whirling_chain_4_dense,
+        "mechanisms/whirling_chain_4.toml"
+    );
+    bench!(
+        g,
+        whirling_chain_12,
+        bundled::whirling_chain_12,
+        whirling_chain_12_dense,
+        "mechanisms/whirling_chain_12.toml"
+    );
+    bench!(
+        g,
+        multiloop_0,
+        bundled::multiloop_0,
+        multiloop_0_dense,
+        "mechanisms/multiloop_0.toml"
     );
     bench!(
         g,

@@ -71,11 +71,21 @@ fn generated_and_reference_trajectories_agree() {
         std::fs::write(&state, format!("{{\"inputs\": {:?}}}", vec![0.2; ni])).unwrap();
         let state = ["--state", state.to_str().unwrap()];
         let (g, r) = (temp(&format!("{name}-g.csv")), temp(&format!("{name}-r.csv")));
-        let summary = simulate(&file, "generated", &g, &state);
-        simulate(&file, "reference", &r, &state);
+        // 1 s of the small mechanisms. The paper's step at ~1e-5–1e-4 s under
+        // rtol 1e-8 (their stiffest modes are 0.1–1.3 kHz), and the dense
+        // reference then needs minutes per simulated second: they run for
+        // 0.02 s (hundreds of steps and projections), a row every 0.2 ms.
+        let (end, interval) = if eval["u"].as_array().unwrap().len() > 20 {
+            ("0.02", "0.0002")
+        } else {
+            ("1", "0.01")
+        };
+        let args = [&state[..], &["--end", end, "--interval", interval]].concat();
+        let summary = simulate(&file, "generated", &g, &args);
+        simulate(&file, "reference", &r, &args);
         let ((hg, rows_g), (hr, rows_r)) = (csv(&g), csv(&r));
         assert_eq!(hg, hr);
-        assert_eq!(rows_g.len(), 101, "{name}: a row every 0.01 s from 0 to 1 s");
+        assert_eq!(rows_g.len(), 101, "{name}: 100 intervals and the start");
         // Same equations, same integrator: the step sequences coincide and
         // the runs differ by round-off (≈1e-13 seen); 1e-6 relative is 100×
         // the integrator's rtol, the bound should step decisions diverge.
@@ -117,8 +127,10 @@ fn generated_and_reference_trajectories_agree() {
 
 #[test]
 fn conservative_mechanisms_keep_their_energy() {
-    // No loads, no dampers: the pendulums and the four-bar conserve energy.
-    for name in ["pendulum", "double_pendulum", "four_bar"] {
+    // No loads, no dampers: the pendulums, the four-bar and the rigid
+    // multiloop (three loops) conserve energy. (Loops through flexible
+    // bodies do not, quite: see the README's limitations.)
+    for name in ["pendulum", "double_pendulum", "four_bar", "multiloop_0"] {
         let out = temp(&format!("{name}-energy.csv"));
         let summary = simulate(&format!("mechanisms/{name}.toml"), "generated", &out, &[]);
         let (header, rows) = csv(&out);

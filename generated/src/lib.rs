@@ -44,4 +44,8 @@ bundled!(
     slider_crank,
     flexible_arm,
     satellite_boom,
+    antenna_spacecraft,
+    whirling_chain_4,
+    whirling_chain_12,
+    multiloop_0,
 );

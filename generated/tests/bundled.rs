@@ -31,7 +31,7 @@ fn digest(model: &flexloop_model::Model) -> u64 {
 #[test]
 fn each_bundled_file_finds_its_own_solver() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms");
-    assert_eq!(names().len(), 6);
+    assert_eq!(names().len(), 10);
     for &name in names() {
         let model = flexloop_model::load(root.join(format!("{name}.toml"))).expect("loads");
         assert_eq!(find(digest(&model), Name).ok(), Some(name), "{name}");

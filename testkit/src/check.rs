@@ -10,10 +10,31 @@ use std::path::Path;
 
 /// Both solvers evaluate the same equations in double precision along
 /// different routes (an O(n) recursion against dense assembly and Gaussian
-/// elimination); they agree to ~1e-13 at well-conditioned states, and the
-/// mechanisms compared keep the mass matrix's condition number below ~1e5,
-/// which leaves a wide margin at 1e-9.
+/// elimination); they agree to ~1e-13 at well-conditioned states. 1e-9 is
+/// the bound wherever the mass matrix's condition number κ(M) allows it
+/// (κ ≲ 1e5: every test mechanism); see [`tolerance`] beyond.
 pub const TOL: f64 = 1e-9;
+
+/// The agreement to expect at q: [`TOL`], or where the equations are worse
+/// conditioned, 100 ε κ(M) / c², with κ(M) the mass matrix's condition
+/// number and c = σ_min/σ_max of A_c (1 without loops). Accelerations are
+/// M⁻¹ times forces, λ solves A_c M⁻¹ A_cᵀ λ = r: any backward-stable route
+/// has a forward error up to about ε times their condition, κ(M) κ(A_c)², and
+/// the two routes round differently; the factor 100 covers the growth over
+/// ≤ 120 speeds. Thin flexible links reach κ(M) ≈ 1e6–1e7 (their spin
+/// inertia is tiny beside their modal masses), where no f64 formulation can
+/// promise 1e-9.
+pub fn tolerance(reference: &Reference, q: &nalgebra::DVector<f64>) -> Result<f64, String> {
+    let m = reference.mass_matrix(q).map_err(|e| e.to_string())?;
+    let kappa = if m.is_empty() {
+        1.0
+    } else {
+        let eigen = m.symmetric_eigenvalues();
+        eigen.max() / eigen.min()
+    };
+    let c = reference.constraint_conditioning(q).map_err(|e| e.to_string())?;
+    Ok(TOL.max(100.0 * f64::EPSILON * kappa / (c * c)))
+}
 
 /// States where the loop constraints are this close to losing rank
 /// (σ_min/σ_max of A_c, see [`Reference::constraint_conditioning`]) are
@@ -71,7 +92,8 @@ pub fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
 
 /// Compares a solver with the reference of `file` at `states` random
 /// states: derivatives, λ, prescribed-dof loads, energy, W(q), p(q), A_c(q),
-/// each to [`TOL`]. Returns the worst relative error, or what failed first.
+/// the accelerations to [`tolerance`], energy and maps to [`TOL`]. Returns
+/// the worst relative error, or what failed first.
 pub fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     file: &Path,
     solver: &S,
@@ -103,7 +125,8 @@ where
             continue;
         }
         i += 1;
-        let fail = |what: String| format!("{name} state {i} (seed {seed}): {what}");
+        let tol = tolerance(fixed.reference(), &q).map_err(|e| format!("{name}: {e}"))?;
+        let fail = |what: String| format!("{name} state {i} (seed {seed}, tolerance {tol:e}): {what}");
         let want = fixed
             .derivatives(&state, &inputs)
             .map_err(|e| fail(format!("reference: {e}")))?;
@@ -116,7 +139,7 @@ where
             rel(&got.lambda, &want.lambda),
             rel(&got.prescribed_loads, &want.prescribed_loads),
         ];
-        if !errs.iter().all(|e| *e < TOL) {
+        if !errs.iter().all(|e| *e < tol) {
             return Err(fail(format!(
                 "relative errors of q̇, U̇, λ, prescribed loads {errs:?}\n  got U̇ {}\n want U̇ {}",
                 got.rate.u, want.rate.u

@@ -56,6 +56,10 @@ macro_rules! every_mechanism {
             slider_crank: flexloop_generated::slider_crank, "mechanisms/slider_crank.toml";
             flexible_arm: flexloop_generated::flexible_arm, "mechanisms/flexible_arm.toml";
             satellite_boom: flexloop_generated::satellite_boom, "mechanisms/satellite_boom.toml";
+            antenna_spacecraft: flexloop_generated::antenna_spacecraft, "mechanisms/antenna_spacecraft.toml";
+            whirling_chain_4: flexloop_generated::whirling_chain_4, "mechanisms/whirling_chain_4.toml";
+            whirling_chain_12: flexloop_generated::whirling_chain_12, "mechanisms/whirling_chain_12.toml";
+            multiloop_0: flexloop_generated::multiloop_0, "mechanisms/multiloop_0.toml";
             zoo_rigid: crate::zoo_rigid, "reference/tests/data/zoo_rigid.toml";
             zoo_flexible: crate::zoo_flexible, "reference/tests/data/zoo_flexible.toml";
             loop_spherical: crate::loop_spherical, "reference/tests/data/loop_spherical.toml";

@@ -7,13 +7,12 @@
 use crate::common::reference;
 use flexloop_runtime::{Solver, Weighting, project_velocities};
 use flexloop_testkit::Rng;
-use flexloop_testkit::check::random_state;
+use flexloop_testkit::check::{random_state, tolerance};
 use nalgebra::{DVector, SVector};
 
 /// dE/dt and the power terms are sums of O(10²) products of the state;
-/// agreement to 1e-9 of their magnitude leaves room for ill-conditioned
-/// mass matrices (as in the reference's own power-balance test).
-const TOL: f64 = 1e-9;
+/// they balance to the accuracy of U̇: `check::tolerance` of each state
+/// (1e-9, or 100 κ(M) ε for ill-conditioned mass matrices).
 const STATES: usize = 50;
 
 fn balance<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
@@ -50,7 +49,13 @@ fn balance<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
             .evaluate(&dynamic, inputs.loads.as_slice(), inputs.prescribed.as_slice())
             .unwrap();
         let rhs = power.input_power - power.dissipation;
-        let scale = rates.kinetic.abs()
+        // The size of the products summed in dE/dt = Uᵀ M U̇ + …: a
+        // force-free system has every rate zero, and its error is measured
+        // against this.
+        let m = r.mass_matrix(&dynamic.q).unwrap();
+        let products = dynamic.u.abs().dot(&(m.abs() * udot.abs()));
+        let scale = products
+            + rates.kinetic.abs()
             + rates.elastic.abs()
             + rates.joint_springs.abs()
             + rates.gravity.abs()
@@ -59,8 +64,9 @@ fn balance<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
             + power.dissipation;
         let err = (rates.total() - rhs).abs() / scale.max(1e-300);
         worst = worst.max(err);
+        let tol = tolerance(r, &dynamic.q).unwrap();
         assert!(
-            err <= TOL,
+            err <= tol,
             "{file} state {i}: dE/dt = {}, power = {rhs}, relative error {err:e}",
             rates.total()
         );
