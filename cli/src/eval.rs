@@ -65,15 +65,7 @@ struct Values {
 pub fn run(args: &EvalArgs) -> Result<(), String> {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = flexloop_reference::Reference::new(mechanism.model.clone());
-    let initial = reference.initial_state();
-    let mut point = Point::initial(
-        initial.q.as_slice().to_vec(),
-        initial.u.as_slice().to_vec(),
-        &mechanism.names,
-    );
-    if let Some(path) = &args.state {
-        point = point.read(path, &mechanism.names)?;
-    }
+    let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
     let (solver, values) = match mechanism.generated(args.solver, Generated { point: &point })? {
         Ok(values) => ("generated", values?),
         Err(_) => ("reference", evaluate_reference(&reference, &point)?),

@@ -77,15 +77,7 @@ enum Method {
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
-    let initial = reference.initial_state();
-    let mut point = Point::initial(
-        initial.q.as_slice().to_vec(),
-        initial.u.as_slice().to_vec(),
-        &mechanism.names,
-    );
-    if let Some(path) = &args.state {
-        point = point.read(path, &mechanism.names)?;
-    }
+    let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
     let output = args
         .output
         .clone()

@@ -3,6 +3,7 @@
 //! (the mechanism file's initial state and zero inputs stand in).
 
 use flexloop_model::SlotNames;
+use flexloop_reference::Reference;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -26,18 +27,24 @@ pub struct Point {
 }
 
 impl Point {
-    /// The file's initial state (q₀, U₀) with zero inputs.
-    pub fn initial(q: Vec<f64>, u: Vec<f64>, names: &SlotNames) -> Self {
-        Point {
-            q,
-            u,
+    /// Where a command starts: the mechanism file's initial state (q₀, U₀)
+    /// and zero inputs, with whatever the state file, if given, replaces.
+    pub fn start(reference: &Reference, names: &SlotNames, state: Option<&Path>) -> Result<Self, String> {
+        let initial = reference.initial_state();
+        let point = Point {
+            q: initial.q.as_slice().to_vec(),
+            u: initial.u.as_slice().to_vec(),
             inputs: vec![0.0; names.inputs.len()],
             prescribed_accelerations: vec![0.0; names.prescribed.len()],
+        };
+        match state {
+            Some(path) => point.read(path, names),
+            None => Ok(point),
         }
     }
 
     /// Reads `path`, taking what it omits from `self`.
-    pub fn read(self, path: &Path, names: &SlotNames) -> Result<Self, String> {
+    fn read(self, path: &Path, names: &SlotNames) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("error: cannot read state file {}: {e}", path.display()))?;
         let file: StateFile = serde_json::from_str(&text).map_err(|e| {

@@ -1,20 +1,10 @@
 //! `flexloop check` and `flexloop modal beam`, run as a user runs them.
 
+mod common;
+
+use common::flexloop;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn flexloop(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexloop"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
+use std::process::Output;
 
 /// The `key value` lines at the top of the report.
 fn counts(out: &Output) -> HashMap<String, String> {

@@ -2,21 +2,12 @@
 //! solver print the same numbers at the same state, the right solver is
 //! chosen, and bad state files get clear errors.
 
+mod common;
+
+use common::{flexloop, root};
 use serde_json::{Value, json};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn flexloop(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexloop"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
+use std::path::PathBuf;
+use std::process::Output;
 
 fn json_of(out: &Output) -> Value {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -30,9 +21,7 @@ fn stderr(out: &Output) -> String {
 
 /// A file in the temporary directory, unique to this test process.
 fn temp(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("flexloop-eval-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+    let path = common::temp("eval", name);
     std::fs::write(&path, text).unwrap();
     path
 }

@@ -3,25 +3,13 @@
 //! conserved where it should be, and failures exit non-zero with a clear
 //! message and keep the CSV rows written before them.
 
+mod common;
+
+use common::flexloop;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn flexloop(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexloop"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("flexloop-simulate-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::temp("simulate", name)
 }
 
 /// The CSV's header and rows.
