@@ -5,8 +5,8 @@
 use crate::choice::{Mechanism, SolverChoice};
 use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
-use flexloop_runtime::{Inputs, Solver, State};
-use nalgebra::{DVector, SVector};
+use flexloop_runtime::Solver;
+use nalgebra::DVector;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -131,15 +131,7 @@ impl Visit for Generated<'_> {
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
-        let p = self.point;
-        let state = State {
-            q: fixed::<NQ>(&p.q)?,
-            u: fixed::<NU>(&p.u)?,
-        };
-        let inputs = Inputs {
-            loads: fixed::<NI>(&p.inputs)?,
-            prescribed: fixed::<NP>(&p.prescribed_accelerations)?,
-        };
+        let (state, inputs) = self.point.fixed::<NQ, NU, NI, NP>()?;
         let d = bundled.solver.derivatives(&state, &inputs).map_err(failed)?;
         Ok(Values {
             qdot: d.rate.q.as_slice().to_vec(),
@@ -149,16 +141,4 @@ impl Visit for Generated<'_> {
             energy: bundled.solver.energy(&state).map_err(failed)?,
         })
     }
-}
-
-/// A slice as a fixed-size vector (the lengths were checked against the
-/// layout, which the compiled solver shares; this guards the invariant).
-pub fn fixed<const N: usize>(v: &[f64]) -> Result<SVector<f64, N>, String> {
-    if v.len() != N {
-        return Err(format!(
-            "internal error: {} entries where the compiled solver has {N}; please report it",
-            v.len()
-        ));
-    }
-    Ok(SVector::from_column_slice(v))
 }

@@ -3,13 +3,12 @@
 //! summary of the run.
 
 use crate::choice::{Mechanism, SolverChoice};
-use crate::eval::fixed;
 use crate::history::History;
 use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, Summary};
-use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
+use flexloop_runtime::{AdaptiveOptions, NewtonOptions, Solver, Weighting, assemble};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use std::fs::File;
@@ -201,14 +200,7 @@ impl Run<'_> {
     {
         let (point, options, columns, output, args) =
             (self.point, self.options, &self.columns, self.output, self.args);
-        let mut state = State {
-            q: fixed::<NQ>(&point.q)?,
-            u: fixed::<NU>(&point.u)?,
-        };
-        let inputs = Inputs {
-            loads: fixed::<NI>(&point.inputs)?,
-            prescribed: fixed::<NP>(&point.prescribed_accelerations)?,
-        };
+        let (mut state, inputs) = point.fixed::<NQ, NU, NI, NP>()?;
         if NC > 0 {
             // Assembly starts from a rough state: more iterations than a
             // projection during the run needs.

@@ -4,6 +4,8 @@
 
 use flexloop_model::SlotNames;
 use flexloop_reference::Reference;
+use flexloop_runtime::{Inputs, State};
+use nalgebra::SVector;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -41,6 +43,23 @@ impl Point {
             Some(path) => point.read(path, names),
             None => Ok(point),
         }
+    }
+
+    /// The point at a compiled solver's sizes. The lengths were checked
+    /// against the layout, which the compiled solver shares: a mismatch is
+    /// a bug, reported as one.
+    pub fn fixed<const NQ: usize, const NU: usize, const NI: usize, const NP: usize>(
+        &self,
+    ) -> Result<(State<NQ, NU>, Inputs<NI, NP>), String> {
+        let state = State {
+            q: fixed(&self.q)?,
+            u: fixed(&self.u)?,
+        };
+        let inputs = Inputs {
+            loads: fixed(&self.inputs)?,
+            prescribed: fixed(&self.prescribed_accelerations)?,
+        };
+        Ok((state, inputs))
     }
 
     /// Reads `path`, taking what it omits from `self`.
@@ -85,6 +104,17 @@ impl Point {
             )?,
         })
     }
+}
+
+/// A slice as a fixed-size vector.
+fn fixed<const N: usize>(v: &[f64]) -> Result<SVector<f64, N>, String> {
+    if v.len() != N {
+        return Err(format!(
+            "internal error: {} entries where the compiled solver has {N}; please report it",
+            v.len()
+        ));
+    }
+    Ok(SVector::from_column_slice(v))
 }
 
 /// ` (a, b, c)`, or nothing for an empty list.
