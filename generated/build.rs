@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-const BUNDLED: [&str; 10] = [
+const BUNDLED: [&str; 13] = [
     "pendulum",
     "double_pendulum",
     "four_bar",
@@ -15,6 +15,9 @@ const BUNDLED: [&str; 10] = [
     "whirling_chain_4",
     "whirling_chain_12",
     "multiloop_0",
+    "multiloop_4",
+    "multiloop_8",
+    "multiloop_12",
 ];
 
 const TEST: [&str; 12] = [
@@ -40,12 +43,6 @@ const DENSE: [&str; 5] = [
     "loop_hooke",
     "loop_hooke_flexible",
 ];
-
-// Not compiled yet: mechanisms/multiloop_{4,8,12}.toml. Against the
-// reference at random unassembled states their U̇ agrees only to ~1e-7–6e-6,
-// beyond what the conditioning (check::tolerance) explains, and the
-// generated solver's rounding noise makes the adaptive integrator take up
-// to 10× the reference's steps; to be found before they are bundled.
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

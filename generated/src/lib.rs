@@ -48,4 +48,7 @@ bundled!(
     whirling_chain_4,
     whirling_chain_12,
     multiloop_0,
+    multiloop_4,
+    multiloop_8,
+    multiloop_12,
 );

@@ -31,7 +31,19 @@ fn digest(model: &flexloop_model::Model) -> u64 {
 #[test]
 fn each_bundled_file_finds_its_own_solver() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms");
-    assert_eq!(names().len(), 10);
+    // Every mechanism file in mechanisms/ is compiled in.
+    let mut files: Vec<String> = std::fs::read_dir(&root)
+        .expect("mechanisms/")
+        .filter_map(|e| {
+            let path = e.ok()?.path();
+            let toml = path.extension()? == "toml";
+            toml.then(|| path.file_stem()?.to_str().map(str::to_owned))?
+        })
+        .collect();
+    let mut compiled: Vec<String> = names().iter().map(|n| n.to_string()).collect();
+    files.sort();
+    compiled.sort();
+    assert_eq!(compiled, files);
     for &name in names() {
         let model = flexloop_model::load(root.join(format!("{name}.toml"))).expect("loads");
         assert_eq!(find(digest(&model), Name).ok(), Some(name), "{name}");

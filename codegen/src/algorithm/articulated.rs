@@ -18,7 +18,7 @@ use super::blocks::BMat;
 use super::kinematics::Kinematics;
 use super::loads::{NodeLoad, bias, node_loads, node_map, parts};
 use super::loops::{Directions, directions};
-use crate::emit::{Emitter, Failure, Val};
+use crate::emit::{Emitter, Failure, Kind, Val};
 use flexloop_model::topology::InputSource;
 use flexloop_model::{BodyId, JointKind, Model, Plan};
 use nalgebra::DMatrix;
@@ -283,16 +283,32 @@ pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated
                     None => x.clone(),
                 }
             };
-            let pmat = reduce(em, &m_hat);
+            let mut pmat = reduce(em, &m_hat);
             let mut z = reduce(em, &x_hat);
             if let (Some((y, _)), Some(t)) = (&y_opt, &tau_free) {
                 let yt = BMat::mul(em, y, &BMat::column(vec![t.clone()]));
                 z = BMat::add(em, &z, &yt);
             }
+            let selected = r_free.as_ref().and_then(selected_block);
+            if let Some(i) = selected {
+                // R_f selects block i (spherical, and free rotations or
+                // translations): R_fᵀ P = P R_f = 0 and R_fᵀ z = τ_f hold
+                // exactly. Computed, those blocks are cancellation noise of
+                // size ε|M̂| that the parent's modal slopes (ψ ~ 10²) would
+                // amplify level by level; written exactly, they cost nothing.
+                for k in 0..pmat.rows.len() {
+                    pmat.b[i][k] = em.zero(pmat.rows[i], pmat.cols[k]);
+                    pmat.b[k][i] = em.zero(pmat.rows[k], pmat.cols[i]);
+                }
+                z.b[i][0] = tau_free.clone().expect("a selected block has free loads");
+            }
             pm = Some(name_blocks(em, &format!("{p}_p"), pmat));
             zv = Some(name_blocks(em, &format!("{p}_z"), z));
             for (l, gl) in &g_hat {
-                let bl = reduce(em, gl);
+                let mut bl = reduce(em, gl);
+                if let Some(i) = selected {
+                    bl.b[i][0] = em.zero(bl.rows[i], bl.cols[0]);
+                }
                 bv.push((*l, name_blocks(em, &format!("{p}_b"), bl)));
             }
         }
@@ -330,6 +346,21 @@ pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated
         bodies: art,
         directions: dirs,
     }
+}
+
+/// The block row that free columns R_f select, when R_f is the identity
+/// there and zero elsewhere (spherical joints, free rotations).
+fn selected_block(r: &BMat) -> Option<usize> {
+    if r.cols.len() != 1 {
+        return None;
+    }
+    let kinds: Vec<&Kind> = r.b.iter().map(|row| &row[0].kind).collect();
+    let i = kinds.iter().position(|k| **k == Kind::Identity)?;
+    kinds
+        .iter()
+        .enumerate()
+        .all(|(k, kind)| k == i || **kind == Kind::Zero)
+        .then_some(i)
 }
 
 /// Whether a joint prescribes one of its efficient rotation speeds, whose
