@@ -10,7 +10,7 @@ use crate::error::Error;
 use crate::prepared::{PBody, Prepared};
 use crate::scalar::{Scalar, exp_rotation, quaternion_rate_map, quaternion_rotation};
 use flexloop_model::{BodyId, JointKind, Model, NodeRef, Plan};
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, MatrixXx3, Rotation3, Unit, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, MatrixXx3, Vector3};
 
 /// One body's kinematics. Velocity maps have one column per speed.
 pub struct BodyKin<T: Scalar> {
@@ -78,8 +78,13 @@ fn selection<T: Scalar>(len: usize, n: usize, start: usize) -> DMatrix<T> {
     DMatrix::from_fn(len, n, |i, j| if j == start + i { T::one() } else { T::zero() })
 }
 
+/// Rotation by `angle` about a unit axis: I + sin θ h̃ + (1 − cos θ) h̃².
+/// (Not nalgebra's `Rotation3::from_axis_angle`: it returns the identity
+/// when the angle compares equal to zero, which drops a dual angle's
+/// derivative part at θ = 0 — and with it J̇ at every zero hinge angle.)
 fn axis_rotation<T: Scalar>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
-    Rotation3::from_axis_angle(&Unit::new_unchecked(*axis), angle).into_inner()
+    let k = axis.cross_matrix();
+    Matrix3::identity() + k * angle.sin() + k * k * (T::one() - angle.cos())
 }
 
 fn quaternion<T: Scalar>(q: &DVector<T>, at: usize, joint: &str) -> Result<[T; 4], Error> {

@@ -20,8 +20,22 @@ const TOL: f64 = 1e-12;
 fn rigid_velocities_are_the_derivatives_of_positions_for_every_joint_kind() {
     let r = zoo();
     let mut rng = Rng(21);
-    for _ in 0..50 {
-        let s = random_state(&r, &mut rng, 0.0, 2.0);
+    for i in 0..50 {
+        let mut s = random_state(&r, &mut rng, 0.0, 2.0);
+        if i % 2 == 1 {
+            // Every hinge, gimbal and slider at exactly zero, as initial
+            // states often are (where nalgebra's from_axis_angle once
+            // dropped the derivative: Ċ came out zero).
+            for (b, slots) in r.model().bodies.iter().zip(&r.plan().layout.bodies) {
+                if matches!(
+                    b.joint.kind,
+                    JointKind::Revolute { .. } | JointKind::Hooke { .. } | JointKind::Slider { .. }
+                ) {
+                    s.q.rows_mut(slots.joint_coordinates.start, slots.joint_coordinates.len())
+                        .fill(0.0);
+                }
+            }
+        }
         let kin = r.kinematics(&s.q).unwrap();
         let qdot = kin.rate_matrix(r.plan()) * &s.u;
         let along = r.kinematics_along(&s.q, &qdot).unwrap();
