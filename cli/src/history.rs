@@ -49,35 +49,100 @@ impl History {
             Panel {
                 title: "joint coordinates (rad, m)".into(),
                 curves: named(&columns.coordinates, &self.q, &|n| !modal(n) && !quaternion(n)),
+                paired: false,
             },
             Panel {
                 title: "orientation quaternions".into(),
                 curves: named(&columns.coordinates, &self.q, &quaternion),
+                paired: false,
             },
             Panel {
                 title: "modal coordinates".into(),
                 curves: named(&columns.coordinates, &self.q, &modal),
+                paired: false,
             },
             Panel {
                 title: "constraint forces λ (N, N·m)".into(),
                 curves: named(&columns.constraints, &self.lambda, &|_| true),
+                paired: false,
             },
             Panel {
                 title: "loads holding the prescribed dofs (N·m, N)".into(),
                 curves: named(&columns.prescribed, &self.loads, &|_| true),
+                paired: false,
             },
         ];
         let e0 = self.energy.first().copied().unwrap_or(0.0);
         panels.push(Panel {
             title: format!("energy change E(t) − E(0), E(0) = {e0:.6e} J"),
             curves: vec![("E − E(0)".into(), self.energy.iter().map(|e| e - e0).collect())],
+            paired: false,
         });
         if !columns.constraints.is_empty() {
             panels.push(Panel {
                 title: "loop-closure error max |p(q)| (m, rad)".into(),
                 curves: vec![("max |p|".into(), self.position_drift.clone())],
+                paired: false,
             });
         }
+        panels.retain(|p| !p.curves.is_empty());
+        panels
+    }
+
+    /// This run (generated) beside `other` (reference) from the same start:
+    /// the loads holding the prescribed dofs (else the constraint forces)
+    /// of both drawn together, their difference, and the largest
+    /// coordinate difference.
+    pub fn comparison(&self, other: &History, columns: &Columns) -> Vec<Panel> {
+        let (names, mine, theirs, what) = if columns.prescribed.is_empty() {
+            (
+                &columns.constraints,
+                &self.lambda,
+                &other.lambda,
+                "constraint forces λ",
+            )
+        } else {
+            (
+                &columns.prescribed,
+                &self.loads,
+                &other.loads,
+                "loads holding the prescribed dofs",
+            )
+        };
+        let n = self.t.len().min(other.t.len());
+        let mut together = Vec::new();
+        let mut difference = Vec::new();
+        for ((name, a), b) in names.iter().zip(mine).zip(theirs) {
+            together.push((format!("{name} generated"), a[..n].to_vec()));
+            together.push((format!("{name} reference"), b[..n].to_vec()));
+            difference.push((name.clone(), (0..n).map(|k| a[k] - b[k]).collect()));
+        }
+        let dq = (0..n)
+            .map(|k| {
+                self.q
+                    .iter()
+                    .zip(&other.q)
+                    .map(|(a, b)| (a[k] - b[k]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let mut panels = vec![
+            Panel {
+                title: format!("{what}: generated (wide) and reference (thin)"),
+                curves: together,
+                paired: true,
+            },
+            Panel {
+                title: format!("{what}: generated − reference"),
+                curves: difference,
+                paired: false,
+            },
+            Panel {
+                title: "max |q_generated − q_reference|".into(),
+                curves: vec![("max |Δq|".into(), dq)],
+                paired: false,
+            },
+        ];
         panels.retain(|p| !p.curves.is_empty());
         panels
     }

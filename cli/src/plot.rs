@@ -9,6 +9,9 @@ pub struct Panel {
     pub title: String,
     /// One (label, values at each time) per curve.
     pub curves: Vec<(String, Vec<f64>)>,
+    /// The curves come in pairs of the same quantity from two runs, drawn
+    /// in one colour: the first wide and pale, the second thin on top.
+    pub paired: bool,
 }
 
 /// At most this many curves per panel (the rest are summarized in its
@@ -29,10 +32,15 @@ pub fn write_svg(path: &Path, title: &str, t: &[f64], panels: &[Panel]) -> Resul
     );
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
     for (area, panel) in areas.iter().zip(panels) {
-        let shown = &panel.curves[..panel.curves.len().min(MAX_CURVES)];
+        let per = if panel.paired { 2 } else { 1 };
+        let shown = &panel.curves[..panel.curves.len().min(per * MAX_CURVES)];
         let (lo, hi) = range(shown.iter().flat_map(|(_, v)| v.iter().copied()));
-        let caption = if panel.curves.len() > MAX_CURVES {
-            format!("{} (first {MAX_CURVES} of {})", panel.title, panel.curves.len())
+        let caption = if panel.curves.len() > per * MAX_CURVES {
+            format!(
+                "{} (first {MAX_CURVES} of {})",
+                panel.title,
+                panel.curves.len() / per
+            )
         } else {
             panel.title.clone()
         };
@@ -50,15 +58,20 @@ pub fn write_svg(path: &Path, title: &str, t: &[f64], panels: &[Panel]) -> Resul
             .draw()
             .map_err(|e| fail(&e))?;
         for (i, (label, values)) in shown.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
+            let color = Palette99::pick(i / per).to_rgba();
+            let style = if panel.paired && i % 2 == 0 {
+                color.mix(0.35).stroke_width(6)
+            } else {
+                color.stroke_width(1)
+            };
             chart
                 .draw_series(LineSeries::new(
                     t.iter().copied().zip(values.iter().copied()),
-                    color,
+                    style,
                 ))
                 .map_err(|e| fail(&e))?
                 .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
         chart
             .configure_series_labels()

@@ -8,7 +8,7 @@ use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, Summary};
-use flexloop_runtime::{AdaptiveOptions, NewtonOptions, Solver, Weighting, assemble};
+use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
 use std::fs::File;
@@ -61,6 +61,11 @@ pub struct SimulateArgs {
     /// Write no plot.
     #[arg(long, conflicts_with = "plot")]
     no_plot: bool,
+    /// Also run the reference from the same start: its CSV goes beside the
+    /// output (`<output>.reference.csv`), and `<output>.compare.svg` plots
+    /// the prescribed-dof loads (else λ) of both together.
+    #[arg(long)]
+    compare: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -157,23 +162,52 @@ impl Visit for Job<'_> {
                 .collect(),
             prescribed: bundled.prescribed.iter().map(|s| format!("load:{s}")).collect(),
         };
-        let mut run = Run {
+        let run = Run {
             args: self.args,
             options: &self.options,
             point: &self.point,
-            output: self.output,
             columns,
-            solver: "generated",
         };
-        if self.args.solver == SolverChoice::Reference {
-            let reference = FixedSize::<NQ, NU, NC, NI, NP>::new(self.reference)
-                .map_err(|e| format!("internal error: {e:?}; please report it"))?;
-            eprintln!("solver: reference (dense formulation) for `{}`", bundled.name);
-            run.solver = "reference";
-            run.integrate(&reference)
-        } else {
-            eprintln!("solver: generated (compiled in) for `{}`", bundled.name);
-            run.integrate(bundled.solver)
+        let reference = || {
+            FixedSize::<NQ, NU, NC, NI, NP>::new(self.reference)
+                .map_err(|e| format!("internal error: {e:?}; please report it"))
+        };
+        match (self.args.solver, self.args.compare) {
+            (SolverChoice::Reference, true) => Err(
+                "error: --compare runs the generated solver beside the reference; drop --solver reference"
+                    .into(),
+            ),
+            (SolverChoice::Reference, false) => {
+                eprintln!("solver: reference (dense formulation) for `{}`", bundled.name);
+                run.finish(
+                    run.integrate(&reference()?, self.output),
+                    "reference",
+                    self.output,
+                )
+            }
+            (_, compare) => {
+                eprintln!("solver: generated (compiled in) for `{}`", bundled.name);
+                let generated = run.integrate(bundled.solver, self.output);
+                if !compare || generated.result.is_err() {
+                    return run.finish(generated, "generated", self.output);
+                }
+                let other = self.output.with_extension("reference.csv");
+                eprintln!("and the reference (dense formulation), to compare");
+                let against = run.integrate(&reference()?, &other);
+                let against_summary = against.result.as_ref().map_err(Failure::message)?.clone();
+                let path = self.output.with_extension("compare.svg");
+                let name = self.args.file.file_name().unwrap_or_default().to_string_lossy();
+                crate::plot::write_svg(
+                    &path,
+                    &format!("{name}: generated and reference solvers from one start"),
+                    &generated.history.t,
+                    &generated.history.comparison(&against.history, &run.columns),
+                )?;
+                let gen_summary = generated.result.as_ref().map_err(Failure::message)?.clone();
+                run.finish(generated, "generated", self.output)?;
+                print!("{}", comparison(&gen_summary, &against_summary, &other, &path));
+                Ok(())
+            }
         }
     }
 }
@@ -183,23 +217,57 @@ struct Run<'a> {
     args: &'a SimulateArgs,
     options: &'a Options,
     point: &'a Point,
-    output: &'a Path,
     columns: Columns,
-    /// "generated" or "reference", for the plot's title.
-    solver: &'static str,
+}
+
+/// What one run leaves: its summary (or why it failed) and its samples.
+struct Outcome {
+    result: Result<Summary, Failure>,
+    history: History,
+}
+
+/// Why a run failed: before its first sample, or during the integration
+/// (when the CSV and plot hold what came before).
+enum Failure {
+    Setup(String),
+    Stopped(String),
+}
+
+impl Failure {
+    fn message(&self) -> String {
+        match self {
+            Failure::Setup(m) | Failure::Stopped(m) => m.clone(),
+        }
+    }
 }
 
 impl Run<'_> {
-    /// Assembles the initial state onto the loops, runs, prints the summary.
+    /// Assembles the initial state onto the loops and integrates, writing
+    /// the CSV to `output`.
     fn integrate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         &self,
         solver: &S,
-    ) -> Result<(), String>
+        output: &Path,
+    ) -> Outcome
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
-        let (point, options, columns, output, args) =
-            (self.point, self.options, &self.columns, self.output, self.args);
+        let mut history = History::default();
+        let result = self.integrate_into(solver, output, &mut history);
+        Outcome { result, history }
+    }
+
+    /// The assembled initial state, the inputs, and the CSV file opened.
+    #[allow(clippy::type_complexity)]
+    fn setup<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+        &self,
+        solver: &S,
+        output: &Path,
+    ) -> Result<(State<NQ, NU>, Inputs<NI, NP>, BufWriter<File>), String>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let (point, options) = (self.point, self.options);
         let (mut state, inputs) = point.fixed::<NQ, NU, NI, NP>()?;
         if NC > 0 {
             // Assembly starts from a rough state: more iterations than a
@@ -222,13 +290,33 @@ impl Run<'_> {
         }
         let file =
             File::create(output).map_err(|e| format!("error: cannot create {}: {e}", output.display()))?;
-        let mut out = BufWriter::new(file);
+        Ok((state, inputs, BufWriter::new(file)))
+    }
+
+    fn integrate_into<
+        S,
+        const NQ: usize,
+        const NU: usize,
+        const NC: usize,
+        const NI: usize,
+        const NP: usize,
+    >(
+        &self,
+        solver: &S,
+        output: &Path,
+        history: &mut History,
+    ) -> Result<Summary, Failure>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let (options, columns) = (self.options, &self.columns);
+        let setup = self.setup(solver, output).map_err(Failure::Setup)?;
+        let (state, inputs, mut out) = setup;
         let progress = ProgressBar::new(1000).with_style(
             ProgressStyle::with_template("{bar:40} t = {msg} s  [{elapsed_precise}, {eta} left]")
-                .map_err(|e| format!("internal error: {e}"))?,
+                .map_err(|e| Failure::Setup(format!("internal error: {e}")))?,
         );
         let span = (options.t_end - options.t_start).max(f64::MIN_POSITIVE);
-        let mut history = History::default();
         let result = driver::simulate(
             solver,
             state,
@@ -243,19 +331,30 @@ impl Run<'_> {
             },
         );
         progress.finish_and_clear();
-        // The plot shows whatever was sampled, up to a failure too.
+        result.map_err(|e| Failure::Stopped(format!("error: the simulation stopped {e}")))
+    }
+
+    /// Plots a run (whatever was sampled, up to a failure too) and prints
+    /// its summary, or its error with what it kept.
+    fn finish(&self, outcome: Outcome, solver: &str, output: &Path) -> Result<(), String> {
+        let (args, options) = (self.args, self.options);
         let plot = plot_path(args, output);
         let plotted = plot.as_ref().map(|path| {
-            let status = if result.is_ok() {
+            let status = if outcome.result.is_ok() {
                 "complete"
             } else {
                 "stopped early"
             };
             let name = args.file.file_name().unwrap_or_default().to_string_lossy();
-            let title = format!("{name}: {} solver, {status}", self.solver);
-            crate::plot::write_svg(path, &title, &history.t, &history.panels(columns))
+            let title = format!("{name}: {solver} solver, {status}");
+            crate::plot::write_svg(
+                path,
+                &title,
+                &outcome.history.t,
+                &outcome.history.panels(&self.columns),
+            )
         });
-        match result {
+        match outcome.result {
             Ok(summary) => {
                 plotted.transpose()?;
                 print!("{}", report(&summary, options, args, output));
@@ -264,16 +363,31 @@ impl Run<'_> {
                 }
                 Ok(())
             }
-            Err(e) => Err(format!(
-                "error: the simulation stopped {e}\n  = note: {} holds every sample before the failure{}",
+            Err(Failure::Stopped(e)) => Err(format!(
+                "{e}\n  = note: {} holds every sample before the failure{}",
                 output.display(),
                 match (&plot, plotted) {
                     (Some(path), Some(Ok(()))) => format!(", and {} plots them", path.display()),
                     _ => String::new(),
                 }
             )),
+            Err(Failure::Setup(e)) => Err(e),
         }
     }
+}
+
+/// The lines `--compare` adds to the summary.
+fn comparison(generated: &Summary, reference: &Summary, csv: &Path, plot: &Path) -> String {
+    format!(
+        "reference: {} steps accepted, {} rejected, {:.3} s wall time ({:.1}x the generated \
+         solver's)\nreference run written to {}\ncomparison plot written to {}\n",
+        reference.stats.accepted,
+        reference.stats.rejected,
+        reference.wall_time.as_secs_f64(),
+        reference.wall_time.as_secs_f64() / generated.wall_time.as_secs_f64().max(f64::MIN_POSITIVE),
+        csv.display(),
+        plot.display()
+    )
 }
 
 /// Where the plot goes, if anywhere.

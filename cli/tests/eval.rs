@@ -5,6 +5,7 @@
 mod common;
 
 use common::{flexloop, root};
+use flexloop_testkit::check;
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::process::Output;
@@ -100,10 +101,14 @@ fn generated_and_reference_agree_on_every_bundled_mechanism() {
             "{name}: the state evaluated is the state given"
         );
         // Independent formulations of the same equations: the bound
-        // is 1e-9 relative; they agree to ~1e-12 (round-off of each).
+        // is 1e-9 relative, met to ~1e-12 where the equations are well
+        // conditioned; the thin links of the multiloops (κ(M) ≈ 1e6) get
+        // the conditioning bound of check::tolerance instead (up to ~1e-6).
+        let reference = flexloop_reference::Reference::new(flexloop_model::load(root().join(&file)).unwrap());
+        let tol = check::tolerance(&reference, &nalgebra::DVector::from_vec(q.clone())).unwrap();
         for key in ["qdot", "udot", "lambda", "prescribed_loads"] {
             let e = relative(&numbers(&g[key]), &numbers(&r[key]));
-            assert!(e <= 1e-9, "{name}: {key} differs by {e:e}");
+            assert!(e <= tol, "{name}: {key} differs by {e:e} (tolerance {tol:e})");
         }
         let (eg, er) = (g["energy"].as_f64().unwrap(), r["energy"].as_f64().unwrap());
         assert!(
