@@ -132,6 +132,43 @@ fn conservative_mechanisms_keep_their_energy() {
     }
 }
 
+#[test]
+fn the_torque_holding_the_antennas_prescribed_dof_is_the_same_from_both_solvers() {
+    // Paper Fig. 6: antenna C's spin wz is held at zero while hinge A is
+    // driven (1 N·m); the load that holds it, from one --compare run.
+    let state = temp("antenna.json");
+    std::fs::write(&state, r#"{"inputs": [1.0]}"#).unwrap();
+    let out = temp("antenna.csv");
+    let summary = simulate(
+        "mechanisms/antenna_spacecraft.toml",
+        "generated",
+        &out,
+        &[
+            "--state",
+            state.to_str().unwrap(),
+            "--end",
+            "0.1",
+            "--interval",
+            "0.002",
+            "--compare",
+        ],
+    );
+    assert!(summary.contains("comparison plot written to"), "{summary}");
+    let ((hg, g), (hr, r)) = (csv(&out), csv(&out.with_extension("reference.csv")));
+    assert_eq!((hg.len(), g.len()), (hr.len(), r.len()));
+    let k = hg.iter().position(|h| h == "load:ball_c.wz").unwrap();
+    let peak = r.iter().map(|row| row[k].abs()).fold(0.0, f64::max);
+    assert!(peak > 0.1, "the drive loads the held dof ({peak} N·m)");
+    // The torque crosses zero, so each sample is compared relative to the
+    // run's peak: the issue's 1e-9 (5e-13 seen; the step sequences coincide).
+    for (a, b) in g.iter().zip(&r) {
+        let e = (a[k] - b[k]).abs() / peak;
+        assert!(e <= 1e-9, "t = {}: {} vs {} ({e:e})", a[0], a[k], b[k]);
+    }
+    let svg = std::fs::read_to_string(out.with_extension("compare.svg")).unwrap();
+    assert!(svg.contains("load:ball_c.wz generated") && svg.contains("load:ball_c.wz reference"));
+}
+
 /// Runs a simulation expected to fail; returns its message and the CSV.
 fn failing(args: &[&str], csv_path: &Path) -> (String, Vec<Vec<f64>>) {
     let mut all = vec!["simulate"];
