@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-const BUNDLED: [&str; 8] = [
+const BUNDLED: [&str; 11] = [
     "pendulum",
     "four_bar",
     "flexible_arm",
@@ -14,6 +14,9 @@ const BUNDLED: [&str; 8] = [
     "whirling_chain_4",
     "whirling_chain_12",
     "multiloop_0",
+    "multiloop_4",
+    "multiloop_8",
+    "multiloop_12",
 ];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
 

@@ -27,6 +27,9 @@ include_solvers!(
     whirling_chain_4_dense,
     whirling_chain_12_dense,
     multiloop_0_dense,
+    multiloop_4_dense,
+    multiloop_8_dense,
+    multiloop_12_dense,
     zoo_rigid,
     zoo_rigid_dense,
     zoo_flexible,
@@ -132,6 +135,27 @@ fn derivatives(c: &mut Criterion) {
         bundled::multiloop_0,
         multiloop_0_dense,
         "mechanisms/multiloop_0.toml"
+    );
+    bench!(
+        g,
+        multiloop_4,
+        bundled::multiloop_4,
+        multiloop_4_dense,
+        "mechanisms/multiloop_4.toml"
+    );
+    bench!(
+        g,
+        multiloop_8,
+        bundled::multiloop_8,
+        multiloop_8_dense,
+        "mechanisms/multiloop_8.toml"
+    );
+    bench!(
+        g,
+        multiloop_12,
+        bundled::multiloop_12,
+        multiloop_12_dense,
+        "mechanisms/multiloop_12.toml"
     );
     bench!(
         g,
