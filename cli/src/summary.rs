@@ -159,9 +159,11 @@ fn body_table(out: &mut String, model: &Model, plan: &Plan) {
 fn mode_table(out: &mut String, model: &Model) {
     for body in model.bodies.iter().filter(|b| b.is_flexible()) {
         let origin = match &body.source {
-            BodySource::Beam(b) => {
-                format!("beam, {} elements, {:?} mass", b.elements, b.mass_model).to_lowercase()
-            }
+            BodySource::Beam(beams) => beams
+                .iter()
+                .map(|b| format!("beam, {} elements, {:?} mass", b.elements, b.mass_model).to_lowercase())
+                .collect::<Vec<_>>()
+                .join("; "),
             BodySource::Modal { file: Some(f) } => format!("modal data from {}", f.display()),
             _ => "inline modal data".to_string(),
         };

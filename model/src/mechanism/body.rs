@@ -67,8 +67,9 @@ impl Node {
 #[derive(Debug, Clone, PartialEq)]
 pub enum BodySource {
     Rigid,
-    /// Computed by the FE beam preprocessing of `model::modal`.
-    Beam(BeamSpec),
+    /// Computed by the FE beam preprocessing of `model::modal`: one or
+    /// more beams clamped at the origin.
+    Beam(Vec<BeamSpec>),
     /// Given directly, inline or in the named file.
     Modal {
         file: Option<PathBuf>,

@@ -94,6 +94,8 @@ pub struct BeamSpec {
 pub struct BeyondTip {
     /// Station of the node along the beam axis (m).
     pub station: f64,
+    /// The beam's length (m).
+    pub length: f64,
 }
 
 /// The solved beam: kept modes and the mass model they live on.
@@ -326,7 +328,10 @@ impl BeamModes {
         let (station, offset) = (local.x, Vector3::new(0.0, local.y, local.z));
         let n = self.spec.modes;
         if station > self.spec.length * (1.0 + 1e-12) {
-            return Err(BeyondTip { station });
+            return Err(BeyondTip {
+                station,
+                length: self.spec.length,
+            });
         }
         if station <= 0.0 {
             return Ok((Matrix3xX::zeros(n), Matrix3xX::zeros(n)));

@@ -4,9 +4,11 @@
 //! One discrete [`MassModel`] per body (rigid slices with a translation and
 //! a small rotation per mode) yields the rigid mass properties and every
 //! modal integral, so they are mutually consistent by construction. The
-//! [`BeamSpec`] FE model builds that mass model for a clamped beam.
+//! [`BeamSpec`] FE model builds that mass model for a clamped beam, and
+//! [`BeamBody`] for several beams and a hub.
 
 mod beam;
+mod beam_body;
 mod data;
 mod eigen;
 mod file;
@@ -14,6 +16,7 @@ mod mass_model;
 mod section;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
+pub use beam_body::BeamBody;
 pub use data::{ModalData, body_mass_matrix};
 pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;

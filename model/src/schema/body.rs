@@ -16,6 +16,8 @@ pub struct RawBody {
     pub principal_inertia: Option<Spanned<[f64; 3]>>,
     pub nodes: Option<Spanned<RawNodes>>,
     pub beam: Option<Spanned<RawBeam>>,
+    /// `[[body.beams]]`: several beams clamped at the origin.
+    pub beams: Option<Spanned<Vec<Spanned<RawBeam>>>>,
     pub modal: Option<Spanned<RawModal>>,
     pub modal_file: Option<Spanned<String>>,
     pub initial: Option<Spanned<RawBodyInitial>>,
@@ -29,7 +31,8 @@ pub struct RawBodyInitial {
     pub modal_speeds: Option<Spanned<Vec<f64>>>,
 }
 
-/// `[body.beam]`: a straight Euler–Bernoulli beam clamped at the body origin.
+/// `[body.beam]` (or each `[[body.beams]]`): a straight Euler–Bernoulli beam
+/// clamped at the body origin.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBeam {

@@ -5,7 +5,7 @@ use super::modal::modal_data;
 use super::names::check_name;
 use crate::diagnostic::Source;
 use crate::mechanism::{BodySource, MassProperties, Node, ORIGIN_NODE};
-use crate::modal::{BeamSpec, Direction, MassModelKind, ModalData, Section, Slice};
+use crate::modal::{BeamBody, BeamSpec, Direction, MassModelKind, ModalData, Section};
 use crate::schema::{RawBeam, RawBody, RawNodes, RawSection, SectionShape};
 use nalgebra::{DVector, Matrix3, Matrix3xX, Vector3};
 use std::ops::Range;
@@ -39,16 +39,37 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         );
         return None;
     }
-    if let (Some(beam), true) = (&raw.beam, has_modal) {
+    let beams: Option<(Range<usize>, Vec<&Spanned<RawBeam>>)> = match (&raw.beam, &raw.beams) {
+        (Some(_), Some(many)) => {
+            ck.error(
+                many.span(),
+                "a body has `[body.beam]` or `[[body.beams]]`, not both",
+                "move the single beam into `[[body.beams]]`",
+            );
+            return None;
+        }
+        (Some(one), None) => Some((one.span(), vec![one])),
+        (None, Some(many)) if many.get_ref().is_empty() => {
+            ck.error(
+                many.span(),
+                "`beams` is empty",
+                "give at least one `[[body.beams]]`",
+            );
+            return None;
+        }
+        (None, Some(many)) => Some((many.span(), many.get_ref().iter().collect())),
+        (None, None) => None,
+    };
+    if let (Some((span, _)), true) = (&beams, has_modal) {
         ck.error(
-            beam.span(),
-            "a body is either a beam or has given modal data, not both",
-            "remove `[body.beam]` or the modal data",
+            span.clone(),
+            "a body is either made of beams or has given modal data, not both",
+            "remove the beams or the modal data",
         );
         return None;
     }
-    let (mass, modal, nodes, source) = if let Some(beam) = &raw.beam {
-        beam_body(ck, raw, beam)?
+    let (mass, modal, nodes, source) = if let Some((_, beams)) = &beams {
+        beam_body(ck, raw, beams)?
     } else if has_modal {
         modal_body(ck, raw, dir)?
     } else {
@@ -170,7 +191,7 @@ fn mass_properties(
     Some(MassProperties::from_center(mass?, com?, inertia?))
 }
 
-fn beam_body(ck: &mut Checker, raw: &RawBody, beam: &Spanned<RawBeam>) -> Option<BodyParts> {
+fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Option<BodyParts> {
     let has_hub = raw.mass.is_some()
         || raw.center_of_mass.is_some()
         || raw.inertia.is_some()
@@ -185,47 +206,47 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beam: &Spanned<RawBeam>) -> Option
     } else {
         None
     };
-    let spec = beam_spec(ck, beam)?;
-    let mut modes = match spec.solve() {
-        Ok(m) => m,
-        Err(e) => {
-            ck.error(
+    let mut specs = Vec::new();
+    let mut solved = Vec::new();
+    for beam in beams {
+        let Some(spec) = beam_spec(ck, beam) else {
+            continue;
+        };
+        match spec.solve() {
+            Ok(m) => solved.push(m),
+            Err(e) => ck.error(
                 beam.span(),
                 format!("beam modal analysis failed: {e}"),
                 "check the section and material values",
-            );
-            return None;
+            ),
         }
-    };
-    if let Some(hub) = hub {
-        let n = spec.modes;
-        modes.mass_model.slices.push(Slice {
-            mass: hub.mass,
-            center: hub.center_of_mass,
-            inertia: hub.inertia_center(),
-            translation: Matrix3xX::zeros(n),
-            rotation: Matrix3xX::zeros(n),
-        });
+        specs.push(spec);
     }
-    let length = spec.length;
-    let nodes = rigid_nodes(ck, &raw.nodes, spec.modes, |ck, pos| {
-        match modes.node_shapes(&Vector3::from(*pos.get_ref())) {
+    if solved.len() != beams.len() {
+        return None;
+    }
+    let body = BeamBody::new(solved, hub.as_ref());
+    let nodes = rigid_nodes(ck, &raw.nodes, body.mass_model.modes, |ck, pos| {
+        match body.node_shapes(&Vector3::from(*pos.get_ref())) {
             Ok(s) => Some(s),
             Err(e) => {
                 ck.error(
-                pos.span(),
-                format!("node lies beyond the beam tip (station {} m, beam length {length} m)", e.station),
-                "nodes of a beam body lie on the beam (stations 0..length along its direction) or behind its root",
-            );
+                    pos.span(),
+                    format!(
+                        "node lies beyond the beam tip (station {} m, beam length {} m)",
+                        e.station, e.length
+                    ),
+                    "nodes of a beam body lie on a beam (stations 0..length along its direction) or behind every beam's root",
+                );
                 None
             }
         }
     })?;
     Some((
-        modes.mass_properties(),
-        modes.modal_data(),
+        body.mass_properties(),
+        body.modal_data(),
         nodes,
-        BodySource::Beam(spec),
+        BodySource::Beam(specs),
     ))
 }
 
