@@ -194,7 +194,7 @@ impl Visit for Job<'_> {
                 let other = self.output.with_extension("reference.csv");
                 eprintln!("and the reference (dense formulation), to compare");
                 let against = run.integrate(&reference()?, &other);
-                let against_summary = against.result.as_ref().map_err(Failure::message)?.clone();
+                let against_summary = *against.result.as_ref().map_err(Failure::message)?;
                 let path = self.output.with_extension("compare.svg");
                 let name = self.args.file.file_name().unwrap_or_default().to_string_lossy();
                 crate::plot::write_svg(
@@ -203,7 +203,7 @@ impl Visit for Job<'_> {
                     &generated.history.t,
                     &generated.history.comparison(&against.history, &run.columns),
                 )?;
-                let gen_summary = generated.result.as_ref().map_err(Failure::message)?.clone();
+                let gen_summary = *generated.result.as_ref().map_err(Failure::message)?;
                 run.finish(generated, "generated", self.output)?;
                 print!("{}", comparison(&gen_summary, &against_summary, &other, &path));
                 Ok(())
