@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-const BUNDLED: [&str; 11] = [
+const BUNDLED: [&str; 12] = [
     "pendulum",
     "four_bar",
     "flexible_arm",
@@ -17,6 +17,7 @@ const BUNDLED: [&str; 11] = [
     "multiloop_4",
     "multiloop_8",
     "multiloop_12",
+    "solar_sail",
 ];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
 

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-const BUNDLED: [&str; 13] = [
+const BUNDLED: [&str; 14] = [
     "pendulum",
     "double_pendulum",
     "four_bar",
@@ -18,6 +18,7 @@ const BUNDLED: [&str; 13] = [
     "multiloop_4",
     "multiloop_8",
     "multiloop_12",
+    "solar_sail",
 ];
 
 const TEST: [&str; 12] = [

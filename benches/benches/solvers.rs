@@ -30,6 +30,7 @@ include_solvers!(
     multiloop_4_dense,
     multiloop_8_dense,
     multiloop_12_dense,
+    solar_sail_dense,
     zoo_rigid,
     zoo_rigid_dense,
     zoo_flexible,
@@ -156,6 +157,13 @@ fn derivatives(c: &mut Criterion) {
         bundled::multiloop_12,
         multiloop_12_dense,
         "mechanisms/multiloop_12.toml"
+    );
+    bench!(
+        g,
+        solar_sail,
+        bundled::solar_sail,
+        solar_sail_dense,
+        "mechanisms/solar_sail.toml"
     );
     bench!(
         g,

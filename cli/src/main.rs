@@ -8,6 +8,7 @@ mod generate;
 mod history;
 mod modal_beam;
 mod plot;
+mod schedule;
 mod simulate;
 mod state_file;
 mod summary;

@@ -4,6 +4,7 @@
 
 use crate::choice::{Mechanism, SolverChoice};
 use crate::history::History;
+use crate::schedule::Schedule;
 use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
 use flexloop_reference::{FixedSize, Reference};
@@ -48,10 +49,15 @@ pub struct SimulateArgs {
     /// Newton iterations allowed per projection.
     #[arg(long, default_value_t = 10)]
     newton_iterations: u32,
-    /// JSON initial state (as for `eval`; its inputs are held constant);
-    /// default: the file's initial state. Either is assembled onto the loops.
+    /// JSON initial state (as for `eval`; its inputs hold unless --inputs
+    /// changes them); default: the file's initial state. Either is
+    /// assembled onto the loops.
     #[arg(long)]
     state: Option<PathBuf>,
+    /// CSV profile of inputs over time (`t,<input>,…`, each row held until
+    /// the next), e.g. a bang-bang torque.
+    #[arg(long)]
+    inputs: Option<PathBuf>,
     /// CSV output (default: `<mechanism>.csv`).
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -82,6 +88,11 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
+    let schedule = args
+        .inputs
+        .as_deref()
+        .map(|path| Schedule::read(path, &mechanism.names))
+        .transpose()?;
     let output = args
         .output
         .clone()
@@ -90,6 +101,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         args,
         options: options(args),
         point,
+        schedule,
         output: &output,
         reference,
     };
@@ -139,6 +151,7 @@ struct Job<'a> {
     args: &'a SimulateArgs,
     options: Options,
     point: Point,
+    schedule: Option<Schedule>,
     output: &'a Path,
     reference: Reference,
 }
@@ -166,6 +179,7 @@ impl Visit for Job<'_> {
             args: self.args,
             options: &self.options,
             point: &self.point,
+            schedule: self.schedule.as_ref(),
             columns,
         };
         let reference = || {
@@ -217,6 +231,7 @@ struct Run<'a> {
     args: &'a SimulateArgs,
     options: &'a Options,
     point: &'a Point,
+    schedule: Option<&'a Schedule>,
     columns: Columns,
 }
 
@@ -320,7 +335,7 @@ impl Run<'_> {
         let result = driver::simulate(
             solver,
             state,
-            |_, _| inputs,
+            |t, _| self.schedule.map_or(inputs, |s| s.at(t, inputs)),
             options,
             columns,
             &mut out,

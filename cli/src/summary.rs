@@ -159,18 +159,33 @@ fn body_table(out: &mut String, model: &Model, plan: &Plan) {
 fn mode_table(out: &mut String, model: &Model) {
     for body in model.bodies.iter().filter(|b| b.is_flexible()) {
         let origin = match &body.source {
-            BodySource::Beam(beams) => beams
-                .iter()
-                .map(|b| format!("beam, {} elements, {:?} mass", b.elements, b.mass_model).to_lowercase())
-                .collect::<Vec<_>>()
-                .join("; "),
+            BodySource::Beam(beams) => {
+                let each: Vec<String> = beams
+                    .iter()
+                    .map(|b| format!("{} elements, {:?} mass", b.elements, b.mass_model).to_lowercase())
+                    .collect();
+                if each.len() == 1 {
+                    format!("beam, {}", each[0])
+                } else if each.iter().all(|e| *e == each[0]) {
+                    format!("{} beams, {} each", each.len(), each[0])
+                } else {
+                    format!("{} beams: {}", each.len(), each.join("; "))
+                }
+            }
             BodySource::Modal { file: Some(f) } => format!("modal data from {}", f.display()),
             _ => "inline modal data".to_string(),
         };
         writeln!(out, "\nmodes of {} ({origin}):", body.name).unwrap();
-        let freqs = body.modal.natural_frequencies();
+        // Labels name modes; only decoupled modes have a frequency each.
+        let (freqs, labelled) = match body.modal.mode_frequencies() {
+            Some(f) => (f, true),
+            None => (body.modal.natural_frequencies(), false),
+        };
         for (k, w) in freqs.iter().enumerate() {
-            let label = body.modal.labels.get(k).map_or("", String::as_str);
+            let label = match labelled {
+                true => body.modal.labels.get(k).map_or("", String::as_str),
+                false => "",
+            };
             writeln!(
                 out,
                 "  {:>3}  {:>12.4} Hz  {label}",

@@ -169,6 +169,44 @@ fn the_torque_holding_the_antennas_prescribed_dof_is_the_same_from_both_solvers(
     assert!(svg.contains("load:ball_c.wz generated") && svg.contains("load:ball_c.wz reference"));
 }
 
+#[test]
+fn the_solar_sail_slews_ninety_degrees_under_its_bang_bang_profile() {
+    // Paper Figs. 3–4: ±0.1682 N·m about the sail normal for 150 s each
+    // (mechanisms/solar_sail.slew.csv), 300 s, held piecewise constant.
+    let out = temp("sail.csv");
+    simulate(
+        "mechanisms/solar_sail.toml",
+        "generated",
+        &out,
+        &[
+            "--end",
+            "300",
+            "--interval",
+            "1",
+            "--inputs",
+            "mechanisms/solar_sail.slew.csv",
+        ],
+    );
+    let (header, rows) = csv(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (qw, qz, e) = (col("float.qw"), col("float.qz"), col("energy"));
+    let angle = |r: &Vec<f64>| 2.0 * r[qz].atan2(r[qw]).to_degrees();
+    // Closed form of the rigid sail (I_zz = 2408.6 kg·m² from the file's
+    // hub and booms): α = T/I, 45° at the switch, 90° and at rest at the
+    // end, peak energy ½ I (α · 150 s)². The booms' deflection (mm at 20 m)
+    // moves the hub's angle by ~0.03° here: 0.1° bounds it.
+    let (i_zz, torque): (f64, f64) = (15.0 + 4.0 * 1870.0 * 1.2e-4 * 20.0 * 400.0 / 3.0, 0.1682);
+    let alpha = torque / i_zz;
+    let at = |t: f64| rows.iter().find(|r| r[0] >= t).unwrap();
+    assert!((angle(at(150.0)) - 45.0).abs() < 0.1, "{}", angle(at(150.0)));
+    assert!((angle(rows.last().unwrap()) - 90.0).abs() < 0.1);
+    let peak = rows.iter().map(|r| r[e]).fold(0.0, f64::max);
+    let rigid = 0.5 * i_zz * (alpha * 150.0).powi(2);
+    assert!((peak / rigid - 1.0).abs() < 1e-2, "peak energy {peak} vs {rigid}");
+    // The profile's last row (0 N·m from 300 s): no work after it.
+    assert!(rows.last().unwrap()[e] < 1e-3 * peak);
+}
+
 /// Runs a simulation expected to fail; returns its message and the CSV.
 fn failing(args: &[&str], csv_path: &Path) -> (String, Vec<Vec<f64>>) {
     let mut all = vec!["simulate"];
@@ -257,4 +295,24 @@ fn failures_exit_nonzero_and_keep_the_rows_before_them() {
         "{message}"
     );
     assert!(message.contains("flexloop eval"), "{message}");
+}
+
+#[test]
+fn a_bad_input_profile_is_refused_before_the_run() {
+    let profile = temp("bad-profile.csv");
+    std::fs::write(&profile, "t,slew.tz\n0,0.1\n0,0.2\n").unwrap();
+    let out = temp("bad-profile-run.csv");
+    let (message, rows) = failing(
+        &[
+            "mechanisms/solar_sail.toml",
+            "--inputs",
+            profile.to_str().unwrap(),
+        ],
+        &out,
+    );
+    assert!(
+        message.contains("bad-profile.csv:3:1: t = 0 does not follow"),
+        "{message}"
+    );
+    assert!(rows.is_empty(), "nothing integrated");
 }

@@ -51,4 +51,5 @@ bundled!(
     multiloop_4,
     multiloop_8,
     multiloop_12,
+    solar_sail,
 );

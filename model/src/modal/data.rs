@@ -66,6 +66,23 @@ impl ModalData {
         self.phi_r[k].trace()
     }
 
+    /// Each mode's own natural frequency √(K_kk/E_kk) (rad/s), in mode
+    /// order, when the modes are decoupled (E and K diagonal to 1e-9, as
+    /// FE modes are); `None` otherwise.
+    pub fn mode_frequencies(&self) -> Option<Vec<f64>> {
+        let n = self.modes();
+        let diagonal = |m: &DMatrix<f64>| {
+            (0..n).all(|i| {
+                (0..n).all(|j| i == j || m[(i, j)].abs() <= 1e-9 * (m[(i, i)] * m[(j, j)]).abs().sqrt())
+            })
+        };
+        (diagonal(&self.modal_mass) && diagonal(&self.stiffness)).then(|| {
+            (0..n)
+                .map(|k| (self.stiffness[(k, k)] / self.modal_mass[(k, k)]).max(0.0).sqrt())
+                .collect()
+        })
+    }
+
     /// Undamped natural frequencies (rad/s), ascending: √ of the eigenvalues
     /// of K x = ω² E x. Empty when E is not positive definite or
     /// the matrices are not finite.
