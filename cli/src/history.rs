@@ -1,7 +1,41 @@
 //! The samples of a run kept for plotting, and the panels drawn from them.
 
 use crate::plot::Panel;
+use flexloop_model::{JointKind, Model, Plan};
 use flexloop_runtime::driver::{Columns, Sample};
+use nalgebra::{DVector, Matrix3xX};
+use std::ops::Range;
+
+/// Quantities derived from the coordinates for the plots: the rotation
+/// angle of every quaternion joint (the sail's slew angle, paper Fig. 3)
+/// and the elastic deflection φ_Q η of every named node of a flexible body
+/// (boom and link tips, Figs. 4, 8, 12).
+pub struct Views {
+    /// (joint name, index of its qw).
+    angles: Vec<(String, usize)>,
+    /// (body.node, the body's modal coordinates, φ_Q).
+    deflections: Vec<(String, Range<usize>, Matrix3xX<f64>)>,
+}
+
+impl Views {
+    pub fn new(model: &Model, plan: &Plan) -> Self {
+        let mut angles = Vec::new();
+        let mut deflections = Vec::new();
+        for (body, slots) in model.bodies.iter().zip(&plan.layout.bodies) {
+            if matches!(body.joint.kind, JointKind::Spherical | JointKind::Free) {
+                angles.push((body.joint.name.clone(), slots.joint_coordinates.start));
+            }
+            for node in body.nodes.iter().filter(|n| n.phi.amax() > 0.0) {
+                deflections.push((
+                    format!("{}.{}", body.name, node.name),
+                    slots.modal_coordinates.clone(),
+                    node.phi.clone(),
+                ));
+            }
+        }
+        Views { angles, deflections }
+    }
+}
 
 /// Every sampled value, by column.
 #[derive(Default)]
@@ -34,7 +68,7 @@ impl History {
     /// Joint coordinates, modal coordinates, constraint forces,
     /// prescribed-dof loads, energy change and loop-closure error: each
     /// panel only when the mechanism has such quantities.
-    pub fn panels(&self, columns: &Columns) -> Vec<Panel> {
+    pub fn panels(&self, columns: &Columns, views: &Views) -> Vec<Panel> {
         let named = |names: &[String], values: &[Vec<f64>], keep: &dyn Fn(&str) -> bool| {
             names
                 .iter()
@@ -72,6 +106,7 @@ impl History {
                 paired: false,
             },
         ];
+        panels.extend(self.derived(views));
         let e0 = self.energy.first().copied().unwrap_or(0.0);
         panels.push(Panel {
             title: format!("energy change E(t) − E(0), E(0) = {e0:.6e} J"),
@@ -145,5 +180,56 @@ impl History {
         ];
         panels.retain(|p| !p.curves.is_empty());
         panels
+    }
+
+    /// Rotation angles 2 atan2(|e_v|, e_w) (deg) and, per node, the
+    /// component of φ_Q η (body axes) that moves most over the run.
+    fn derived(&self, views: &Views) -> Vec<Panel> {
+        let n = self.t.len();
+        let angles = views
+            .angles
+            .iter()
+            .map(|(name, at)| {
+                let q = |i: usize, k: usize| self.q[at + i][k];
+                let a = (0..n)
+                    .map(|k| {
+                        let v = (q(1, k).powi(2) + q(2, k).powi(2) + q(3, k).powi(2)).sqrt();
+                        2.0 * v.atan2(q(0, k)).to_degrees()
+                    })
+                    .collect();
+                (format!("{name} angle"), a)
+            })
+            .collect();
+        let deflections = views
+            .deflections
+            .iter()
+            .map(|(name, modes, phi)| {
+                let d: Vec<nalgebra::Vector3<f64>> = (0..n)
+                    .map(|k| phi * DVector::from_iterator(modes.len(), modes.clone().map(|i| self.q[i][k])))
+                    .collect();
+                let axis = (0..3)
+                    .max_by(|&a, &b| {
+                        let rms = |c: usize| d.iter().map(|v| v[c] * v[c]).sum::<f64>();
+                        rms(a).total_cmp(&rms(b))
+                    })
+                    .unwrap_or(0);
+                (
+                    format!("{name} {}", ["x", "y", "z"][axis]),
+                    d.iter().map(|v| v[axis]).collect(),
+                )
+            })
+            .collect();
+        vec![
+            Panel {
+                title: "rotation angle of the free and spherical joints (deg)".into(),
+                curves: angles,
+                paired: false,
+            },
+            Panel {
+                title: "elastic deflection at nodes, body axes (m)".into(),
+                curves: deflections,
+                paired: false,
+            },
+        ]
     }
 }

@@ -3,10 +3,11 @@
 //! summary of the run.
 
 use crate::choice::{Mechanism, SolverChoice};
-use crate::history::History;
+use crate::history::{History, Views};
 use crate::schedule::Schedule;
 use crate::state_file::Point;
 use flexloop_generated::{Bundled, Visit};
+use flexloop_model::Plan;
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, Summary};
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
@@ -88,6 +89,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
+    let views = Views::new(&mechanism.model, &Plan::new(&mechanism.model));
     let schedule = args
         .inputs
         .as_deref()
@@ -102,6 +104,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         options: options(args),
         point,
         schedule,
+        views,
         output: &output,
         reference,
     };
@@ -152,6 +155,7 @@ struct Job<'a> {
     options: Options,
     point: Point,
     schedule: Option<Schedule>,
+    views: Views,
     output: &'a Path,
     reference: Reference,
 }
@@ -180,6 +184,7 @@ impl Visit for Job<'_> {
             options: &self.options,
             point: &self.point,
             schedule: self.schedule.as_ref(),
+            views: &self.views,
             columns,
         };
         let reference = || {
@@ -232,6 +237,7 @@ struct Run<'a> {
     options: &'a Options,
     point: &'a Point,
     schedule: Option<&'a Schedule>,
+    views: &'a Views,
     columns: Columns,
 }
 
@@ -366,7 +372,7 @@ impl Run<'_> {
                 path,
                 &title,
                 &outcome.history.t,
-                &outcome.history.panels(&self.columns),
+                &outcome.history.panels(&self.columns, self.views),
             )
         });
         match outcome.result {
