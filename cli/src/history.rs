@@ -1,7 +1,8 @@
 //! The samples of a run kept for plotting, and the panels drawn from them.
 
 use crate::plot::Panel;
-use flexloop_model::{JointKind, Model, Plan};
+use flexloop_model::{JointKind, Model, NodeRef, Plan};
+use flexloop_reference::Reference;
 use flexloop_runtime::driver::{Columns, Sample};
 use nalgebra::{DVector, Matrix3xX};
 use std::ops::Range;
@@ -15,12 +16,23 @@ pub struct Views {
     angles: Vec<(String, usize)>,
     /// (body.node, the body's modal coordinates, φ_Q).
     deflections: Vec<(String, Range<usize>, Matrix3xX<f64>)>,
+    /// Each body drawn as segments from its origin to its nodes, placed by
+    /// the reference kinematics (elastic deflection included).
+    reference: Reference,
+    segments: Vec<(NodeRef, NodeRef)>,
 }
 
 impl Views {
     pub fn new(model: &Model, plan: &Plan) -> Self {
         let mut angles = Vec::new();
         let mut deflections = Vec::new();
+        let mut segments = Vec::new();
+        for (b, body) in model.bodies.iter().enumerate() {
+            let at = |node| NodeRef { body: Some(b), node };
+            segments.extend((1..body.nodes.len()).map(|n| (at(0), at(n))));
+            // The joint's own offset (sliders), parent node to origin.
+            segments.push((body.joint.parent, at(0)));
+        }
         for (body, slots) in model.bodies.iter().zip(&plan.layout.bodies) {
             if matches!(body.joint.kind, JointKind::Spherical | JointKind::Free) {
                 angles.push((body.joint.name.clone(), slots.joint_coordinates.start));
@@ -33,7 +45,12 @@ impl Views {
                 ));
             }
         }
-        Views { angles, deflections }
+        Views {
+            angles,
+            deflections,
+            reference: Reference::new(model.clone()),
+            segments,
+        }
     }
 }
 
@@ -231,5 +248,33 @@ impl History {
                 paired: false,
             },
         ]
+    }
+
+    /// `count` evenly spaced samples (first and last included) of the
+    /// mechanism's segments in ground axes, with their times.
+    pub fn snapshots(&self, views: &Views, count: usize) -> Vec<(f64, Vec<[nalgebra::Vector3<f64>; 2]>)> {
+        let n = self.t.len();
+        if n == 0 || count == 0 {
+            return Vec::new();
+        }
+        let picks = (0..count.min(n)).map(|i| {
+            if count > 1 {
+                i * (n - 1) / (count.min(n) - 1).max(1)
+            } else {
+                0
+            }
+        });
+        picks
+            .filter_map(|k| {
+                let q = DVector::from_iterator(self.q.len(), self.q.iter().map(|c| c[k]));
+                let place = |r: NodeRef| views.reference.node_kinematics(&q, r).ok().map(|x| x.position);
+                let lines = views
+                    .segments
+                    .iter()
+                    .map(|&(a, b)| Some([place(a)?, place(b)?]))
+                    .collect::<Option<Vec<_>>>()?;
+                Some((self.t[k], lines))
+            })
+            .collect()
     }
 }

@@ -1,6 +1,7 @@
 //! Time-history plots of a simulation (SVG, with plotters): one panel per
 //! group of quantities, over a shared time axis.
 
+use nalgebra::Vector3;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -79,6 +80,78 @@ pub fn write_svg(path: &Path, title: &str, t: &[f64], panels: &[Panel]) -> Resul
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
+            .map_err(|e| fail(&e))?;
+    }
+    root.present().map_err(|e| fail(&e))
+}
+
+/// A stroboscopic view (paper Fig. 9): each snapshot's segments in an
+/// isometric projection of ground axes (x right-down, y left-down, z up),
+/// coloured from blue (first) to red (last), to equal scale.
+pub fn write_snapshots(
+    path: &Path,
+    title: &str,
+    snapshots: &[(f64, Vec<[Vector3<f64>; 2]>)],
+) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("error: cannot draw {}: {e}", path.display());
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let project = |p: &Vector3<f64>| ((p.x - p.y) * c, p.z - (p.x + p.y) * s);
+    let points: Vec<(f64, f64)> = snapshots
+        .iter()
+        .flat_map(|(_, lines)| lines.iter().flatten().map(project))
+        .collect();
+    let (x0, x1) = range(points.iter().map(|p| p.0));
+    let (y0, y1) = range(points.iter().map(|p| p.1));
+    // Equal scale: widen the shorter span to the drawing's aspect (1000 × 800
+    // pixels less the margins).
+    let (w, h) = (x1 - x0, y1 - y0);
+    let aspect = 900.0 / 680.0;
+    let (w, h) = if w / h > aspect {
+        (w, w / aspect)
+    } else {
+        (h * aspect, h)
+    };
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let root = SVGBackend::new(path, (1000, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let (t0, t1) = (
+        snapshots.first().map_or(0.0, |s| s.0),
+        snapshots.last().map_or(0.0, |s| s.0),
+    );
+    let caption = format!(
+        "{title}: {} snapshots, t = {t0} s (blue) to {t1} s (red)",
+        snapshots.len()
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 20))
+        .margin(20)
+        .build_cartesian_2d((cx - w / 2.0)..(cx + w / 2.0), (cy - h / 2.0)..(cy + h / 2.0))
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_axes()
+        .draw()
+        .map_err(|e| fail(&e))?;
+    let last = snapshots.len().saturating_sub(1).max(1) as f64;
+    for (i, (_, lines)) in snapshots.iter().enumerate() {
+        let f = i as f64 / last;
+        let color = RGBColor((40.0 + 200.0 * f) as u8, 60, (240.0 - 200.0 * f) as u8);
+        for [a, b] in lines {
+            chart
+                .draw_series(LineSeries::new([project(a), project(b)], color.stroke_width(2)))
+                .map_err(|e| fail(&e))?;
+        }
+    }
+    // The ground axes at the origin, 10 % of the view each.
+    let len = 0.1 * w.max(h);
+    for (axis, name) in [(Vector3::x(), "x"), (Vector3::y(), "y"), (Vector3::z(), "z")] {
+        let tip = project(&(axis * len));
+        chart
+            .draw_series(LineSeries::new([(0.0, 0.0), tip], BLACK.stroke_width(1)))
+            .map_err(|e| fail(&e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(name, tip, ("sans-serif", 16))))
             .map_err(|e| fail(&e))?;
     }
     root.present().map_err(|e| fail(&e))

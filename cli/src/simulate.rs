@@ -68,6 +68,10 @@ pub struct SimulateArgs {
     /// Write no plot.
     #[arg(long, conflicts_with = "plot")]
     no_plot: bool,
+    /// Snapshots in the stroboscopic 3-D view written beside the plot
+    /// (`<plot>.snapshots.svg`; 0: none).
+    #[arg(long, default_value_t = 12)]
+    snapshots: usize,
     /// Also run the reference from the same start: its CSV goes beside the
     /// output (`<output>.reference.csv`), and `<output>.compare.svg` plots
     /// the prescribed-dof loads (else λ) of both together.
@@ -360,7 +364,7 @@ impl Run<'_> {
     fn finish(&self, outcome: Outcome, solver: &str, output: &Path) -> Result<(), String> {
         let (args, options) = (self.args, self.options);
         let plot = plot_path(args, output);
-        let plotted = plot.as_ref().map(|path| {
+        let plotted = plot.as_ref().map(|path| -> Result<(), String> {
             let status = if outcome.result.is_ok() {
                 "complete"
             } else {
@@ -373,7 +377,12 @@ impl Run<'_> {
                 &title,
                 &outcome.history.t,
                 &outcome.history.panels(&self.columns, self.views),
-            )
+            )?;
+            if args.snapshots > 0 {
+                let snapshots = outcome.history.snapshots(self.views, args.snapshots);
+                crate::plot::write_snapshots(&path.with_extension("snapshots.svg"), &name, &snapshots)?;
+            }
+            Ok(())
         });
         match outcome.result {
             Ok(summary) => {

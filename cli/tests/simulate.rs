@@ -98,6 +98,12 @@ fn generated_and_reference_trajectories_agree() {
             "{name}"
         );
         assert!(svg.contains("energy change"), "{name}");
+        // And the stroboscopic view (12 snapshots by default).
+        let strobe = std::fs::read_to_string(g.with_extension("snapshots.svg")).unwrap();
+        assert!(
+            strobe.starts_with("<svg") && strobe.contains("12 snapshots"),
+            "{name}"
+        );
         assert_eq!(
             svg.contains("constraint forces"),
             !eval["names"]["constraints"].as_array().unwrap().is_empty()
