@@ -304,12 +304,10 @@ impl BeamModes {
         &self.spec
     }
 
-    /// K = diag ω², C = diag 2ζω for the mass-normalized kept modes.
+    /// K = diag ω², C = diag 2ζω for the mass-normalized kept modes (the
+    /// one-beam case of [`BeamBody`](super::BeamBody)).
     pub fn modal_data(&self) -> ModalData {
-        let w = nalgebra::DVector::from_vec(self.frequencies.clone());
-        let k = DMatrix::from_diagonal(&w.component_mul(&w));
-        let c = DMatrix::from_diagonal(&(w * (2.0 * self.spec.damping_ratio)));
-        self.mass_model.modal_data(k, c, self.labels.clone())
+        super::BeamBody::new(vec![self.clone()], None).modal_data()
     }
 
     pub fn mass_properties(&self) -> MassProperties {
