@@ -438,8 +438,8 @@ fn report(s: &Summary, o: &Options, args: &SimulateArgs, output: &Path) -> Strin
         simulated / wall.max(f64::MIN_POSITIVE)
     );
     r += &format!(
-        "steps {} accepted, {} rejected; {} evaluations; {} projections\n",
-        s.stats.accepted, s.stats.rejected, s.stats.evaluations, s.projections
+        "steps {} accepted, {} rejected; {} evaluations; {} projections ({} builds of A_c)\n",
+        s.stats.accepted, s.stats.rejected, s.stats.evaluations, s.projections, s.jacobians
     );
     r += &format!(
         "max constraint drift {:.3e} (position), {:.3e} (velocity)\n",

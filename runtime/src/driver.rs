@@ -4,6 +4,7 @@
 //! CSV writer as it is computed, so that a failure keeps all rows before it.
 
 use crate::State;
+use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
 use crate::solver::{Derivatives, Inputs, Solver, SolverError};
@@ -29,7 +30,9 @@ pub enum Integrator {
 /// Projection onto the loop-closure constraints during the run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Projection {
-    /// Project after every `every`-th accepted step; 0 never projects.
+    /// Check the constraints after every `every`-th accepted step, and
+    /// project when max |p(q)| or max |A_c U| exceeds `newton.tolerance`;
+    /// 0 never projects.
     pub every: u32,
     pub newton: NewtonOptions,
     pub weighting: Weighting,
@@ -84,7 +87,10 @@ pub struct Sample<'a, const NQ: usize, const NU: usize, const NC: usize, const N
 pub struct Summary {
     pub stats: Stats,
     pub samples: u64,
+    /// Checks that found the state off the constraints and projected it.
     pub projections: u64,
+    /// Builds of A_c by those projections (reused in between).
+    pub jacobians: u64,
     pub max_position_drift: f64,
     pub max_velocity_drift: f64,
     pub energy_start: f64,
@@ -236,6 +242,7 @@ where
             stats: Stats::default(),
             samples: 0,
             projections: 0,
+            jacobians: 0,
             max_position_drift: 0.0,
             max_velocity_drift: 0.0,
             energy_start: 0.0,
@@ -254,6 +261,7 @@ where
         _ => 0.0,
     };
     let all_free = SVector::<bool, NU>::repeat(true);
+    let mut chord = Chord::<NC, NU>::default();
     let mut y = initial;
     let mut t = o.t_start;
     let mut steps: u64 = 0;
@@ -314,33 +322,57 @@ where
                 }
                 steps += 1;
                 if o.projection.every > 0 && steps.is_multiple_of(o.projection.every as u64) && NC > 0 {
-                    let r = project_positions(
-                        solver,
-                        &mut y.q,
-                        &all_free,
-                        o.projection.weighting,
-                        &o.projection.newton,
-                    )
-                    .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
-                    if !r.converged {
-                        return Err(fail(
-                            t,
-                            SimErrorKind::NewtonFailed {
-                                residual: r.residual,
-                                iterations: r.iterations,
-                            },
-                        ));
-                    }
-                    project_velocities(solver, &mut y, &all_free, o.projection.weighting)
-                        .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
-                    run.summary.projections += 1;
-                    if let Some(a) = &mut adaptive {
-                        a.state_changed();
+                    let changed = match o.projection.weighting {
+                        // A_c reused between steps (see `chord`).
+                        Weighting::Euclidean => {
+                            let r = chord
+                                .project(solver, &mut y, &o.projection.newton)
+                                .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                            if !r.converged {
+                                return Err(fail(
+                                    t,
+                                    SimErrorKind::NewtonFailed {
+                                        residual: r.residual,
+                                        iterations: r.iterations,
+                                    },
+                                ));
+                            }
+                            r.changed
+                        }
+                        Weighting::Mass => {
+                            let r = project_positions(
+                                solver,
+                                &mut y.q,
+                                &all_free,
+                                o.projection.weighting,
+                                &o.projection.newton,
+                            )
+                            .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                            if !r.converged {
+                                return Err(fail(
+                                    t,
+                                    SimErrorKind::NewtonFailed {
+                                        residual: r.residual,
+                                        iterations: r.iterations,
+                                    },
+                                ));
+                            }
+                            project_velocities(solver, &mut y, &all_free, o.projection.weighting)
+                                .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                            true
+                        }
+                    };
+                    if changed {
+                        run.summary.projections += 1;
+                        if let Some(a) = &mut adaptive {
+                            a.state_changed();
+                        }
                     }
                 }
             }
         }
     })();
+    run.summary.jacobians = chord.builds;
     if let Some(a) = &adaptive {
         run.summary.stats = a.stats;
     }

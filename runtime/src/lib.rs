@@ -17,6 +17,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod chord;
 #[cfg(feature = "std")]
 pub mod driver;
 pub mod integrate;
@@ -27,6 +28,7 @@ pub mod spatial;
 mod state;
 pub mod tableau;
 
+pub use chord::{Chord, ChordReport};
 pub use integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 pub use projection::{
     NewtonOptions, NewtonReport, Weighting, assemble, project_positions, project_velocities,

@@ -92,8 +92,9 @@ where
         rank: 0,
     };
     loop {
-        let c = solver.constraints(q)?;
-        report.residual = c.residual.amax();
+        // p(q) first: A_c (a pass per speed) only when a step is due.
+        let residual = solver.residual(q)?;
+        report.residual = residual.amax();
         if !report.residual.is_finite() {
             return Err(SolverError::NonFiniteResult);
         }
@@ -104,12 +105,13 @@ where
         if report.iterations >= options.max_iterations {
             return Ok(report);
         }
+        let c = solver.constraints(q)?;
         let a = masked(&c.jacobian, free);
         let y = metric(solver, q, &a, free, weighting)?;
         let (mu, rank) = solve_semidefinite(&(a * y), &c.residual, RANK_TOL);
         report.rank = rank;
         let du = -(y * mu);
-        let step = solver.rate_matrix(q)? * du;
+        let step = solver.coordinate_rates(q, &du)?;
         let candidate = *q + step;
         if !candidate.iter().all(|x| x.is_finite()) {
             return Ok(report);

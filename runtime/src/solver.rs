@@ -90,8 +90,33 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
     /// W(q), the map from speeds to coordinate rates (q̇ = W U).
     fn rate_matrix(&self, q: &SVector<f64, NQ>) -> Result<SMatrix<f64, NQ, NU>, SolverError>;
 
+    /// q̇ = W(q) u for one u: one kinematics pass where `rate_matrix` takes
+    /// one per speed.
+    fn coordinate_rates(
+        &self,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> Result<SVector<f64, NQ>, SolverError> {
+        Ok(self.rate_matrix(q)? * u)
+    }
+
     /// p(q) and A_c(q).
     fn constraints(&self, q: &SVector<f64, NQ>) -> Result<Constraints<NC, NU>, SolverError>;
+
+    /// p(q) alone: one closure pass where `constraints` takes one per speed
+    /// for A_c.
+    fn residual(&self, q: &SVector<f64, NQ>) -> Result<SVector<f64, NC>, SolverError> {
+        Ok(self.constraints(q)?.residual)
+    }
+
+    /// A_c(q) U alone, in one pass.
+    fn velocity_residual(
+        &self,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> Result<SVector<f64, NC>, SolverError> {
+        Ok(self.constraints(q)?.jacobian * u)
+    }
 
     /// M(q)⁻¹ A_c(q)ᵀ, the response of U̇ to unit constraint forces, when the
     /// solver has it (the recursive algorithm gets it from its λ

@@ -98,6 +98,16 @@ fn steps_and_projections_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "projections allocated");
+    let mut chord = flexloop_runtime::Chord::<1, 2>::default();
+    let n = allocations_in(|| {
+        for _ in 0..100 {
+            y.q *= 1.001;
+            y.u *= 1.001;
+            let r = chord.project(&circle, &mut y, &NewtonOptions::default()).unwrap();
+            assert!(r.converged);
+        }
+    });
+    assert_eq!(n, 0, "chord projections allocated");
     // The counter works: a Vec allocates.
     assert_eq!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
 }

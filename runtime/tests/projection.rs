@@ -206,3 +206,43 @@ fn assembly_holds_the_coordinates_the_user_set() {
     let c = solver.constraints(&s.q).unwrap();
     assert!(c.residual.amax() <= 1e-12 && (c.jacobian * s.u).amax() < 1e-12);
 }
+
+#[test]
+fn the_chord_projection_reuses_a_c_along_a_path_and_meets_the_tolerance() {
+    // A run's projections: the four-bar moved along its path by small
+    // steps, each leaving a drift off both constraints as a step does.
+    let solver = FixedSize::<3, 3, 2, 1, 0>::new(reference("mechanisms/four_bar.toml")).unwrap();
+    let mut state = initial::<3, 3>(solver.reference());
+    let opts = NewtonOptions {
+        tolerance: 1e-12,
+        max_iterations: 10,
+    };
+    assemble(
+        &solver,
+        &mut state,
+        &SVector::repeat(true),
+        Weighting::Euclidean,
+        &opts,
+    )
+    .unwrap();
+    let mut chord = flexloop_runtime::Chord::<2, 3>::default();
+    let mut rng = Rng(11);
+    for step in 0..50 {
+        // Along U for 1 ms, plus a drift of ~1e-7 in q and U.
+        let qdot = solver.coordinate_rates(&state.q, &state.u).unwrap();
+        state.q += qdot * 1e-3 + SVector::from_fn(|_, _| rng.uniform(1e-7));
+        state.u += SVector::from_fn(|_, _| rng.uniform(1e-7));
+        let r = chord.project(&solver, &mut state, &opts).unwrap();
+        assert!(r.converged && r.changed, "step {step}: {r:?}");
+        // Checked on A_c and p built afresh.
+        let c = solver.constraints(&state.q).unwrap();
+        assert!(
+            c.residual.amax() <= 1e-12,
+            "step {step}: p {:e}",
+            c.residual.amax()
+        );
+        assert!((c.jacobian * state.u).amax() <= 1e-12, "step {step}: A_c U");
+    }
+    // Newton would build A_c at least twice a step (positions, speeds).
+    assert!(chord.builds < 10, "{} builds of A_c in 50 steps", chord.builds);
+}

@@ -157,13 +157,26 @@ where
         let cw = fixed.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
         let w = solver.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
         let ww = fixed.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
+        // The one-pass forms: p(q) alone, and q̇ = W u for the state's u.
+        let p = solver.residual(&state.q).map_err(|e| fail(e.to_string()))?;
+        let qdot = solver
+            .coordinate_rates(&state.q, &state.u)
+            .map_err(|e| fail(e.to_string()))?;
+        let velocity = solver
+            .velocity_residual(&state.q, &state.u)
+            .map_err(|e| fail(e.to_string()))?;
         let maps = [
+            rel(&velocity, &(cw.jacobian * state.u)),
             rel(&c.residual, &cw.residual),
             rel(&c.jacobian, &cw.jacobian),
             rel(&w, &ww),
+            rel(&p, &cw.residual),
+            rel(&qdot, &(ww * state.u)),
         ];
         if !maps.iter().all(|e| *e < TOL) {
-            return Err(fail(format!("relative errors of p, A_c, W {maps:?}")));
+            return Err(fail(format!(
+                "relative errors of A_c U, p, A_c, W, p alone, W u {maps:?}"
+            )));
         }
         worst = errs.into_iter().chain(maps).fold(worst, f64::max);
     }

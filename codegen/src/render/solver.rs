@@ -217,6 +217,33 @@ pub fn solver_impl(run: &Run, plan: &Plan) -> TokenStream {
         None => quote!(SVector::zeros()),
     };
     let energy = value(run, &run.energy);
+    let rates = if plan.reads(&plan.kinematics, "u") {
+        let pass = plan.invoke(&plan.kinematics, [quote!(q), quote!(u), zero("NI"), zero("NP")]);
+        quote! {
+            #pass
+            Ok(kin.qdot)
+        }
+    } else {
+        quote!(Ok(SVector::zeros()))
+    };
+    let residual = if plan.closure.is_empty() {
+        quote!(Ok(SVector::zeros()))
+    } else {
+        let still = plan.invoke(&plan.closure, [quote!(q), zero("NU"), zero("NI"), zero("NP")]);
+        quote! {
+            #still
+            Ok(clo.residual)
+        }
+    };
+    let velocity_residual = if plan.closure.is_empty() {
+        quote!(Ok(SVector::zeros()))
+    } else {
+        let pass = plan.invoke(&plan.closure, [quote!(q), quote!(u), zero("NI"), zero("NP")]);
+        quote! {
+            #pass
+            Ok(clo.velocity)
+        }
+    };
     let constraints = if plan.closure.is_empty() {
         quote!(Ok(Constraints {
             residual: SVector::zeros(),
@@ -278,11 +305,32 @@ pub fn solver_impl(run: &Run, plan: &Plan) -> TokenStream {
                 Ok(w)
             }
 
+            fn coordinate_rates(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> Result<SVector<f64, NQ>, SolverError> {
+                if !finite(q) || !finite(u) {
+                    return Err(SolverError::NonFiniteState);
+                }
+                #rates
+            }
+
             fn constraints(&self, q: &SVector<f64, NQ>) -> Result<Constraints<NC, NU>, SolverError> {
                 if !finite(q) {
                     return Err(SolverError::NonFiniteState);
                 }
                 #constraints
+            }
+
+            fn residual(&self, q: &SVector<f64, NQ>) -> Result<SVector<f64, NC>, SolverError> {
+                if !finite(q) {
+                    return Err(SolverError::NonFiniteState);
+                }
+                #residual
+            }
+
+            fn velocity_residual(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> Result<SVector<f64, NC>, SolverError> {
+                if !finite(q) || !finite(u) {
+                    return Err(SolverError::NonFiniteState);
+                }
+                #velocity_residual
             }
 
             fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {

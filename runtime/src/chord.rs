@@ -1,0 +1,135 @@
+//! Projection during a run with a reused constraint matrix (a chord
+//! method): A_c changes little from one step to the next, so corrections
+//! computed with the last one still contract the residuals p(q) and A_c U,
+//! which are evaluated exactly each time (one pass each). A_c itself (a
+//! pass per speed for a generated solver) is rebuilt only when an iteration
+//! contracts a residual less than tenfold.
+//!
+//! Corrections are those of [`project_positions`](crate::project_positions)
+//! and [`project_velocities`](crate::project_velocities) in the Euclidean
+//! metric, δU = −Aᵀ(AAᵀ)⁻¹r, with the stored A.
+
+use crate::State;
+use crate::linalg::solve_semidefinite;
+use crate::projection::NewtonOptions;
+use crate::solver::{Solver, SolverError};
+use nalgebra::{SMatrix, SVector};
+
+/// Pivots below this fraction of the largest are dependent constraints.
+const RANK_TOL: f64 = 1e-12;
+
+/// A residual must shrink at least this much per iteration on a stored A_c.
+const CONTRACTION: f64 = 0.1;
+
+/// What one projection did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChordReport {
+    /// Whether q or U changed.
+    pub changed: bool,
+    /// max |p(q)| at the end, and whether it is within the tolerance.
+    pub residual: f64,
+    pub converged: bool,
+    pub iterations: u32,
+}
+
+/// The stored A_c and where it was built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chord<const NC: usize, const NU: usize> {
+    a: SMatrix<f64, NC, NU>,
+    /// A_c holds at all (false before the first build).
+    valid: bool,
+    /// A_c was built at the current q.
+    fresh: bool,
+    /// Builds of A_c so far.
+    pub builds: u64,
+}
+
+impl<const NC: usize, const NU: usize> Default for Chord<NC, NU> {
+    fn default() -> Self {
+        Chord {
+            a: SMatrix::zeros(),
+            valid: false,
+            fresh: false,
+            builds: 0,
+        }
+    }
+}
+
+impl<const NC: usize, const NU: usize> Chord<NC, NU> {
+    /// Brings q onto p(q) = 0 (to `options.tolerance`) and U onto
+    /// A_c U = 0 (to the same number), each in at most
+    /// `options.max_iterations` iterations.
+    pub fn project<S, const NQ: usize, const NI: usize, const NP: usize>(
+        &mut self,
+        solver: &S,
+        state: &mut State<NQ, NU>,
+        options: &NewtonOptions,
+    ) -> Result<ChordReport, SolverError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let tol = options.tolerance;
+        let mut report = ChordReport {
+            changed: false,
+            residual: 0.0,
+            converged: false,
+            iterations: 0,
+        };
+        let mut p = solver.residual(&state.q)?;
+        while p.amax() > tol {
+            if !p.amax().is_finite() {
+                return Err(SolverError::NonFiniteResult);
+            }
+            if report.iterations >= options.max_iterations {
+                report.residual = p.amax();
+                return Ok(report);
+            }
+            let du = self.correction(solver, &state.q, &p)?;
+            state.q += solver.coordinate_rates(&state.q, &du)?;
+            state.normalize_quaternions(solver.quaternions());
+            self.fresh = false;
+            let next = solver.residual(&state.q)?;
+            // A poor contraction asks for A_c at the new q: a Newton step.
+            self.valid &= next.amax() <= CONTRACTION * p.amax();
+            p = next;
+            report.iterations += 1;
+            report.changed = true;
+        }
+        report.residual = p.amax();
+        report.converged = true;
+        let mut v = solver.velocity_residual(&state.q, &state.u)?;
+        for _ in 0..options.max_iterations {
+            if v.amax() <= tol {
+                break;
+            }
+            state.u += self.correction(solver, &state.q, &v)?;
+            let next = solver.velocity_residual(&state.q, &state.u)?;
+            // On A_c of this q the correction is exact (the constraint is
+            // linear in U); a stale one that contracts poorly is rebuilt.
+            self.valid &= self.fresh || next.amax() <= CONTRACTION * v.amax();
+            v = next;
+            report.changed = true;
+        }
+        Ok(report)
+    }
+
+    /// −Aᵀ(AAᵀ)⁻¹r with the stored A, built first at q if it is not valid.
+    fn correction<S, const NQ: usize, const NI: usize, const NP: usize>(
+        &mut self,
+        solver: &S,
+        q: &SVector<f64, NQ>,
+        r: &SVector<f64, NC>,
+    ) -> Result<SVector<f64, NU>, SolverError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        if !self.valid {
+            self.a = solver.constraints(q)?.jacobian;
+            self.valid = true;
+            self.fresh = true;
+            self.builds += 1;
+        }
+        let (mu, _) = solve_semidefinite(&(self.a * self.a.transpose()), r, RANK_TOL);
+        Ok(-(self.a.transpose() * mu))
+    }
+}
