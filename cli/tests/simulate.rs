@@ -62,8 +62,10 @@ fn generated_and_reference_trajectories_agree() {
         // 1 s of the small mechanisms. The paper's step at ~1e-5–1e-4 s under
         // rtol 1e-8 (their stiffest modes are 0.1–1.3 kHz), and the dense
         // reference then needs minutes per simulated second: they run for
-        // 0.02 s (hundreds of steps and projections), a row every 0.2 ms.
-        let (end, interval) = if eval["u"].as_array().unwrap().len() > 20 {
+        // 0.02 s (hundreds of steps and projections), a row every 0.2 ms,
+        // and for 1 s with FLEXLOOP_LONG_SIMULATIONS=1 (~10 min).
+        let long = std::env::var_os("FLEXLOOP_LONG_SIMULATIONS").is_some();
+        let (end, interval) = if eval["u"].as_array().unwrap().len() > 20 && !long {
             ("0.02", "0.0002")
         } else {
             ("1", "0.01")
@@ -83,6 +85,7 @@ fn generated_and_reference_trajectories_agree() {
                 worst = worst.max((x - y).abs() / y.abs().max(1.0));
             }
         }
+        eprintln!("{name}: {end} s, generated and reference differ by {worst:e}");
         assert!(
             worst <= 1e-6,
             "{name}: generated and reference differ by {worst:e}"
