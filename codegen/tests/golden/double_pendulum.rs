@@ -25,7 +25,7 @@ pub mod double_pendulum {
     /// Hash of this source (FNV-1a of the text with this value zero):
     /// equal to `flexloop_codegen::Generated::digest` of the mechanism
     /// file exactly when the file generates this solver.
-    pub const DIGEST: u64 = 0xcba7c802d69f24d5;
+    pub const DIGEST: u64 = 0xea3e8f8c79b3b063;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -492,6 +492,18 @@ pub mod double_pendulum {
             }
             Ok(w)
         }
+        fn coordinate_rates(
+            &self,
+            q: &SVector<f64, NQ>,
+            u: &SVector<f64, NU>,
+        ) -> Result<SVector<f64, NQ>, SolverError> {
+            if !finite(q) || !finite(u) {
+                return Err(SolverError::NonFiniteState);
+            }
+            let x = Input { q, u };
+            let kin = kinematics(&x)?;
+            Ok(kin.qdot)
+        }
         fn constraints(
             &self,
             q: &SVector<f64, NQ>,
@@ -503,6 +515,25 @@ pub mod double_pendulum {
                 residual: SVector::zeros(),
                 jacobian: SMatrix::zeros(),
             })
+        }
+        fn residual(
+            &self,
+            q: &SVector<f64, NQ>,
+        ) -> Result<SVector<f64, NC>, SolverError> {
+            if !finite(q) {
+                return Err(SolverError::NonFiniteState);
+            }
+            Ok(SVector::zeros())
+        }
+        fn velocity_residual(
+            &self,
+            q: &SVector<f64, NQ>,
+            u: &SVector<f64, NU>,
+        ) -> Result<SVector<f64, NC>, SolverError> {
+            if !finite(q) || !finite(u) {
+                return Err(SolverError::NonFiniteState);
+            }
+            Ok(SVector::zeros())
         }
         fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {
             if !state.is_finite() {
