@@ -6,6 +6,7 @@
 mod common;
 
 use common::flexloop;
+use flexloop_testkit::check;
 use std::path::{Path, PathBuf};
 
 fn temp(name: &str) -> PathBuf {
@@ -79,16 +80,31 @@ fn generated_and_reference_trajectories_agree() {
         // Same equations, same integrator: the step sequences coincide and
         // the runs differ by round-off (≈1e-13 seen); 1e-6 relative is 100×
         // the integrator's rtol, the bound should step decisions diverge.
+        // λ and the prescribed-dof loads are outputs of each evaluation, not
+        // integrated: they differ as one evaluation does, by up to the
+        // conditioning bound of check::tolerance on the thin-link chains
+        // (1.5e-6 seen on multiloop_12 over 1 s, with identical steps).
+        let q0: Vec<f64> = eval["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let reference =
+            flexloop_reference::Reference::new(flexloop_model::load(common::root().join(&file)).unwrap());
+        let per_evaluation = check::tolerance(&reference, &nalgebra::DVector::from_vec(q0)).unwrap();
         let mut worst: f64 = 0.0;
         for (a, b) in rows_g.iter().zip(&rows_r) {
-            for (x, y) in a.iter().zip(b) {
-                worst = worst.max((x - y).abs() / y.abs().max(1.0));
+            for ((x, y), h) in a.iter().zip(b).zip(&hg) {
+                let output = h.starts_with("lambda:") || h.starts_with("load:");
+                let bound = if output { per_evaluation.max(1e-6) } else { 1e-6 };
+                worst = worst.max((x - y).abs() / y.abs().max(1.0) / bound);
             }
         }
-        eprintln!("{name}: {end} s, generated and reference differ by {worst:e}");
+        eprintln!("{name}: {end} s, generated and reference differ by {worst:.2e} of the bound");
         assert!(
-            worst <= 1e-6,
-            "{name}: generated and reference differ by {worst:e}"
+            worst <= 1.0,
+            "{name}: generated and reference differ by {worst:e} of the bound"
         );
         let nq = eval["q"].as_array().unwrap().len();
         let (first, last) = (&rows_g[0], rows_g.last().unwrap());
