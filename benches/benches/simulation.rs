@@ -73,33 +73,34 @@ fn pair<F, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, c
         prescribed: SVector::zeros(),
     };
     let (options, columns) = (options(span), Columns::numbered(NQ, NU, NC, NP));
-    let mut sink = std::io::sink();
     g.bench_function(BenchmarkId::new("reference", name), |b| {
-        b.iter(|| {
-            driver::simulate(
-                &slow,
-                black_box(state),
-                |_, _| inputs,
-                &options,
-                &columns,
-                &mut sink,
-                |_| {},
-            )
-        })
+        b.iter(|| simulate(&slow, black_box(state), inputs, &options, &columns))
     });
     g.bench_function(BenchmarkId::new("generated", name), |b| {
-        b.iter(|| {
-            driver::simulate(
-                fast,
-                black_box(state),
-                |_, _| inputs,
-                &options,
-                &columns,
-                &mut sink,
-                |_| {},
-            )
-        })
+        b.iter(|| simulate(fast, black_box(state), inputs, &options, &columns))
     });
+}
+
+/// One run from `state` with constant inputs, its CSV discarded.
+fn simulate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    state: State<NQ, NU>,
+    inputs: Inputs<NI, NP>,
+    options: &Options,
+    columns: &Columns,
+) -> Result<driver::Summary, driver::SimError>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    driver::simulate(
+        solver,
+        state,
+        |_, _| inputs,
+        options,
+        columns,
+        &mut std::io::sink(),
+        |_| {},
+    )
 }
 
 macro_rules! bench {

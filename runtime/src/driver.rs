@@ -322,22 +322,14 @@ where
                 }
                 steps += 1;
                 if o.projection.every > 0 && steps.is_multiple_of(o.projection.every as u64) && NC > 0 {
-                    let changed = match o.projection.weighting {
+                    // (converged, max |p|, iterations, whether the state moved)
+                    let (converged, residual, iterations, changed) = match o.projection.weighting {
                         // A_c reused between steps (see `chord`).
                         Weighting::Euclidean => {
                             let r = chord
                                 .project(solver, &mut y, &o.projection.newton)
                                 .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
-                            if !r.converged {
-                                return Err(fail(
-                                    t,
-                                    SimErrorKind::NewtonFailed {
-                                        residual: r.residual,
-                                        iterations: r.iterations,
-                                    },
-                                ));
-                            }
-                            r.changed
+                            (r.converged, r.residual, r.iterations, r.changed)
                         }
                         Weighting::Mass => {
                             let r = project_positions(
@@ -348,20 +340,16 @@ where
                                 &o.projection.newton,
                             )
                             .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
-                            if !r.converged {
-                                return Err(fail(
-                                    t,
-                                    SimErrorKind::NewtonFailed {
-                                        residual: r.residual,
-                                        iterations: r.iterations,
-                                    },
-                                ));
+                            if r.converged {
+                                project_velocities(solver, &mut y, &all_free, o.projection.weighting)
+                                    .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
                             }
-                            project_velocities(solver, &mut y, &all_free, o.projection.weighting)
-                                .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
-                            true
+                            (r.converged, r.residual, r.iterations, true)
                         }
                     };
+                    if !converged {
+                        return Err(fail(t, SimErrorKind::NewtonFailed { residual, iterations }));
+                    }
                     if changed {
                         run.summary.projections += 1;
                         if let Some(a) = &mut adaptive {
