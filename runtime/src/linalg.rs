@@ -67,6 +67,71 @@ pub fn solve_semidefinite<const N: usize>(
     (x, rank)
 }
 
+/// Solves A X = B in place by LU with partial pivoting: `a` is n×n and `b`
+/// n×m, both row-major; on success `b` holds X. False (and the buffers
+/// overwritten) when a pivot is zero or not finite, or the lengths do not
+/// match. Generated solvers call it through [`solve`] and [`inverse`];
+/// the generator's interpreter calls it directly, so both round alike.
+pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bool {
+    if a.len() != n * n || b.len() != n * m {
+        return false;
+    }
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if a[i * n + k].abs() > a[p * n + k].abs() {
+                p = i;
+            }
+        }
+        let pivot = a[p * n + k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(p * n + j, k * n + j);
+            }
+            for j in 0..m {
+                b.swap(p * m + j, k * m + j);
+            }
+        }
+        for i in k + 1..n {
+            let f = a[i * n + k] / pivot;
+            for j in k + 1..n {
+                a[i * n + j] -= f * a[k * n + j];
+            }
+            for j in 0..m {
+                b[i * m + j] -= f * b[k * m + j];
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let pivot = a[k * n + k];
+        for j in 0..m {
+            let mut v = b[k * m + j];
+            for i in k + 1..n {
+                v -= a[k * n + i] * b[i * m + j];
+            }
+            b[k * m + j] = v / pivot;
+        }
+    }
+    true
+}
+
+/// A⁻¹ B for A N×N and B N×M (rows), or `None` when A is singular.
+pub fn solve<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {
+    lu_solve_in_place(a.as_flattened_mut(), N, b.as_flattened_mut(), M).then_some(b)
+}
+
+/// A⁻¹ for A N×N (rows), or `None` when A is singular.
+pub fn inverse<const N: usize>(a: [[f64; N]; N]) -> Option<[[f64; N]; N]> {
+    let mut identity = [[0.0; N]; N];
+    for (i, row) in identity.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    solve(a, identity)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +162,20 @@ mod tests {
         let b = s * nalgebra::SVector::<f64, 6>::from([1.0, -2.0, 0.5, 0.3, -0.7, 2.0]);
         let (x, _) = solve_semidefinite(&s, &b, 1e-12);
         assert!((s * x - b).amax() < 1e-12 * b.amax(), "{}", (s * x - b).amax());
+    }
+
+    #[test]
+    fn lu_solves_and_inverts_and_refuses_singular_matrices() {
+        // Needs a row swap: a zero leading entry.
+        let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.5, 4.0]];
+        let m = nalgebra::Matrix3::from_fn(|i, j| a[i][j]);
+        let x = solve(a, [[1.0], [2.0], [3.0]]).unwrap();
+        let r = m * Vector3::new(x[0][0], x[1][0], x[2][0]) - Vector3::new(1.0, 2.0, 3.0);
+        assert!(r.amax() < 1e-15, "{r}");
+        let inv = inverse(a).unwrap();
+        let p = m * nalgebra::Matrix3::from_fn(|i, j| inv[i][j]);
+        assert!((p - nalgebra::Matrix3::identity()).amax() < 1e-15);
+        assert!(inverse([[1.0, 2.0], [2.0, 4.0]]).is_none());
+        assert!(solve([[f64::NAN]], [[1.0]]).is_none());
     }
 }

@@ -1,0 +1,579 @@
+//! The scalar expression graph: every number the algorithm computes is a
+//! node, hash-consed (equal expressions are one node) and simplified by
+//! rule as it is made, so that structural zeros and ones never reach the
+//! generated code and shared subexpressions are computed once.
+//!
+//! Rules (all exact in IEEE arithmetic for the finite values a solver
+//! continues with): x + 0 = x, x − x = 0, 0·x = 0, ±1·x = ±x, 0/x = 0,
+//! −(−x) = x, −(x − y) = y − x, negations and negative constants pulled
+//! out of products and folded into sums (x + (−y) = x − y), constants
+//! folded. Commutative operands are ordered (constants first), so x·y and
+//! y·x are one node. With `specialize` off (the ablation build) constants
+//! are opaque: no rule sees through them.
+
+use flexloop_runtime::SolverError;
+use std::collections::{BTreeMap, HashMap};
+
+/// A node of the graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Id(u32);
+
+impl Id {
+    pub const ZERO: Id = Id(0);
+    pub const ONE: Id = Id(1);
+    pub const MINUS_ONE: Id = Id(2);
+
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    pub(crate) fn from_index(i: usize) -> Id {
+        Id(i as u32)
+    }
+}
+
+/// A vector the generated solver reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Field {
+    Q,
+    U,
+    Inputs,
+    Prescribed,
+}
+
+impl Field {
+    pub const ALL: [Field; 4] = [Field::Q, Field::U, Field::Inputs, Field::Prescribed];
+
+    /// The letter of the field in generated identifiers and docs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::Q => "q",
+            Field::U => "u",
+            Field::Inputs => "inputs",
+            Field::Prescribed => "prescribed",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Bin {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Un {
+    Neg,
+    Sqrt,
+}
+
+/// A runtime helper with several outputs (read by [`Op::Out`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Func {
+    /// (sin x, cos x).
+    SinCos,
+    /// The Rodrigues coefficients of s = |θ|² (series near 0):
+    /// (sin t/t, (1 − cos t)/t², their derivatives in s, (1 − sin t/t)/t²).
+    Rodrigues,
+    /// x = A⁻¹ B for A n×n (row-major), B n×m: LU with partial pivoting.
+    Solve { n: u16, m: u16 },
+    /// A⁻¹ for A n×n: LU with partial pivoting.
+    Inverse { n: u16 },
+}
+
+impl Func {
+    pub fn outputs(self) -> usize {
+        match self {
+            Func::SinCos => 2,
+            Func::Rodrigues => 5,
+            Func::Solve { n, m } => n as usize * m as usize,
+            Func::Inverse { n } => n as usize * n as usize,
+        }
+    }
+
+    /// The failure a call reports, if it can fail.
+    pub fn failure(self) -> Option<SolverError> {
+        match self {
+            Func::SinCos | Func::Rodrigues => None,
+            Func::Solve { .. } => Some(SolverError::SingularConstraints),
+            Func::Inverse { .. } => Some(SolverError::SingularMassMatrix),
+        }
+    }
+
+    /// Floating-point operations of one call (the counts of the helpers:
+    /// LU n³/3 multiply–adds plus the substitutions).
+    pub fn flops(self) -> u64 {
+        match self {
+            Func::SinCos => 2,
+            Func::Rodrigues => 20,
+            Func::Solve { n, m } => {
+                let (n, m) = (n as u64, m as u64);
+                2 * n * n * n / 3 + 2 * n * n * m
+            }
+            Func::Inverse { n } => 2 * (n as u64).pow(3),
+        }
+    }
+}
+
+/// What a node computes.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Op {
+    /// A constant (bits of a finite or non-finite f64, never −0).
+    Const(u64),
+    /// A constant no rule may look through (ablation builds).
+    Opaque(u64),
+    /// Entry `index` of an input vector.
+    Input(Field, u32),
+    Bin(Bin, [Id; 2]),
+    Un(Un, [Id; 1]),
+    Call(Func, Box<[Id]>),
+    /// Output `k` of a [`Op::Call`].
+    Out([Id; 1], u32),
+}
+
+impl Op {
+    pub fn operands(&self) -> &[Id] {
+        match self {
+            Op::Bin(_, a) => a,
+            Op::Un(_, a) | Op::Out(a, _) => a,
+            Op::Call(_, a) => a,
+            Op::Const(_) | Op::Opaque(_) | Op::Input(..) => &[],
+        }
+    }
+
+    /// Floating-point operations of the node.
+    pub fn flops(&self) -> u64 {
+        match self {
+            Op::Bin(..) | Op::Un(..) => 1,
+            Op::Call(f, _) => f.flops(),
+            _ => 0,
+        }
+    }
+
+    pub fn is_constant(&self) -> bool {
+        matches!(self, Op::Const(_) | Op::Opaque(_))
+    }
+}
+
+/// What a guarded node must be for the evaluation to go on (NaN fails both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Test {
+    Above(f64),
+    NonZero,
+}
+
+impl Test {
+    pub fn passes(self, x: f64) -> bool {
+        match self {
+            Test::Above(a) => x > a,
+            Test::NonZero => x != 0.0 && !x.is_nan(),
+        }
+    }
+}
+
+/// A run-time test of a node: the solver returns `failure` unless it passes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guard {
+    pub test: Test,
+    pub failure: SolverError,
+}
+
+/// The part of the algorithm a node was made in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pass {
+    Kinematics,
+    Closure,
+    Articulated,
+    LoopForces,
+    Accelerations,
+    Energy,
+    /// W(q) = ∂q̇/∂U.
+    RateMatrix,
+    /// A_c(q) = ∂(A_c U)/∂U.
+    ConstraintJacobian,
+    /// M⁻¹A_cᵀ = ∂U̇/∂λ.
+    ConstraintResponse,
+}
+
+impl Pass {
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Kinematics => "kinematics",
+            Pass::Closure => "closure",
+            Pass::Articulated => "articulated",
+            Pass::LoopForces => "loop_forces",
+            Pass::Accelerations => "accelerations",
+            Pass::Energy => "energy",
+            Pass::RateMatrix => "rate_matrix",
+            Pass::ConstraintJacobian => "constraint_jacobian",
+            Pass::ConstraintResponse => "constraint_response",
+        }
+    }
+}
+
+/// A contiguous span of nodes made by one step of one pass (one body, one
+/// loop, …); regions are the unit of comments and of shared step functions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub pass: Pass,
+    /// What the step is about: a body or loop name, or empty.
+    pub label: String,
+    /// The equations it implements, for the comment.
+    pub doc: String,
+}
+
+/// A named matrix value: its entries' names in generated code are
+/// `<owner>_<role>` plus their index.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Value {
+    pub owner: String,
+    pub role: String,
+    /// Equation reference for the comment (e.g. "Eq. 56").
+    pub eq: String,
+    pub rows: usize,
+    pub cols: usize,
+}
+
+/// Where a node's name comes from: entry (i, j) of a named value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NameRef {
+    pub value: u32,
+    pub row: u16,
+    pub col: u16,
+}
+
+/// The graph: nodes in creation order (a topological order), their
+/// regions, names and guards.
+#[derive(Debug)]
+pub struct Graph {
+    pub specialize: bool,
+    ops: Vec<Op>,
+    index: HashMap<Op, Id>,
+    region_of: Vec<u32>,
+    name_of: Vec<Option<NameRef>>,
+    pub regions: Vec<Region>,
+    pub values: Vec<Value>,
+    pub guards: BTreeMap<Id, Guard>,
+}
+
+fn canonical(x: f64) -> u64 {
+    // −0 and +0 are one constant: no rule depends on the sign of zero.
+    if x == 0.0 { 0 } else { x.to_bits() }
+}
+
+impl Graph {
+    pub fn new(specialize: bool) -> Self {
+        let mut g = Graph {
+            specialize,
+            ops: Vec::new(),
+            index: HashMap::new(),
+            region_of: Vec::new(),
+            name_of: Vec::new(),
+            regions: vec![Region {
+                pass: Pass::Kinematics,
+                label: String::new(),
+                doc: String::new(),
+            }],
+            values: Vec::new(),
+            guards: BTreeMap::new(),
+        };
+        for x in [0.0, 1.0, -1.0] {
+            g.intern(Op::Const(canonical(x)));
+        }
+        g
+    }
+
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ops.is_empty()
+    }
+
+    pub fn op(&self, id: Id) -> &Op {
+        &self.ops[id.index()]
+    }
+
+    pub fn ops(&self) -> &[Op] {
+        &self.ops
+    }
+
+    /// Every node id, in creation order.
+    pub fn ids(&self) -> impl Iterator<Item = Id> + use<> {
+        (0..self.ops.len() as u32).map(Id)
+    }
+
+    pub fn region_of(&self, id: Id) -> usize {
+        self.region_of[id.index()] as usize
+    }
+
+    pub fn name_of(&self, id: Id) -> Option<NameRef> {
+        self.name_of[id.index()]
+    }
+
+    /// Starts a new region: nodes made from now on belong to it.
+    pub fn begin_region(&mut self, pass: Pass, label: &str, doc: &str) {
+        self.regions.push(Region {
+            pass,
+            label: label.to_string(),
+            doc: doc.to_string(),
+        });
+    }
+
+    pub fn current_region(&self) -> &Region {
+        self.regions.last().expect("the graph starts with a region")
+    }
+
+    fn intern(&mut self, op: Op) -> Id {
+        if let Some(&id) = self.index.get(&op) {
+            return id;
+        }
+        let id = Id(self.ops.len() as u32);
+        self.index.insert(op.clone(), id);
+        self.ops.push(op);
+        self.region_of.push(self.regions.len() as u32 - 1);
+        self.name_of.push(None);
+        id
+    }
+
+    /// The value of a constant the rules may use.
+    pub fn constant(&self, id: Id) -> Option<f64> {
+        match self.ops[id.index()] {
+            Op::Const(b) => Some(f64::from_bits(b)),
+            _ => None,
+        }
+    }
+
+    /// The value of any constant, opaque ones included.
+    pub fn any_constant(&self, id: Id) -> Option<f64> {
+        match self.ops[id.index()] {
+            Op::Const(b) | Op::Opaque(b) => Some(f64::from_bits(b)),
+            _ => None,
+        }
+    }
+
+    fn negated(&self, id: Id) -> Option<Id> {
+        match self.ops[id.index()] {
+            Op::Un(Un::Neg, [x]) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// A model constant: a foldable node, or an opaque one in ablation builds.
+    pub fn konst(&mut self, x: f64) -> Id {
+        if self.specialize {
+            self.number(x)
+        } else {
+            self.intern(Op::Opaque(canonical(x)))
+        }
+    }
+
+    /// A constant the rules see (structural numbers of the algorithm and
+    /// folded results).
+    pub fn number(&mut self, x: f64) -> Id {
+        self.intern(Op::Const(canonical(x)))
+    }
+
+    pub fn input(&mut self, field: Field, index: usize) -> Id {
+        self.intern(Op::Input(field, index as u32))
+    }
+
+    /// Commutative operands in canonical order: a constant first, else by id.
+    fn ordered(&self, a: Id, b: Id) -> [Id; 2] {
+        match (self.ops[a.index()].is_constant(), self.ops[b.index()].is_constant()) {
+            (false, true) => [b, a],
+            (true, false) => [a, b],
+            _ => [a.min(b), a.max(b)],
+        }
+    }
+
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        if a == Id::ZERO {
+            return b;
+        }
+        if b == Id::ZERO {
+            return a;
+        }
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.number(x + y);
+        }
+        if let Some(y) = self.negated(b) {
+            return self.sub(a, y);
+        }
+        if let Some(x) = self.negated(a) {
+            return self.sub(b, x);
+        }
+        if let Some(y) = self.constant(b).filter(|y| *y < 0.0) {
+            let c = self.number(-y);
+            return self.sub(a, c);
+        }
+        if let Some(x) = self.constant(a).filter(|x| *x < 0.0) {
+            let c = self.number(-x);
+            return self.sub(b, c);
+        }
+        let ops = self.ordered(a, b);
+        self.intern(Op::Bin(Bin::Add, ops))
+    }
+
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        if a == b {
+            return Id::ZERO;
+        }
+        if b == Id::ZERO {
+            return a;
+        }
+        if a == Id::ZERO {
+            return self.neg(b);
+        }
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.number(x - y);
+        }
+        if let Some(y) = self.negated(b) {
+            return self.add(a, y);
+        }
+        if let Some(x) = self.negated(a) {
+            let s = self.add(x, b);
+            return self.neg(s);
+        }
+        if let Some(y) = self.constant(b).filter(|y| *y < 0.0) {
+            let c = self.number(-y);
+            return self.add(a, c);
+        }
+        self.intern(Op::Bin(Bin::Sub, [a, b]))
+    }
+
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        if a == Id::ZERO || b == Id::ZERO {
+            return Id::ZERO;
+        }
+        if a == Id::ONE {
+            return b;
+        }
+        if b == Id::ONE {
+            return a;
+        }
+        if a == Id::MINUS_ONE {
+            return self.neg(b);
+        }
+        if b == Id::MINUS_ONE {
+            return self.neg(a);
+        }
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.number(x * y);
+        }
+        if let Some(x) = self.negated(a) {
+            let p = self.mul(x, b);
+            return self.neg(p);
+        }
+        if let Some(y) = self.negated(b) {
+            let p = self.mul(a, y);
+            return self.neg(p);
+        }
+        for (c, other) in [(a, b), (b, a)] {
+            if let Some(x) = self.constant(c).filter(|x| *x < 0.0) {
+                let k = self.number(-x);
+                let p = self.mul(k, other);
+                return self.neg(p);
+            }
+        }
+        let ops = self.ordered(a, b);
+        self.intern(Op::Bin(Bin::Mul, ops))
+    }
+
+    /// a / b. The divisor of a generated division is a guarded pivot or a
+    /// constant, so 0 / b = 0 holds.
+    pub fn div(&mut self, a: Id, b: Id) -> Id {
+        if a == Id::ZERO {
+            return Id::ZERO;
+        }
+        if b == Id::ONE {
+            return a;
+        }
+        if b == Id::MINUS_ONE {
+            return self.neg(a);
+        }
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.number(x / y);
+        }
+        if let Some(x) = self.negated(a) {
+            let q = self.div(x, b);
+            return self.neg(q);
+        }
+        if let Some(y) = self.negated(b) {
+            let q = self.div(a, y);
+            return self.neg(q);
+        }
+        self.intern(Op::Bin(Bin::Div, [a, b]))
+    }
+
+    pub fn neg(&mut self, a: Id) -> Id {
+        if a == Id::ZERO {
+            return a;
+        }
+        if let Some(x) = self.constant(a) {
+            return self.number(-x);
+        }
+        if let Some(x) = self.negated(a) {
+            return x;
+        }
+        if let Op::Bin(Bin::Sub, [x, y]) = self.ops[a.index()] {
+            return self.sub(y, x);
+        }
+        self.intern(Op::Un(Un::Neg, [a]))
+    }
+
+    pub fn sqrt(&mut self, a: Id) -> Id {
+        if let Some(x) = self.constant(a) {
+            return self.number(flexloop_runtime::spatial::sqrt(x));
+        }
+        self.intern(Op::Un(Un::Sqrt, [a]))
+    }
+
+    /// The outputs of a runtime helper; folded when every argument is a
+    /// constant and the helper succeeds on them.
+    pub fn call(&mut self, func: Func, args: &[Id]) -> Vec<Id> {
+        let values: Option<Vec<f64>> = args.iter().map(|a| self.constant(*a)).collect();
+        if let Some(Ok(out)) = values.map(|v| super::eval::call(func, &v)) {
+            return out.into_iter().map(|x| self.number(x)).collect();
+        }
+        let call = self.intern(Op::Call(func, args.into()));
+        (0..func.outputs() as u32)
+            .map(|k| self.intern(Op::Out([call], k)))
+            .collect()
+    }
+
+    /// Fails the evaluation with `failure` unless `value` passes `test`.
+    /// A constant that passes needs no test; one that fails is tested at
+    /// run time, so the solver reports it.
+    pub fn guard(&mut self, value: Id, test: Test, failure: SolverError) -> Id {
+        let value = match self.any_constant(value) {
+            Some(x) if test.passes(x) => return value,
+            Some(x) => self.intern(Op::Opaque(canonical(x))),
+            None => value,
+        };
+        self.guards.entry(value).or_insert(Guard { test, failure });
+        value
+    }
+
+    /// Names entry (row, col) of a value, unless the node is named already
+    /// or is a constant or an input (which the renderer names).
+    pub fn set_name(&mut self, id: Id, value: u32, row: usize, col: usize) {
+        let op = &self.ops[id.index()];
+        if op.is_constant() || matches!(op, Op::Input(..)) || self.name_of[id.index()].is_some() {
+            return;
+        }
+        self.name_of[id.index()] = Some(NameRef {
+            value,
+            row: row as u16,
+            col: col as u16,
+        });
+    }
+
+    pub fn add_value(&mut self, value: Value) -> u32 {
+        self.values.push(value);
+        self.values.len() as u32 - 1
+    }
+}
