@@ -41,17 +41,17 @@ pub fn describe(r: &Report) -> String {
         r.name, r.coordinates, r.speeds, r.constraint_rows, r.inputs, r.prescribed
     );
     s.push_str(&format!(
-        "  {} floating-point operations per derivatives call; {} statements, {} constants\n",
-        r.derivative_flops, r.statements, r.constants
+        "  {} floating-point operations per derivatives call; {} graph nodes, {} statements\n",
+        r.derivative_flops, r.nodes, r.statements
     ));
     for (pass, flops) in &r.passes {
-        s.push_str(&format!("  {pass:<14} {flops:>8} flops\n"));
+        s.push_str(&format!("  {pass:<20} {flops:>8} flops\n"));
+    }
+    for (method, flops) in r.methods.iter().skip(1) {
+        s.push_str(&format!("  method {method:<20} {flops:>8} flops\n"));
     }
     if let Some(f) = r.initial_failure {
-        s.push_str(&format!(
-            "  warning: at the initial state the solver fails: {}\n",
-            f.error()
-        ));
+        s.push_str(&format!("  warning: at the initial state the solver fails: {f}\n"));
     }
     s
 }

@@ -1,13 +1,59 @@
-//! Evaluating the recursive algorithm directly, without compiling the
-//! generated source: the numeric shadows of one run. The generated code
-//! performs the same operations in the same order.
+//! Evaluating the generated solver without compiling it: the traced graph
+//! interpreted at a point, with the same operations and helpers as the
+//! generated code (so the same bits).
 
-use crate::algorithm::{Point, run};
-use crate::emit::Failure;
+use crate::algorithm::{Traced, trace};
+use crate::analyse::{analyse, methods};
+use crate::ir::Mat;
+use crate::ir::eval::{Values, evaluate as interpret};
 use flexloop_model::{Model, Plan};
-use nalgebra::DVector;
+use flexloop_runtime::SolverError;
+use nalgebra::{DMatrix, DVector};
 
-/// The outputs of one evaluation.
+/// A state and inputs, laid out by the plan.
+#[derive(Debug, Clone)]
+pub struct Point {
+    pub q: DVector<f64>,
+    pub u: DVector<f64>,
+    pub inputs: DVector<f64>,
+    pub prescribed: DVector<f64>,
+}
+
+impl Point {
+    /// The model's initial state with zero inputs.
+    pub fn initial(model: &Model, plan: &Plan) -> Self {
+        let l = &plan.layout;
+        let (mut q, mut u) = (DVector::zeros(l.coordinates), DVector::zeros(l.speeds));
+        for (b, s) in model.bodies.iter().zip(&l.bodies) {
+            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
+                .copy_from(&b.joint.initial_coordinates);
+            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
+                .copy_from(&b.initial_modal);
+            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
+                .copy_from(&b.joint.initial_speeds);
+            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
+                .copy_from(&b.initial_modal_speeds);
+        }
+        Point {
+            q,
+            u,
+            inputs: DVector::zeros(l.inputs.len()),
+            prescribed: DVector::zeros(l.prescribed.len()),
+        }
+    }
+
+    /// The vectors as the interpreter reads them.
+    pub fn view(&self) -> crate::ir::eval::Point<'_> {
+        crate::ir::eval::Point {
+            q: self.q.as_slice(),
+            u: self.u.as_slice(),
+            inputs: self.inputs.as_slice(),
+            prescribed: self.prescribed.as_slice(),
+        }
+    }
+}
+
+/// The outputs of one evaluation: every method's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     pub qdot: DVector<f64>,
@@ -18,26 +64,58 @@ pub struct Evaluation {
     /// p(q) and A_c U.
     pub residual: DVector<f64>,
     pub velocity_residual: DVector<f64>,
+    /// W(q), A_c(q) and (loops without prescribed dofs) M⁻¹A_cᵀ.
+    pub rate_matrix: DMatrix<f64>,
+    pub constraint_jacobian: DMatrix<f64>,
+    pub constraint_response: Option<DMatrix<f64>>,
 }
 
-/// Evaluates the algorithm at a point; `Err` with the first run-time failure.
-pub fn evaluate(model: &Model, plan: &Plan, point: &Point) -> Result<Evaluation, Failure> {
-    let r = run(model, plan, point, true);
-    if let Some(f) = r.em.failure {
-        return Err(f);
+/// The traced algorithm of one mechanism, ready to evaluate at many points.
+pub struct Evaluator {
+    traced: Traced,
+    /// The nodes `derivatives` needs: a failure among them fails the evaluation.
+    derivatives: Vec<bool>,
+}
+
+impl Evaluator {
+    /// Traces the mechanism's solver; `Err` (with the message) only on a
+    /// bug in the generator.
+    pub fn new(model: &Model, plan: &Plan) -> Result<Self, String> {
+        let traced = trace(model, plan, true).map_err(|e| e.to_string())?;
+        let methods = methods(&traced.outputs);
+        let d = analyse(&traced.graph, &methods[0]).map_err(|e| e.to_string())?;
+        Ok(Evaluator {
+            traced,
+            derivatives: d.live,
+        })
     }
-    let out =
-        |name: &str| DVector::from_column_slice(r.em.output_value(name).map_or(&[][..], |m| m.as_slice()));
-    Ok(Evaluation {
-        qdot: out("qdot"),
-        udot: out("udot"),
-        lambda: r.lambda.as_ref().map_or_else(
-            || DVector::zeros(0),
-            |l| DVector::from_column_slice(l.num.as_slice()),
-        ),
-        prescribed_loads: out("prescribed_loads"),
-        energy: r.energy.num[(0, 0)],
-        residual: out("residual"),
-        velocity_residual: out("velocity"),
-    })
+
+    /// Evaluates at a point; `Err` with the first run-time failure of `derivatives`.
+    pub fn evaluate(&self, point: &Point) -> Result<Evaluation, SolverError> {
+        let v = interpret(&self.traced.graph, &point.view());
+        if let Some((_, e)) = v.failures.iter().find(|(id, _)| self.derivatives[id.index()]) {
+            return Err(*e);
+        }
+        let o = &self.traced.outputs;
+        Ok(Evaluation {
+            qdot: vector(&v, &o.qdot),
+            udot: vector(&v, &o.udot),
+            lambda: vector(&v, &o.lambda),
+            prescribed_loads: vector(&v, &o.prescribed_loads),
+            energy: v.get(o.energy.s()),
+            residual: vector(&v, &o.residual),
+            velocity_residual: vector(&v, &o.velocity_residual),
+            rate_matrix: matrix(&v, &o.rate_matrix),
+            constraint_jacobian: matrix(&v, &o.constraint_jacobian),
+            constraint_response: o.constraint_response.as_ref().map(|m| matrix(&v, m)),
+        })
+    }
+}
+
+fn vector(v: &Values, m: &Mat) -> DVector<f64> {
+    DVector::from_iterator(m.ids().len(), m.ids().iter().map(|&i| v.get(i)))
+}
+
+fn matrix(v: &Values, m: &Mat) -> DMatrix<f64> {
+    DMatrix::from_fn(m.rows(), m.cols(), |i, j| v.get(m.id(i, j)))
 }

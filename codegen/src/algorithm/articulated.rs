@@ -8,57 +8,93 @@
 //! add their reactions −Γ_k L_k with Γ_k = [Z_Q; Φ_Qᵀ] D_k (Eqs. 24–25,
 //! 70) and L_k = P_k α̂_k + z_k − B_k λ (Eqs. 60, 79), α̂_k = S_k Γ_kᵀ ẇ + ζ'_k,
 //! so 𝕄 += Γ P S Γᵀ, b += Γ(P ζ' + z), 𝔾 += Γ B (Eqs. 69, 72, A6–A9).
-//! Eliminating σ (Eqs. 53, 66, 74: K = 𝕄₂₂⁻¹) leaves M̂ ν̇ + x̂ = L + Ĝ λ; the
-//! free joint speeds then follow from R_fᵀ L = τ_f (Eq. 57), which gives
-//! P = S̄ M̂, z = S̄ x̂ + Y τ_f, B = S̄ Ĝ with Y = M̂ R_f ν⁻¹, S̄ = I − Y R_fᵀ
-//! (Eqs. 58–64, 80). Prescribed speeds enter ζ' = ζ + R_p u̇_p.
+//! Eliminating σ (Eqs. 53, 66, 74) leaves M̂ ν̇ + x̂ = L + Ĝ λ; the free
+//! joint speeds then follow from R_fᵀ L = τ_f (Eq. 57), which gives
+//! P = M̂ − M̂R_f ν⁻¹R_fᵀM̂, z = x̂ − M̂R_f ν⁻¹(R_fᵀx̂ − τ_f),
+//! B = Ĝ − M̂R_f ν⁻¹R_fᵀĜ with ν = R_fᵀM̂R_f (Eqs. 58–64, 80). Both
+//! eliminations are Schur complements ([`Schur`]). Prescribed speeds enter
+//! ζ' = ζ + R_p u̇_p.
 
 use super::Ctx;
-use super::blocks::BMat;
 use super::kinematics::Kinematics;
-use super::loads::{NodeLoad, bias, node_loads, node_map, parts};
+use super::loads::{NodeLoad, bias, node_loads, node_map};
 use super::loops::{Directions, directions};
-use crate::emit::{Emitter, Failure, Kind, Val};
+use super::schur::Schur;
+use crate::ir::{Field, Id, Mat, Pass, region};
 use flexloop_model::topology::InputSource;
 use flexloop_model::{BodyId, JointKind, Model, Plan};
 use nalgebra::DMatrix;
 use std::collections::BTreeSet;
 
-/// The modal part of a body's equations after its children are folded in.
+/// The modal elimination of a body: σ̇ = 𝕄₂₂⁻¹(𝔾₂λ − b₂ − 𝕄₂₁ν̇).
 pub struct ModalArt {
-    /// 𝕄₂₂⁻¹.
-    pub k: Val,
-    /// 𝕄₂₁ (modes × [rotation, translation]).
-    pub m21: BMat,
-    /// The modal bias b₂.
-    pub b2: Val,
-    /// Modal rows of 𝔾 per loop.
-    pub g2: Vec<(usize, Val)>,
+    pub schur: Schur,
+    /// b₂ and the modal rows of 𝔾 per loop, prepared for [`Schur::back`].
+    pub b2: Mat,
+    pub g2: Vec<(usize, Mat)>,
+}
+
+/// The elimination of the free joint speeds:
+/// u̇_f = ν⁻¹(τ_f − R_fᵀ(M̂α̂ + x̂ − Ĝλ)).
+pub struct JointArt {
+    /// R_f, 6 × free dofs.
+    pub r_free: Mat,
+    pub schur: Schur,
+    /// R_fᵀx̂ − τ_f and R_fᵀĜ per loop, prepared for [`Schur::back`].
+    pub x: Mat,
+    pub g: Vec<(usize, Mat)>,
+}
+
+/// How a body hangs from its parent: Γ = [Z_Q; Φ_Qᵀ] D, kept as its two
+/// factors (the node map is mostly constant).
+pub struct Gamma {
+    /// [Z_Q; Φ_Qᵀ] of the parent node, (6 + n_parent) × 6.
+    pub map: Mat,
+    /// D = [[C, Δ̃C], [0, C]] (Eq. 70 without its sign; the reaction is −D L).
+    pub d: Mat,
+}
+
+impl Gamma {
+    /// Γ x.
+    pub fn apply(&self, x: &Mat) -> Mat {
+        &self.map * &(&self.d * x)
+    }
+
+    /// Γᵀ x.
+    pub fn apply_t(&self, x: &Mat) -> Mat {
+        self.d.t() * (self.map.t() * x)
+    }
+
+    /// Γ P Γᵀ, symmetric node for node when P is.
+    pub fn congruence(&self, p: &Mat, symmetric: bool) -> Mat {
+        if symmetric {
+            self.map.congruence(&self.d.congruence(p))
+        } else {
+            &self.map * &(&self.d * p * self.d.t()) * self.map.t()
+        }
+    }
 }
 
 /// What the forward passes need of one body.
 pub struct BodyArt {
-    /// Γ = [Z_Q; Φ_Qᵀ] D (parent parts × [3, 3]); `None` for bodies on ground.
-    pub gamma: Option<BMat>,
-    pub m_hat: BMat,
-    pub x_hat: BMat,
+    /// `None` for bodies on ground.
+    pub gamma: Option<Gamma>,
+    pub m_hat: Mat,
+    pub x_hat: Mat,
     /// Ĝ per loop (λ rows of that loop).
-    pub g_hat: Vec<(usize, BMat)>,
+    pub g_hat: Vec<(usize, Mat)>,
     pub modal: Option<ModalArt>,
-    /// Free joint columns R_f and ν⁻¹ = (R_fᵀ M̂ R_f)⁻¹, and their loads τ_f.
-    pub r_free: Option<BMat>,
-    pub nu_inv: Option<Val>,
-    pub tau_free: Option<Val>,
-    /// Prescribed columns R_p, their spring loads, and where they sit.
-    pub r_prescribed: Option<BMat>,
-    pub tau_prescribed_spring: Option<Val>,
+    pub joint: Option<JointArt>,
+    /// R_p and the spring loads on the prescribed dofs.
+    pub r_prescribed: Option<Mat>,
+    pub tau_prescribed_spring: Option<Mat>,
     /// ζ' = ζ + R_p u̇_p.
-    pub zeta: BMat,
-    pub s_rot: Val,
+    pub zeta: Mat,
+    pub s_rot: Mat,
     /// For the parent: P, z, B.
-    pub p: Option<BMat>,
-    pub z: Option<BMat>,
-    pub b: Vec<(usize, BMat)>,
+    pub p: Option<Mat>,
+    pub z: Option<Mat>,
+    pub b: Vec<(usize, Mat)>,
     /// Whether 𝕄 is symmetric (prescribed rotations below make it not).
     pub symmetric: bool,
 }
@@ -89,21 +125,6 @@ pub fn loop_bodies(model: &Model, plan: &Plan, l: usize) -> BTreeSet<BodyId> {
     set
 }
 
-/// Columns `idx` of a [3, 3] × [d] block matrix.
-fn columns(em: &mut Emitter, r: &BMat, idx: &[usize], hint: &str) -> Option<BMat> {
-    if idx.is_empty() {
-        return None;
-    }
-    let rows = (0..r.rows.len())
-        .map(|i| {
-            let v = r.get(i, 0);
-            let cols: Vec<Val> = idx.iter().map(|&c| em.block(v, 0, c, v.rows, 1)).collect();
-            em.hstack(hint, &cols)
-        })
-        .collect();
-    Some(BMat::column(rows))
-}
-
 fn uses_rotational_speeds(kind: &JointKind) -> bool {
     matches!(
         kind,
@@ -111,41 +132,107 @@ fn uses_rotational_speeds(kind: &JointKind) -> bool {
     )
 }
 
-pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated {
+/// Whether a joint prescribes one of its efficient rotation speeds, whose
+/// projection S then survives in the parent's articulated inertia.
+fn prescribes_rotation(model: &Model, b: BodyId) -> bool {
+    let j = &model.bodies[b].joint;
+    uses_rotational_speeds(&j.kind) && j.prescribed.iter().any(|&d| d < 3)
+}
+
+/// The rows R_f selects when it is a selection (columns of the identity:
+/// spherical joints, axis-aligned revolute and slider joints). There
+/// R_fᵀP = 0, R_fᵀz = τ_f and R_fᵀB = 0 hold exactly: computed, those rows
+/// are cancellation noise of size ε|M̂| that a parent's modal slopes
+/// (ψ ~ 10²) amplify level by level; written exactly, they cost nothing.
+fn selected_rows(r: &Mat) -> Option<Vec<usize>> {
+    (0..r.cols())
+        .map(|c| {
+            let col: Vec<Id> = (0..r.rows()).map(|i| r.id(i, c)).collect();
+            let ones: Vec<usize> = (0..col.len()).filter(|&i| col[i] == Id::ONE).collect();
+            (ones.len() == 1 && col.iter().filter(|&&x| x != Id::ZERO).count() == 1).then(|| ones[0])
+        })
+        .collect()
+}
+
+/// The joint's loads: actuator inputs and springs on the free dofs (τ_f),
+/// and the springs on the prescribed ones.
+fn joint_loads(ctx: &Ctx, kin: &Kinematics, j: BodyId, free: &[usize], presc: &[usize]) -> (Mat, Option<Mat>) {
+    let b = &ctx.model.bodies[j];
+    let springs = b.joint.spring.as_ref().map(|s| {
+        // −k(θ − θ₀) − cθ̇ per dof.
+        let slots = &ctx.plan.layout.bodies[j];
+        let d = b.joint.kind.dofs();
+        let theta = Mat::input(Field::Q, slots.joint_coordinates.start, d);
+        let rates = kin.body(j).hinge.coordinate_rates.clone().expect("scalar-coordinate joints have rates");
+        let rest = Mat::konst(&DMatrix::from_column_slice(d, 1, &s.rest));
+        let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.stiffness)));
+        let c = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.damping)));
+        (-(k * (theta - rest) + c * rates)).name(&b.name, "spring_load", "Eq. 16")
+    });
+    let tau: Vec<Id> = free
+        .iter()
+        .map(|&d| {
+            let input = ctx
+                .plan
+                .layout
+                .inputs
+                .iter()
+                .find(|i| i.source == InputSource::Actuator { body: j, dof: d });
+            let act = match input {
+                Some(i) => Mat::input(Field::Inputs, i.index, 1),
+                None => Mat::zeros(1, 1),
+            };
+            match &springs {
+                Some(s) => (act + s.el(d)).s(),
+                None => act.s(),
+            }
+        })
+        .collect();
+    let tau = Mat::from_ids(free.len(), 1, tau).name(&b.name, "tau", "Eq. 57");
+    let presc = springs.filter(|_| !presc.is_empty()).map(|s| s.select_rows(presc));
+    (tau, presc)
+}
+
+/// Γ of body j: the parent node's map and D.
+fn gamma(kin: &Kinematics, ctx: &Ctx, j: BodyId) -> Option<Gamma> {
+    let body = &ctx.model.bodies[j];
+    body.joint.parent.body?;
+    let p = body.name.as_str();
+    let map = node_map(kin.node(body.joint.parent));
+    let k = kin.body(j);
+    let dcc = k.transfer_offset.skew() * &k.transfer;
+    let d = Mat::grid(&[vec![&k.transfer, &dcc], vec![&Mat::zeros(3, 3), &k.transfer]]).name(p, "d", "Eq. 70");
+    Some(Gamma { map, d })
+}
+
+pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
     let (model, plan) = (ctx.model, ctx.plan);
-    em.begin_pass(
-        ("art", "Articulated", "articulated"),
-        "The backward pass: articulated inertias, bias loads and loop-load coefficients, tip to base (Eqs. 53–80, A6–A9).",
-    );
-    let dirs: Vec<Directions> = (0..model.loops.len())
-        .map(|l| directions(em, ctx, kin, l))
-        .collect();
-    em.comment("node loads and springs");
-    let loads: Vec<NodeLoad> = node_loads(em, ctx, kin);
-    let active: Vec<BTreeSet<BodyId>> = (0..model.loops.len())
-        .map(|l| loop_bodies(model, plan, l))
-        .collect();
+    region(Pass::Articulated, "loads", "loop directions, node loads and springs (Eqs. 24–25)");
+    let dirs: Vec<Directions> = (0..model.loops.len()).map(|l| directions(ctx, kin, l)).collect();
+    let loads: Vec<NodeLoad> = node_loads(ctx, kin);
+    let active: Vec<BTreeSet<BodyId>> = (0..model.loops.len()).map(|l| loop_bodies(model, plan, l)).collect();
     let mut art: Vec<Option<BodyArt>> = (0..model.bodies.len()).map(|_| None).collect();
     for &j in plan.order.iter().rev() {
         let body = &model.bodies[j];
         let p = body.name.as_str();
-        let pt = parts(ctx, j);
-        em.comment(format!("body `{p}`"));
-        let mut m = mass_blocks(em, ctx, j);
-        let mut b = bias(em, ctx, kin, j, &loads);
+        let n = body.modal.modes();
+        region(
+            Pass::Articulated,
+            p,
+            "articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9)",
+        );
+        let mut m = Mat::konst(&flexloop_model::modal::body_mass_matrix(&body.mass, &body.modal));
+        let mut b = bias(ctx, kin, j, &loads);
         // Loop forces on this body (λ acts on end b, −λ on end a).
-        let mut g: Vec<(usize, BMat)> = Vec::new();
+        let mut g: Vec<(usize, Mat)> = Vec::new();
         for (l, lp) in model.loops.iter().enumerate() {
             if !active[l].contains(&j) {
                 continue;
             }
-            let mut acc = BMat::zeros(em, &pt, &[plan.layout.constraints[l].len()]);
+            let mut acc = Mat::zeros(6 + n, plan.layout.constraints[l].len());
             for (end, sign) in [(lp.b, 1.0), (lp.a, -1.0)] {
                 if end.body == Some(j) {
-                    let map = node_map(em, kin.node(end));
-                    let load = dirs[l].body_load(em, &kin.body(j).rotation, sign);
-                    let gen_load = BMat::mul(em, &map, &load);
-                    acc = BMat::add(em, &acc, &gen_load);
+                    acc += node_map(kin.node(end)) * dirs[l].body_load(&kin.body(j).rotation, sign);
                 }
             }
             g.push((l, acc));
@@ -153,185 +240,112 @@ pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated
         // Fold in the children.
         let mut symmetric = true;
         for &c in &plan.children[j] {
-            let ca = art[c]
-                .as_ref()
-                .expect("children precede parents in reverse order");
+            let ca = art[c].as_ref().expect("children precede parents in reverse order");
             let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
-            symmetric &= ca.symmetric && !prescribes_rotation(model, c);
+            let projected = prescribes_rotation(model, c);
+            symmetric &= ca.symmetric && !projected;
             let (pc, zc) = (ca.p.as_ref().expect("P"), ca.z.as_ref().expect("z"));
-            let ps = if prescribes_rotation(model, c) {
-                with_projection(em, pc, &ca.s_rot)
+            let ps = if projected {
+                // P S with S = diag(s_rot, I).
+                pc * &Mat::grid(&[vec![&ca.s_rot, &Mat::zeros(3, 3)], vec![&Mat::zeros(3, 3), &Mat::identity(3)]])
             } else {
                 pc.clone()
             };
-            let gt = BMat::transpose(em, gamma);
-            let gp = BMat::mul(em, gamma, &ps);
-            let gpg = BMat::mul(em, &gp, &gt);
-            m = BMat::add(em, &m, &gpg);
-            let pz = BMat::mul(em, pc, &ca.zeta);
-            let pzz = BMat::add(em, &pz, zc);
-            let gb = BMat::mul(em, gamma, &pzz);
-            b = BMat::add(em, &b, &gb);
+            m += gamma.congruence(&ps, ca.symmetric && !projected);
+            b += gamma.apply(&(pc * &ca.zeta + zc));
             for (l, bl) in &ca.b {
-                let t = BMat::mul(em, gamma, bl);
-                let slot = g
-                    .iter_mut()
-                    .find(|(x, _)| x == l)
-                    .expect("a child's loop is active at its parent");
-                slot.1 = BMat::add(em, &slot.1, &t);
+                let slot = g.iter_mut().find(|(x, _)| x == l).expect("a child's loop is active at its parent");
+                slot.1 += gamma.apply(bl);
             }
         }
+        debug_assert!(!symmetric || m.is_symmetric(), "𝕄 of `{p}` is symmetric node for node");
         // Eliminate the modes (Eqs. 53–56, 66–74).
-        let (m_hat, x_hat, g_hat, modal) = if pt.len() == 3 {
-            let m22 = m.get(2, 2).clone();
-            let k = em.inverse(&format!("{p}_k"), &m22, symmetric, Failure::SingularMassMatrix);
-            let m12 = m.row_blocks(0, 2).col_blocks(2, 3);
-            let m21 = m.row_blocks(2, 3).col_blocks(0, 2);
-            let kb = BMat::column(vec![k.clone()]);
-            let t = BMat::mul(em, &m12, &kb);
-            let m11 = m.row_blocks(0, 2).col_blocks(0, 2);
-            let tm = BMat::mul(em, &t, &m21);
-            let m_hat = BMat::sub(em, &m11, &tm);
-            let b1 = b.row_blocks(0, 2);
-            let b2 = b.get(2, 0).clone();
-            let tb = BMat::mul(em, &t, &BMat::column(vec![b2.clone()]));
-            let x_hat = BMat::sub(em, &b1, &tb);
+        let (m_hat, x_hat, g_hat, modal) = if n > 0 {
+            let schur = Schur::new(&m.block(6, 6, n, n), &m.block(0, 6, 6, n), &m.block(6, 0, n, 6), symmetric);
+            let m_hat = schur.complement(&m.block(0, 0, 6, 6));
+            let b2 = schur.prepare(&b.rows_at(6, n)).name(p, "modal_bias", "Eq. 56");
+            let x_hat = schur.reduce(&b.rows_at(0, 6), &b2);
             let mut g_hat = Vec::new();
             let mut g2 = Vec::new();
             for (l, gl) in &g {
-                let g1 = gl.row_blocks(0, 2);
-                let gm = gl.get(2, 0).clone();
-                let tg = BMat::mul(em, &t, &BMat::column(vec![gm.clone()]));
-                g_hat.push((*l, BMat::sub(em, &g1, &tg)));
+                let gm = schur.prepare(&gl.rows_at(6, n)).name(p, "modal_loop", "Eq. A8");
+                g_hat.push((*l, schur.reduce(&gl.rows_at(0, 6), &gm)));
                 g2.push((*l, gm));
             }
-            (m_hat, x_hat, g_hat, Some(ModalArt { k, m21, b2, g2 }))
+            (m_hat, x_hat, g_hat, Some(ModalArt { schur, b2, g2 }))
         } else {
             (m, b, g, None)
         };
-        let m_hat = name_blocks(em, &format!("{p}_m_hat"), m_hat);
+        let m_hat = m_hat.name(p, "m_hat", "Eq. 56");
+        let x_hat = x_hat.name(p, "x_hat", "Eq. 56");
+        let g_hat: Vec<(usize, Mat)> = g_hat.into_iter().map(|(l, x)| (l, x.name(p, "g_hat", "Eq. A8"))).collect();
         // Joint: working loads, free and prescribed columns.
         let h = &kin.body(j).hinge;
         let presc: Vec<usize> = body.joint.prescribed.clone();
-        let dofs = body.joint.kind.dofs();
-        let free: Vec<usize> = (0..dofs).filter(|d| !presc.contains(d)).collect();
-        let (r_free, r_prescribed) = match &h.r {
-            Some(r) => (
-                columns(em, r, &free, &format!("{p}_r_free")),
-                columns(em, r, &presc, &format!("{p}_r_prescribed")),
-            ),
-            None => (None, None),
-        };
-        let springs = joint_spring_loads(em, ctx, kin, j);
-        let tau_free = (!free.is_empty()).then(|| joint_loads(em, ctx, j, &free, springs.as_ref()));
-        let tau_prescribed_spring = springs.as_ref().and_then(|s| {
-            (!presc.is_empty()).then(|| {
-                let v: Vec<Val> = presc.iter().map(|&d| em.block(s, d, 0, 1, 1)).collect();
-                em.vstack(&format!("{p}_prescribed_spring"), &v)
-            })
-        });
-        let mut zeta = BMat::column(vec![h.zeta[0].clone(), h.zeta[1].clone()]);
+        let free: Vec<usize> = (0..body.joint.kind.dofs()).filter(|d| !presc.contains(d)).collect();
+        let r_free = h.r.as_ref().filter(|_| !free.is_empty()).map(|r| r.select_cols(&free));
+        let r_prescribed = h.r.as_ref().filter(|_| !presc.is_empty()).map(|r| r.select_cols(&presc));
+        let (tau, tau_prescribed_spring) = joint_loads(ctx, kin, j, &free, &presc);
+        let mut zeta = h.zeta.clone();
         if let Some(rp) = &r_prescribed {
-            let accel: Vec<Val> = plan
+            let accel: Vec<Id> = plan
                 .layout
                 .prescribed
                 .iter()
                 .enumerate()
                 .filter(|(_, x)| x.body == j)
-                .map(|(i, _)| ctx.slice(em, &format!("{p}_prescribed_accel"), "prescribed", i, 1))
+                .map(|(i, _)| Mat::input(Field::Prescribed, i, 1).s())
                 .collect();
-            let a = em.vstack(&format!("{p}_prescribed_accels"), &accel);
-            let ra = BMat::mul(em, rp, &BMat::column(vec![a]));
-            zeta = BMat::add(em, &zeta, &ra);
+            zeta += rp * &Mat::from_ids(accel.len(), 1, accel);
         }
-        let zeta = name_blocks(em, &format!("{p}_zeta"), zeta);
-        let on_body = body.joint.parent.body.is_some();
-        let (mut nu_inv, mut pm, mut zv, mut bv) = (None, None, None, Vec::new());
-        let mut y_opt = None;
-        if let Some(rf) = &r_free {
-            let rft = BMat::transpose(em, rf);
-            let mr = BMat::mul(em, &m_hat, rf);
-            let nu = BMat::mul(em, &rft, &mr).flatten(em, &format!("{p}_nu"));
-            let ni = em.inverse(
-                &format!("{p}_nu_inv"),
-                &nu,
-                symmetric,
-                Failure::SingularMassMatrix,
-            );
-            let y = BMat::mul(
-                em,
-                &mr,
-                &BMat {
-                    rows: vec![ni.rows],
-                    cols: vec![ni.cols],
-                    b: vec![vec![ni.clone()]],
-                },
-            );
-            let y = name_blocks(em, &format!("{p}_y"), y);
-            nu_inv = Some(ni);
-            y_opt = Some((y, rft));
-        }
-        if on_body {
-            // P = M̂ − Y R_fᵀ M̂, z = x̂ − Y R_fᵀ x̂ + Y τ_f, B = Ĝ − Y R_fᵀ Ĝ.
-            let reduce = |em: &mut Emitter, x: &BMat| -> BMat {
-                match &y_opt {
-                    Some((y, rft)) => {
-                        let rx = BMat::mul(em, rft, x);
-                        let yrx = BMat::mul(em, y, &rx);
-                        BMat::sub(em, x, &yrx)
-                    }
-                    None => x.clone(),
-                }
-            };
-            let mut pmat = reduce(em, &m_hat);
-            let mut z = reduce(em, &x_hat);
-            if let (Some((y, _)), Some(t)) = (&y_opt, &tau_free) {
-                let yt = BMat::mul(em, y, &BMat::column(vec![t.clone()]));
-                z = BMat::add(em, &z, &yt);
-            }
-            let selected = r_free.as_ref().and_then(selected_block);
-            if let Some(i) = selected {
-                // R_f selects block i (spherical, and free rotations or
-                // translations): R_fᵀ P = P R_f = 0 and R_fᵀ z = τ_f hold
-                // exactly. Computed, those blocks are cancellation noise of
-                // size ε|M̂| that the parent's modal slopes (ψ ~ 10²) would
-                // amplify level by level; written exactly, they cost nothing.
-                for k in 0..pmat.rows.len() {
-                    pmat.b[i][k] = em.zero(pmat.rows[i], pmat.cols[k]);
-                    pmat.b[k][i] = em.zero(pmat.rows[k], pmat.cols[i]);
-                }
-                z.b[i][0] = tau_free.clone().expect("a selected block has free loads");
-            }
-            pm = Some(name_blocks(em, &format!("{p}_p"), pmat));
-            zv = Some(name_blocks(em, &format!("{p}_z"), z));
-            for (l, gl) in &g_hat {
-                let mut bl = reduce(em, gl);
-                if let Some(i) = selected {
-                    bl.b[i][0] = em.zero(bl.rows[i], bl.cols[0]);
-                }
-                bv.push((*l, name_blocks(em, &format!("{p}_b"), bl)));
-            }
-        }
-        let gamma = body.joint.parent.body.map(|_| {
-            let map = node_map(em, kin.node(body.joint.parent));
-            let k = kin.body(j);
-            // D = [[C, Δ̃ C], [0, C]] (Eq. 70 without its sign; the reaction is −D L).
-            let dc = em.skew(&k.transfer_offset);
-            let dcc = em.mul(&dc, &k.transfer);
-            let z = em.zero(3, 3);
-            let d = BMat::new(vec![vec![k.transfer.clone(), dcc], vec![z, k.transfer.clone()]]);
-            let gm = BMat::mul(em, &map, &d);
-            name_blocks(em, &format!("{p}_gamma"), gm)
+        let zeta = zeta.name(p, "zeta", "Eqs. 42–48");
+        let joint = r_free.map(|rf| {
+            let rft = rf.t();
+            let mr = &m_hat * &rf;
+            let nu = if symmetric { rft.congruence(&m_hat) } else { &rft * &mr };
+            let schur = Schur::new(&nu.name(p, "nu", "Eq. 57"), &mr, &(&rft * &m_hat), symmetric);
+            let x = schur.prepare(&(&rft * &x_hat - &tau)).name(p, "joint_bias", "Eq. 57");
+            let g = g_hat
+                .iter()
+                .map(|(l, gl)| (*l, schur.prepare(&(&rft * gl)).name(p, "joint_loop", "Eq. A9")))
+                .collect();
+            JointArt { r_free: rf, schur, x, g }
         });
+        let (mut pm, mut zv, mut bv) = (None, None, Vec::new());
+        if body.joint.parent.body.is_some() {
+            let (mut pmat, mut z) = match &joint {
+                Some(ja) => (ja.schur.complement(&m_hat), ja.schur.reduce(&x_hat, &ja.x)),
+                None => (m_hat.clone(), x_hat.clone()),
+            };
+            let mut bl: Vec<(usize, Mat)> = match &joint {
+                Some(ja) => g_hat
+                    .iter()
+                    .zip(&ja.g)
+                    .map(|((l, gl), (_, jg))| (*l, ja.schur.reduce(gl, jg)))
+                    .collect(),
+                None => g_hat.clone(),
+            };
+            if let Some(rows) = joint.as_ref().and_then(|ja| selected_rows(&ja.r_free)) {
+                for (k, &i) in rows.iter().enumerate() {
+                    pmat.set_block(i, 0, &Mat::zeros(1, 6));
+                    pmat.set_block(0, i, &Mat::zeros(6, 1));
+                    z.set_block(i, 0, &tau.el(k));
+                    for (_, x) in bl.iter_mut() {
+                        x.set_block(i, 0, &Mat::zeros(1, x.cols()));
+                    }
+                }
+            }
+            pm = Some(pmat.name(p, "p", "Eq. 60"));
+            zv = Some(z.name(p, "z", "Eq. 60"));
+            bv = bl.into_iter().map(|(l, x)| (l, x.name(p, "b", "Eq. 79"))).collect();
+        }
         art[j] = Some(BodyArt {
-            gamma,
+            gamma: gamma(kin, ctx, j),
             m_hat,
-            x_hat: name_blocks(em, &format!("{p}_x_hat"), x_hat),
+            x_hat,
             g_hat,
             modal,
-            r_free,
-            nu_inv,
-            tau_free,
+            joint,
             r_prescribed,
             tau_prescribed_spring,
             zeta,
@@ -346,137 +360,4 @@ pub fn articulated(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics) -> Articulated
         bodies: art,
         directions: dirs,
     }
-}
-
-/// The block row that free columns R_f select, when R_f is the identity
-/// there and zero elsewhere (spherical joints, free rotations).
-fn selected_block(r: &BMat) -> Option<usize> {
-    if r.cols.len() != 1 {
-        return None;
-    }
-    let kinds: Vec<&Kind> = r.b.iter().map(|row| &row[0].kind).collect();
-    let i = kinds.iter().position(|k| **k == Kind::Identity)?;
-    kinds
-        .iter()
-        .enumerate()
-        .all(|(k, kind)| k == i || **kind == Kind::Zero)
-        .then_some(i)
-}
-
-/// Whether a joint prescribes one of its efficient rotation speeds, whose
-/// projection S then survives in the parent's articulated inertia.
-fn prescribes_rotation(model: &Model, b: BodyId) -> bool {
-    let j = &model.bodies[b].joint;
-    uses_rotational_speeds(&j.kind) && j.prescribed.iter().any(|&d| d < 3)
-}
-
-/// P S with S = diag(s_rot, I).
-fn with_projection(em: &mut Emitter, p: &BMat, s_rot: &Val) -> BMat {
-    let (z, i) = (em.zero(3, 3), em.identity(3));
-    let s = BMat::new(vec![vec![s_rot.clone(), z.clone()], vec![z, i]]);
-    BMat::mul(em, p, &s)
-}
-
-/// Names every variable block of a block matrix (for readable output and
-/// for reading them in later passes).
-fn name_blocks(em: &mut Emitter, hint: &str, m: BMat) -> BMat {
-    let b =
-        m.b.into_iter()
-            .map(|row| row.into_iter().map(|v| em.name(hint, v)).collect())
-            .collect();
-    BMat {
-        rows: m.rows,
-        cols: m.cols,
-        b,
-    }
-}
-
-/// The body mass matrix (Eqs. 12–13) as constant blocks.
-fn mass_blocks(em: &mut Emitter, ctx: &Ctx, j: BodyId) -> BMat {
-    let b = &ctx.model.bodies[j];
-    let p = b.name.as_str();
-    let full = flexloop_model::modal::body_mass_matrix(&b.mass, &b.modal);
-    let pt = parts(ctx, j);
-    let mut rows = Vec::new();
-    let mut r0 = 0;
-    for (ri, r) in pt.iter().enumerate() {
-        let mut row = Vec::new();
-        let mut c0 = 0;
-        for (ci, c) in pt.iter().enumerate() {
-            let blk = full.view((r0, c0), (*r, *c)).into_owned();
-            row.push(em.constant(&format!("{p}_mass_{ri}{ci}"), blk));
-            c0 += c;
-        }
-        rows.push(row);
-        r0 += r;
-    }
-    BMat::new(rows)
-}
-
-/// Joint springs and dampers on scalar coordinates: −k(θ − θ₀) − cθ̇ per dof.
-fn joint_spring_loads(em: &mut Emitter, ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Option<Val> {
-    let b = &ctx.model.bodies[j];
-    let s = b.joint.spring.as_ref()?;
-    let slots = &ctx.plan.layout.bodies[j];
-    let d = b.joint.kind.dofs();
-    let theta = ctx.slice(
-        em,
-        &format!("{}_coordinates", b.name),
-        "q",
-        slots.joint_coordinates.start,
-        d,
-    );
-    let rates = kin
-        .body(j)
-        .hinge
-        .coordinate_rates
-        .clone()
-        .expect("scalar-coordinate joints have rates");
-    let rest = em.constant(
-        &format!("{}_spring_rest", b.name),
-        DMatrix::from_column_slice(d, 1, &s.rest),
-    );
-    let k = em.constant(
-        &format!("{}_spring_stiffness", b.name),
-        DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.stiffness)),
-    );
-    let c = em.constant(
-        &format!("{}_spring_damping", b.name),
-        DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.damping)),
-    );
-    let dt = em.sub(&theta, &rest);
-    let kd = em.mul(&k, &dt);
-    let cr = em.mul(&c, &rates);
-    let sum = em.add(&kd, &cr);
-    let load = em.neg(&sum);
-    Some(em.name(&format!("{}_spring_load", b.name), load))
-}
-
-/// τ_f: actuator inputs and spring loads on the free dofs.
-fn joint_loads(em: &mut Emitter, ctx: &Ctx, j: BodyId, free: &[usize], springs: Option<&Val>) -> Val {
-    let b = &ctx.model.bodies[j];
-    let parts: Vec<Val> = free
-        .iter()
-        .map(|&d| {
-            let input = ctx
-                .plan
-                .layout
-                .inputs
-                .iter()
-                .find(|i| i.source == InputSource::Actuator { body: j, dof: d });
-            let act = match input {
-                Some(i) => ctx.slice(em, &format!("{}_actuator", b.name), "inputs", i.index, 1),
-                None => em.scalar(0.0),
-            };
-            match springs {
-                Some(s) => {
-                    let sd = em.block(s, d, 0, 1, 1);
-                    em.add(&act, &sd)
-                }
-                None => act,
-            }
-        })
-        .collect();
-    let t = em.vstack(&format!("{}_tau", b.name), &parts);
-    em.name(&format!("{}_tau", b.name), t)
 }

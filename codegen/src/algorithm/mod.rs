@@ -1,118 +1,105 @@
 //! The recursive algorithm in efficient variables (paper Secs. II–V and the
-//! Appendix), written once against the [`Emitter`]: running it emits the
-//! unrolled Rust source of one mechanism and, on the side, evaluates it at
-//! a given state.
+//! Appendix), written once against [`crate::ir::Mat`]: tracing it builds
+//! the scalar graph of every output of one mechanism.
 //!
 //! Passes, in order: [`kinematics`] (positions, velocities, coordinate rates
-//! and the velocity-product accelerations ζ), [`articulated`] (the backward
-//! pass: articulated inertias, biases and the λ coefficients of the loops),
-//! [`loops`] (the forward pass of the λ coefficients and the acceleration
-//! constraints, Eq. 115, solved for λ), [`accelerations`] (the final forward
-//! pass: U̇ and the loads of prescribed dofs), and [`energy`].
+//! and the velocity-product accelerations ζ), [`loops`] (closure residuals),
+//! [`articulated`] (the backward pass: articulated inertias, biases and the
+//! λ coefficients of the loops), [`loop_forces`] (the forward pass of the λ
+//! coefficients and the acceleration constraints, Eq. 115, solved for λ),
+//! [`accelerations`] (the final forward pass: U̇ and the loads of prescribed
+//! dofs), and [`energy`]. The matrices W(q), A_c(q) and M⁻¹A_cᵀ are the
+//! Jacobians of q̇, A_c U and U̇ in U and λ ([`crate::ir::diff`]).
 
 pub mod accelerations;
 pub mod articulated;
-pub mod blocks;
 pub mod energy;
 pub mod joint;
 pub mod kinematics;
 pub mod loads;
+pub mod loop_forces;
 pub mod loops;
+pub mod rotation;
+pub mod schur;
 
-use crate::emit::{Emitter, Val};
+use crate::ir::diff::{NotDifferentiable, jacobian};
+use crate::ir::{Field, Graph, Mat, Pass, trace as trace_graph};
 use flexloop_model::{Model, Plan};
-use nalgebra::{DMatrix, DVector};
-
-/// A state and inputs to evaluate at (the numeric shadows), laid out by the plan.
-#[derive(Debug, Clone)]
-pub struct Point {
-    pub q: DVector<f64>,
-    pub u: DVector<f64>,
-    pub inputs: DVector<f64>,
-    pub prescribed: DVector<f64>,
-}
-
-impl Point {
-    /// The model's initial state with zero inputs: a point where every
-    /// helper is well defined, for emitting code alone.
-    pub fn initial(model: &Model, plan: &Plan) -> Self {
-        let l = &plan.layout;
-        let (mut q, mut u) = (DVector::zeros(l.coordinates), DVector::zeros(l.speeds));
-        for (b, s) in model.bodies.iter().zip(&l.bodies) {
-            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
-                .copy_from(&b.joint.initial_coordinates);
-            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
-                .copy_from(&b.initial_modal);
-            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
-                .copy_from(&b.joint.initial_speeds);
-            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
-                .copy_from(&b.initial_modal_speeds);
-        }
-        Point {
-            q,
-            u,
-            inputs: DVector::zeros(l.inputs.len()),
-            prescribed: DVector::zeros(l.prescribed.len()),
-        }
-    }
-}
 
 /// Everything the algorithm reads, shared by the passes.
 pub struct Ctx<'a> {
     pub model: &'a Model,
     pub plan: &'a Plan,
-    pub point: &'a Point,
 }
 
 impl Ctx<'_> {
-    /// `x.<field>` rows `start..start + len` of a state or input vector.
-    pub fn slice(&self, em: &mut Emitter, hint: &str, field: &'static str, start: usize, len: usize) -> Val {
-        let v = match field {
-            "q" => &self.point.q,
-            "u" => &self.point.u,
-            "inputs" => &self.point.inputs,
-            _ => &self.point.prescribed,
-        };
-        let num = DMatrix::from_column_slice(len, 1, &v.as_slice()[start..start + len]);
-        em.input(hint, field, start, num)
-    }
-
-    /// The name prefix of a body in generated identifiers.
+    /// The name of a body in generated identifiers.
     pub fn prefix(&self, body: usize) -> &str {
         &self.model.bodies[body].name
     }
 }
 
-/// A constant from any nalgebra matrix.
-pub fn konst<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
-    em: &mut Emitter,
-    hint: &str,
-    m: &nalgebra::Matrix<f64, R, C, S>,
-) -> Val {
-    let d = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
-    em.constant(hint, d)
+/// Every output of the algorithm, as nodes of one graph.
+pub struct Outputs {
+    /// q̇ = W(q) U.
+    pub qdot: Mat,
+    pub udot: Mat,
+    pub lambda: Mat,
+    pub prescribed_loads: Mat,
+    pub energy: Mat,
+    /// p(q) and A_c(q) U.
+    pub residual: Mat,
+    pub velocity_residual: Mat,
+    /// W(q) = ∂q̇/∂U.
+    pub rate_matrix: Mat,
+    /// A_c(q) = ∂(A_c U)/∂U.
+    pub constraint_jacobian: Mat,
+    /// M⁻¹A_cᵀ = ∂U̇/∂λ, for mechanisms with loops and no prescribed dofs
+    /// (with prescribed dofs ∂U̇/∂λ is the response of the constrained
+    /// system, not M⁻¹A_cᵀ).
+    pub constraint_response: Option<Mat>,
 }
 
-/// One run of the algorithm: the emitter (with all passes) and the values
-/// the module assembly needs.
-pub struct Run {
-    pub em: Emitter,
-    pub lambda: Option<Val>,
-    pub energy: Val,
+/// The traced algorithm of one mechanism.
+pub struct Traced {
+    pub graph: Graph,
+    pub outputs: Outputs,
 }
 
-/// Runs every pass once at `point`.
-pub fn run(model: &Model, plan: &Plan, point: &Point, specialize: bool) -> Run {
-    let ctx = Ctx { model, plan, point };
-    let mut em = Emitter::new(specialize);
-    let kin = kinematics::kinematics(&mut em, &ctx);
-    loops::closure(&mut em, &ctx, &kin);
-    let art = articulated::articulated(&mut em, &ctx, &kin);
-    let lambda = (!model.loops.is_empty()).then(|| loops::loop_forces(&mut em, &ctx, &kin, &art));
-    accelerations::accelerations(&mut em, &ctx, &art, lambda.as_ref());
-    let energy = energy::energy(&mut em, &ctx, &kin);
-    let lambda = lambda.map(|l| em.root(&l));
-    let energy = em.root(&energy);
-    em.finish();
-    Run { em, lambda, energy }
+/// Traces every pass of the algorithm; `specialize` off gives the ablation
+/// build (constants opaque). Fails only on a bug: a derivative rule missing
+/// on the way from U or λ to an output that must be linear in them.
+pub fn trace(model: &Model, plan: &Plan, specialize: bool) -> Result<Traced, NotDifferentiable> {
+    let ctx = Ctx { model, plan };
+    let (graph, outputs) = trace_graph(specialize, || -> Result<Outputs, NotDifferentiable> {
+        let kin = kinematics::kinematics(&ctx);
+        let closure = loops::closure(&ctx, &kin);
+        let art = articulated::articulated(&ctx, &kin);
+        let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
+        let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
+        let energy = energy::energy(&ctx, &kin);
+        let u = Mat::input(Field::U, 0, plan.layout.speeds);
+        let rate_matrix = jacobian(&kin.qdot, &u, Pass::RateMatrix)?;
+        let constraint_jacobian = jacobian(&closure.velocity, &u, Pass::ConstraintJacobian)?;
+        let constraint_response = match &lambda {
+            Some(l) if plan.layout.prescribed.is_empty() => Some(jacobian(&acc.udot, l, Pass::ConstraintResponse)?),
+            _ => None,
+        };
+        Ok(Outputs {
+            qdot: kin.qdot,
+            udot: acc.udot,
+            lambda: lambda.unwrap_or_else(|| Mat::zeros(0, 1)),
+            prescribed_loads: acc.prescribed_loads,
+            energy,
+            residual: closure.residual,
+            velocity_residual: closure.velocity,
+            rate_matrix,
+            constraint_jacobian,
+            constraint_response,
+        })
+    });
+    Ok(Traced {
+        graph,
+        outputs: outputs?,
+    })
 }

@@ -545,6 +545,16 @@ impl Graph {
             .collect()
     }
 
+    /// Output `k` of call node `call`, if it was made.
+    pub fn output_of(&self, call: Id, k: usize) -> Option<Id> {
+        self.index.get(&Op::Out([call], k as u32)).copied()
+    }
+
+    /// The node of an input entry, if it was made.
+    pub fn input_node(&self, field: Field, index: usize) -> Option<Id> {
+        self.index.get(&Op::Input(field, index as u32)).copied()
+    }
+
     /// Fails the evaluation with `failure` unless `value` passes `test`.
     /// A constant that passes needs no test; one that fails is tested at
     /// run time, so the solver reports it.

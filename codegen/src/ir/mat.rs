@@ -268,21 +268,6 @@ impl Mat {
         self.rows == self.cols && (0..self.rows).all(|i| (0..i).all(|j| self.id(i, j) == self.id(j, i)))
     }
 
-    /// The matrix with its lower triangle replaced by its upper one's
-    /// mirror: for values symmetric in exact arithmetic computed by
-    /// formulas that round the two triangles differently.
-    pub fn symmetrized(&self) -> Mat {
-        let n = self.rows;
-        assert_eq!(n, self.cols, "symmetric matrices are square");
-        let mut m = self.clone();
-        for i in 0..n {
-            for j in 0..i {
-                m.e[i * n + j] = self.e[j * n + i];
-            }
-        }
-        m
-    }
-
     /// Tests every entry at run time: the solver fails with `failure`
     /// unless it passes `test`.
     pub fn guarded(&self, test: Test, failure: SolverError) -> Mat {

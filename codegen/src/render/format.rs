@@ -1,13 +1,14 @@
-//! Text around the formatted tokens: the header, and comments (which token
-//! streams cannot carry: they travel as `__comment!("…");` markers).
+//! Formatting of the rendered text, and the header. Comments travel
+//! through the parser as `__comment!("…");` statements (syn keeps no
+//! comments) and are restored after prettyplease.
 
 use super::{Options, Report};
 use flexloop_model::Model;
 
-/// Formats a token stream with prettyplease, comments restored; `Err`
-/// with the parser's message when the tokens are not a Rust file.
-pub fn pretty(tokens: proc_macro2::TokenStream) -> Result<String, String> {
-    let file: syn::File = syn::parse2(tokens).map_err(|e| e.to_string())?;
+/// Formats Rust text with prettyplease, comments restored; `Err` with the
+/// parser's message when it is not a Rust file.
+pub fn pretty(text: &str) -> Result<String, String> {
+    let file: syn::File = syn::parse_file(text).map_err(|e| e.to_string())?;
     Ok(comments(&prettyplease::unparse(&file)))
 }
 
@@ -84,13 +85,16 @@ pub fn header(model: &Model, report: &Report, options: &Options) -> String {
     ));
     let passes: Vec<String> = report.passes.iter().map(|(n, f)| format!("{n} {f}")).collect();
     h.push_str(&format!(
-        "// Floating-point operations: {} per derivatives call; per pass: {}.\n",
+        "// Floating-point operations: {} per derivatives call ({}).\n",
         report.derivative_flops,
         passes.join(", ")
     ));
+    let methods: Vec<String> = report.methods.iter().skip(1).map(|(n, f)| format!("{n} {f}")).collect();
+    h.push_str(&format!("// Other methods: {}.\n", methods.join(", ")));
     if !options.specialize {
-        h.push_str("// Ablation build: constants materialized, zero blocks not skipped.\n");
+        h.push_str("// Ablation build: constants opaque, zero entries not skipped.\n");
     }
     h.push('\n');
     h
+
 }

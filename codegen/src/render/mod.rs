@@ -1,25 +1,26 @@
-//! Assembly of the generated module: a header, the constants, the passes as
-//! functions, the `Solver` type and its name tables, formatted by
+//! Assembly of the generated module: a header, the sizes and name tables,
+//! and the `Solver` type whose methods are the lowered graph, formatted by
 //! prettyplease.
 
 mod format;
-mod pass;
 mod solver;
 
-use crate::algorithm::{Point, Run, run};
-use crate::emit::{Failure, matrix_literal, matrix_type, number};
+use crate::algorithm::{Traced, trace};
+use crate::analyse::{Analysis, analyse, methods};
+use crate::eval::Point;
+use crate::ir::graph::Op;
+use crate::lower::{Names, literal, lower};
 use flexloop_model::{Model, Plan, SlotNames};
-use pass::ident;
-use proc_macro2::{Literal, TokenStream};
-use quote::quote;
+use flexloop_runtime::SolverError;
+use std::fmt::Write;
 
 /// Code generation options.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Options {
-    /// Exploit structure known at generation time: skip zero blocks
-    /// (spherical and Hooke joints, modes, loops), fold constants and expand
-    /// sparse constant products. Off only for the ablation build, which
-    /// computes the same numbers with every block dense.
+    /// Exploit structure known at generation time: fold constants, skip
+    /// structural zeros and ±1 factors entry by entry (spherical and Hooke
+    /// joints, modes, loops). Off only for the ablation build, which
+    /// computes the same numbers with every constant opaque.
     pub specialize: bool,
 }
 
@@ -38,16 +39,18 @@ pub struct Report {
     pub constraint_rows: usize,
     pub inputs: usize,
     pub prescribed: usize,
-    /// Floating-point operations of each pass (function name, count).
+    /// Floating-point operations of one `derivatives` call, per pass.
     pub passes: Vec<(&'static str, u64)>,
     /// Operations of one `derivatives` evaluation.
     pub derivative_flops: u64,
-    /// Statements and constant items emitted.
+    /// Operations of each method of the solver.
+    pub methods: Vec<(&'static str, u64)>,
+    /// Nodes of the traced graph, and statements emitted over all methods.
+    pub nodes: usize,
     pub statements: usize,
-    pub constants: usize,
-    /// The run-time failure the generator met at the model's initial state,
-    /// if any (the solver would return it there).
-    pub initial_failure: Option<Failure>,
+    /// The run-time failure the solver meets at the model's initial state
+    /// (before loop assembly), if any.
+    pub initial_failure: Option<SolverError>,
 }
 
 /// A generated solver: its source and report.
@@ -60,64 +63,66 @@ pub struct Generated {
     pub digest: u64,
 }
 
-/// The generator produced tokens that do not parse: a bug in flexloop.
+/// Why a solver could not be generated.
 #[derive(Debug, thiserror::Error)]
-#[error("internal error: generated code for `{mechanism}` does not parse ({message}); please report it")]
-pub struct GenerateError {
-    pub mechanism: String,
-    pub message: String,
+pub enum GenerateError {
+    /// A bug in flexloop.
+    #[error("internal error: generating `{mechanism}`: {message}; please report it")]
+    Internal { mechanism: String, message: String },
+    /// A constant the solver needs is not a finite number.
+    #[error(
+        "error: `{mechanism}`: a constant of the solver overflows to {value} (from the mass, inertia, geometry or modal data)\n  = help: check the magnitudes in the mechanism file; values near 1e300 or 1e-300 overflow when multiplied"
+    )]
+    NonFinite { mechanism: String, value: f64 },
 }
 
-/// Generates the solver module of a validated model.
-pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateError> {
-    let (tokens, report) = assemble(model, options);
-    let body = format::pretty(tokens).map_err(|message| GenerateError {
+/// The traced and analysed mechanism: everything rendering needs.
+struct Analysed {
+    plan: Plan,
+    traced: Traced,
+    methods: Vec<(crate::analyse::Method, Analysis)>,
+}
+
+fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError> {
+    let internal = |message: String| GenerateError::Internal {
         mechanism: model.name.clone(),
         message,
-    })?;
-    let (source, digest) = format::stamp(format!("{}{body}", format::header(model, &report, options)));
-    Ok(Generated {
-        source,
-        report,
-        digest,
-    })
-}
-
-/// The solver source of a model with default options. Never fails: should
-/// the tokens not parse (a bug), they are returned unformatted, and the
-/// compiler will point at the problem.
-pub fn generate_source(model: &Model) -> String {
-    let options = Options::default();
-    let (tokens, report) = assemble(model, &options);
-    let text = tokens.to_string();
-    let body = format::pretty(tokens).unwrap_or(text);
-    format::stamp(format!("{}{body}", format::header(model, &report, &options))).0
-}
-
-/// Sizes and operation counts of the solver `generate` would emit, without
-/// formatting its source.
-pub fn report_only(model: &Model, options: &Options) -> Report {
+    };
     let plan = Plan::new(model);
-    let r = run(model, &plan, &Point::initial(model, &plan), options.specialize);
-    report(model, &plan, &r)
+    let traced = trace(model, &plan, options.specialize).map_err(|e| internal(e.to_string()))?;
+    let methods = methods(&traced.outputs)
+        .into_iter()
+        .map(|m| analyse(&traced.graph, &m).map(|a| (m, a)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| internal(e.to_string()))?;
+    for (_, a) in &methods {
+        if let Some(value) = traced
+            .graph
+            .ids()
+            .filter(|id| a.live[id.index()])
+            .filter_map(|id| traced.graph.any_constant(id))
+            .find(|x| !x.is_finite())
+        {
+            return Err(GenerateError::NonFinite {
+                mechanism: model.name.clone(),
+                value,
+            });
+        }
+    }
+    Ok(Analysed { plan, traced, methods })
 }
 
-/// Runs the algorithm at the model's initial state and assembles the module.
-fn assemble(model: &Model, options: &Options) -> (TokenStream, Report) {
-    let plan = Plan::new(model);
-    let point = Point::initial(model, &plan);
-    let r = run(model, &plan, &point, options.specialize);
-    let report = report(model, &plan, &r);
-    (module(model, &plan, &r, &report), report)
-}
-
-fn report(model: &Model, plan: &Plan, r: &Run) -> Report {
-    let l = &plan.layout;
-    let passes: Vec<(&'static str, u64)> = r.em.passes.iter().map(|p| (p.fn_name, p.flops)).collect();
-    let derivative_flops = passes
+fn report(model: &Model, an: &Analysed) -> Report {
+    let l = &an.plan.layout;
+    let (_, d) = an.methods.iter().find(|(m, _)| m.name == "derivatives").expect("every solver has derivatives");
+    let g = &an.traced.graph;
+    let point = Point::initial(model, &an.plan);
+    let values = crate::ir::eval::evaluate(g, &point.view());
+    let initial_failure = values.failures.iter().find(|(id, _)| d.live[id.index()]).map(|(_, e)| *e);
+    let statements = an
+        .methods
         .iter()
-        .filter(|(n, _)| matches!(*n, "kinematics" | "articulated" | "loop_forces" | "accelerations"))
-        .map(|(_, f)| f)
+        .map(|(_, a)| g.ids().filter(|id| a.live[id.index()] && !matches!(g.op(*id), Op::Const(_) | Op::Input(..))).count())
         .sum();
     Report {
         name: model.name.clone(),
@@ -126,143 +131,139 @@ fn report(model: &Model, plan: &Plan, r: &Run) -> Report {
         constraint_rows: l.constraint_rows,
         inputs: l.inputs.len(),
         prescribed: l.prescribed.len(),
-        passes,
-        derivative_flops,
-        statements: r.em.passes.iter().map(|p| p.stmts.len()).sum(),
-        constants: r.em.live_consts.len(),
-        initial_failure: r.em.failure,
+        passes: d.by_pass.iter().map(|(p, f)| (p.name(), *f)).collect(),
+        derivative_flops: d.flops,
+        methods: an.methods.iter().map(|(m, a)| (m.name, a.flops)).collect(),
+        nodes: g.len(),
+        statements,
+        initial_failure,
     }
 }
 
-fn usize_lit(n: usize) -> Literal {
-    Literal::usize_unsuffixed(n)
+/// Generates the solver module of a validated model.
+pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateError> {
+    let an = analysed(model, options)?;
+    let report = report(model, &an);
+    let text = module(model, &an, &report);
+    let body = format::pretty(&text).map_err(|message| GenerateError::Internal {
+        mechanism: model.name.clone(),
+        message: format!("the generated code does not parse ({message})"),
+    })?;
+    let (source, digest) = format::stamp(format!("{}{body}", format::header(model, &report, options)));
+    Ok(Generated { source, report, digest })
 }
 
-fn names_const(name: &str, size: &str, names: &[String], doc: &str) -> TokenStream {
-    let (n, s, doc) = (ident(name), ident(size), format!(" {doc}"));
-    quote! {
-        #[doc = #doc]
-        pub const #n: [&str; #s] = [#(#names),*];
+/// The solver source of a model with default options, or the error's
+/// message as a comment (the compiler then points at it).
+pub fn generate_source(model: &Model) -> String {
+    match generate(model, &Options::default()) {
+        Ok(g) => g.source,
+        Err(e) => format!("compile_error!({:?});\n", e.to_string()),
     }
 }
 
-fn vector_literal(v: &nalgebra::DVector<f64>) -> TokenStream {
-    let cells: Vec<TokenStream> = v.iter().map(|x| number(*x)).collect();
-    matrix_literal(v.len(), 1, &cells)
+/// Sizes and operation counts of the solver `generate` would emit, without
+/// rendering its source.
+pub fn report_only(model: &Model, options: &Options) -> Result<Report, GenerateError> {
+    let an = analysed(model, options)?;
+    Ok(report(model, &an))
 }
 
-fn module(model: &Model, plan: &Plan, r: &Run, report: &Report) -> TokenStream {
-    let l = &plan.layout;
-    let (nq, nu, nc, ni, np) = (
-        usize_lit(l.coordinates),
-        usize_lit(l.speeds),
-        usize_lit(l.constraint_rows),
-        usize_lit(l.inputs.len()),
-        usize_lit(l.prescribed.len()),
-    );
-    let quats = &l.quaternions;
-    let nquat = usize_lit(quats.len());
-    let quats = quats.iter().map(|q| usize_lit(*q));
-    let names = SlotNames::new(model, plan);
-    let tables = [
-        names_const(
-            "COORDINATES",
-            "NQ",
-            &names.coordinates,
-            "Names of the coordinates q.",
-        ),
-        names_const("SPEEDS", "NU", &names.speeds, "Names of the speeds U."),
-        names_const(
-            "CONSTRAINTS",
-            "NC",
-            &names.constraints,
-            "Names of the loop constraint rows (and of λ).",
-        ),
-        names_const(
-            "INPUTS",
-            "NI",
-            &names.inputs,
-            "Names of the inputs (actuators, then load components).",
-        ),
-        names_const(
-            "PRESCRIBED",
-            "NP",
-            &names.prescribed,
-            "Names of the prescribed speeds.",
-        ),
-    ];
-    let initial = Point::initial(model, plan);
-    let (q0, u0) = (vector_literal(&initial.q), vector_literal(&initial.u));
-    let consts = r.em.live_consts.iter().map(|&i| {
-        let c = &r.em.consts[i];
-        let (n, t) = (ident(&c.name), matrix_type(c.value.nrows(), c.value.ncols()));
-        let cells: Vec<TokenStream> = c.value.transpose().iter().map(|x| number(*x)).collect();
-        let v = matrix_literal(c.value.nrows(), c.value.ncols(), &cells);
-        quote!(const #n: #t = #v;)
-    });
-    let calls = solver::Plan::new(r);
-    let input = calls.input_struct();
-    let passes = calls
-        .used()
-        .into_iter()
-        .map(|i| pass::pass(&r.em.passes[i], &r.em.passes));
-    let imp = solver::solver_impl(r, &calls);
-    let body = quote!(#(#passes)* #imp);
-    // Mechanisms without rotations call no trigonometry.
-    let spatial = body.to_string().contains("spatial ::").then(|| {
-        quote!(
-            use ::flexloop_runtime::spatial;
-        )
-    });
-    let module = ident(&model.name);
-    let flops = Literal::u64_unsuffixed(report.derivative_flops);
-    let doc = format!(
-        " Forward dynamics of mechanism `{}`, generated by flexloop: the recursive O(n) algorithm \
+fn names_const(out: &mut String, name: &str, size: &str, names: &[String], doc: &str) {
+    let list: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    let _ = writeln!(out, "/// {doc}\npub const {name}: [&str; {size}] = [{}];", list.join(", "));
+}
+
+fn vector_literal(v: &nalgebra::DVector<f64>) -> String {
+    let cells: Vec<String> = v.iter().map(|x| literal(*x)).collect();
+    format!("SMatrix::from_array_storage(ArrayStorage([[{}]]))", cells.join(", "))
+}
+
+fn module(model: &Model, an: &Analysed, report: &Report) -> String {
+    let l = &an.plan.layout;
+    let g = &an.traced.graph;
+    let slots = SlotNames::new(model, &an.plan);
+    let names = Names::new(g, &slots);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "/// Forward dynamics of mechanism `{}`, generated by flexloop: the recursive O(n) algorithm \
          in efficient variables, unrolled for this tree and its loops.",
         model.name
     );
-    let solver_doc = format!(
-        " The solver of `{}`: implements [`flexloop_runtime::Solver`] with no heap allocation; \
-         one `derivatives` call costs {flops} floating-point operations.",
-        model.name
-    );
-    quote! {
-        #[doc = #doc]
-        #[allow(clippy::approx_constant)]
-        pub mod #module {
-            use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-            use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
-            #spatial
-
-            /// Number of coordinates q.
-            pub const NQ: usize = #nq;
-            /// Number of speeds U.
-            pub const NU: usize = #nu;
-            /// Number of loop constraint rows.
-            pub const NC: usize = #nc;
-            /// Number of inputs.
-            pub const NI: usize = #ni;
-            /// Number of prescribed speeds.
-            pub const NP: usize = #np;
-            /// Offsets in q of the unit quaternions `[w, x, y, z]`.
-            pub const QUATERNIONS: [usize; #nquat] = [#(#quats),*];
-            /// Floating-point operations of one `derivatives` evaluation.
-            pub const FLOPS: u64 = #flops;
-            /// Hash of this source (FNV-1a of the text with this value zero):
-            /// equal to `flexloop_codegen::Generated::digest` of the mechanism
-            /// file exactly when the file generates this solver.
-            pub const DIGEST: u64 = 0;
-            #(#tables)*
-            /// The initial state of the mechanism file (before loop assembly).
-            pub const INITIAL: State<NQ, NU> = State { q: #q0, u: #u0 };
-
-            #[doc = #solver_doc]
-            #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-            pub struct Solver;
-
-            #(#consts)*
-            #input
-            #body
-        }
+    let _ = writeln!(out, "#[allow(clippy::approx_constant, clippy::excessive_precision, clippy::neg_multiply)]");
+    let _ = writeln!(out, "pub mod {} {{", model.name);
+    out.push_str("use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};\n");
+    out.push_str("use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};\n");
+    let used = |f: &dyn Fn(&Op) -> bool| an.methods.iter().any(|(_, a)| g.ids().any(|id| a.live[id.index()] && f(g.op(id))));
+    let helpers: Vec<&str> = [
+        ("linalg", used(&|op| matches!(op, Op::Call(crate::ir::graph::Func::Solve { .. } | crate::ir::graph::Func::Inverse { .. }, _)))),
+        (
+            "spatial",
+            used(&|op| {
+                matches!(op, Op::Un(crate::ir::graph::Un::Sqrt, _))
+                    || matches!(op, Op::Call(crate::ir::graph::Func::SinCos | crate::ir::graph::Func::Rodrigues, _))
+            }),
+        ),
+    ]
+    .iter()
+    .filter(|(_, u)| *u)
+    .map(|(n, _)| *n)
+    .collect();
+    if !helpers.is_empty() {
+        let _ = writeln!(out, "use ::flexloop_runtime::{{{}}};", helpers.join(", "));
     }
+    for (name, value, doc) in [
+        ("NQ", l.coordinates, "Number of coordinates q."),
+        ("NU", l.speeds, "Number of speeds U."),
+        ("NC", l.constraint_rows, "Number of loop constraint rows."),
+        ("NI", l.inputs.len(), "Number of inputs."),
+        ("NP", l.prescribed.len(), "Number of prescribed speeds."),
+    ] {
+        let _ = writeln!(out, "/// {doc}\npub const {name}: usize = {value};");
+    }
+    let quats: Vec<String> = l.quaternions.iter().map(|q| q.to_string()).collect();
+    let _ = writeln!(
+        out,
+        "/// Offsets in q of the unit quaternions `[w, x, y, z]`.\npub const QUATERNIONS: [usize; {}] = [{}];",
+        quats.len(),
+        quats.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "/// Floating-point operations of one `derivatives` evaluation.\npub const FLOPS: u64 = {};",
+        report.derivative_flops
+    );
+    out.push_str(
+        "/// Hash of this source (FNV-1a of the text with this value zero):\n\
+         /// equal to `flexloop_codegen::Generated::digest` of the mechanism\n\
+         /// file exactly when the file generates this solver.\n\
+         pub const DIGEST: u64 = 0;\n",
+    );
+    names_const(&mut out, "COORDINATES", "NQ", &slots.coordinates, "Names of the coordinates q.");
+    names_const(&mut out, "SPEEDS", "NU", &slots.speeds, "Names of the speeds U.");
+    names_const(&mut out, "CONSTRAINTS", "NC", &slots.constraints, "Names of the loop constraint rows (and of λ).");
+    names_const(&mut out, "INPUTS", "NI", &slots.inputs, "Names of the inputs (actuators, then load components).");
+    names_const(&mut out, "PRESCRIBED", "NP", &slots.prescribed, "Names of the prescribed speeds.");
+    let initial = Point::initial(model, &an.plan);
+    let _ = writeln!(
+        out,
+        "/// The initial state of the mechanism file (before loop assembly).\npub const INITIAL: State<NQ, NU> = State {{ q: {}, u: {} }};",
+        vector_literal(&initial.q),
+        vector_literal(&initial.u)
+    );
+    let _ = writeln!(
+        out,
+        "/// The solver of `{}`: implements [`flexloop_runtime::Solver`] with no heap allocation; \
+         one `derivatives` call costs {} floating-point operations.\n\
+         #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]\npub struct Solver;",
+        model.name, report.derivative_flops
+    );
+    let sizes = [l.coordinates, l.speeds, l.inputs.len(), l.prescribed.len()];
+    let lowered = lower(g, &names, &an.methods, &|m| solver::sources(m, &sizes));
+    let methods: Vec<&crate::analyse::Method> = an.methods.iter().map(|(m, _)| m).collect();
+    solver::solver_impl(&mut out, &lowered, &methods);
+    out.push_str(&lowered.functions);
+    out.push_str("}\n");
+    out
 }

@@ -9,6 +9,7 @@
 
 mod beam;
 mod beam_body;
+mod clean;
 mod data;
 mod eigen;
 mod file;
@@ -17,6 +18,7 @@ mod section;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
 pub use beam_body::BeamBody;
+pub use clean::{RELATIVE_ZERO, clean};
 pub use data::{ModalData, body_mass_matrix};
 pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;

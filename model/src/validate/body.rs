@@ -79,6 +79,7 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         })?;
         (mass, ModalData::rigid(), nodes, BodySource::Rigid)
     };
+    let (modal, nodes) = crate::modal::clean(modal, nodes);
     let n = modal.modes();
     let initial = raw.initial.as_ref().map(|i| i.get_ref());
     let list = |ck: &mut Checker, v: Option<&Spanned<Vec<f64>>>, what| match v {

@@ -1,0 +1,145 @@
+//! Analysis of the traced graph per solver method (DESIGN §4, stage 2):
+//! each method of the `Solver` trait gets only the nodes its outputs need
+//! (liveness from its roots), reads only the inputs it is given, and has
+//! its own operation count.
+
+use crate::algorithm::Outputs;
+use crate::ir::{Field, Graph, Id, Mat, Pass};
+use std::collections::BTreeMap;
+
+/// One method of the generated `Solver`.
+pub struct Method {
+    pub name: &'static str,
+    /// Its outputs, by the name of the result field they fill.
+    pub outputs: Vec<(&'static str, Mat)>,
+    /// The input vectors the method is given.
+    pub given: &'static [Field],
+}
+
+/// The methods of a traced mechanism, in the order they are rendered.
+pub fn methods(o: &Outputs) -> Vec<Method> {
+    use Field::{Inputs, Prescribed, Q, U};
+    let mut m = vec![
+        Method {
+            name: "derivatives",
+            outputs: vec![
+                ("qdot", o.qdot.clone()),
+                ("udot", o.udot.clone()),
+                ("lambda", o.lambda.clone()),
+                ("prescribed_loads", o.prescribed_loads.clone()),
+            ],
+            given: &[Q, U, Inputs, Prescribed],
+        },
+        Method {
+            name: "coordinate_rates",
+            outputs: vec![("qdot", o.qdot.clone())],
+            given: &[Q, U],
+        },
+        Method {
+            name: "rate_matrix",
+            outputs: vec![("w", o.rate_matrix.clone())],
+            given: &[Q],
+        },
+        Method {
+            name: "residual",
+            outputs: vec![("residual", o.residual.clone())],
+            given: &[Q],
+        },
+        Method {
+            name: "velocity_residual",
+            outputs: vec![("velocity", o.velocity_residual.clone())],
+            given: &[Q, U],
+        },
+        Method {
+            name: "constraints",
+            outputs: vec![
+                ("residual", o.residual.clone()),
+                ("jacobian", o.constraint_jacobian.clone()),
+            ],
+            given: &[Q],
+        },
+        Method {
+            name: "energy",
+            outputs: vec![("energy", o.energy.clone())],
+            given: &[Q, U],
+        },
+    ];
+    if let Some(r) = &o.constraint_response {
+        m.push(Method {
+            name: "constraint_response",
+            outputs: vec![("response", r.clone())],
+            given: &[Q],
+        });
+    }
+    m
+}
+
+/// What one method computes.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Whether each node is needed.
+    pub live: Vec<bool>,
+    /// Uses of each node by live nodes and outputs.
+    pub uses: Vec<u32>,
+    /// Floating-point operations, in all and per pass.
+    pub flops: u64,
+    pub by_pass: BTreeMap<Pass, u64>,
+    /// The inputs it reads.
+    pub reads: Vec<Field>,
+}
+
+/// A method reads an input it is not given: the outputs were meant to be
+/// free of it (a Jacobian of a map that should be linear), a bug.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("method `{method}` reads the {} vector it is not given", .field.name())]
+pub struct ReadsUngiven {
+    pub method: &'static str,
+    pub field: Field,
+}
+
+/// Liveness, use counts and operation counts of `method`.
+pub fn analyse(g: &Graph, method: &Method) -> Result<Analysis, ReadsUngiven> {
+    let n = g.len();
+    let mut live = vec![false; n];
+    let mut uses = vec![0u32; n];
+    for (_, m) in &method.outputs {
+        for &id in m.ids() {
+            live[id.index()] = true;
+            uses[id.index()] += 1;
+        }
+    }
+    let (mut flops, mut by_pass, mut reads) = (0, BTreeMap::new(), Vec::new());
+    for i in (0..n).rev() {
+        if !live[i] {
+            continue;
+        }
+        let id = Id::from_index(i);
+        let op = g.op(id);
+        for &a in op.operands() {
+            live[a.index()] = true;
+            uses[a.index()] += 1;
+        }
+        if let crate::ir::graph::Op::Input(f, _) = op
+            && !reads.contains(f)
+        {
+            reads.push(*f);
+        }
+        let f = op.flops();
+        flops += f;
+        *by_pass.entry(g.regions[g.region_of(id)].pass).or_insert(0) += f;
+    }
+    reads.sort();
+    if let Some(&field) = reads.iter().find(|f| !method.given.contains(f)) {
+        return Err(ReadsUngiven {
+            method: method.name,
+            field,
+        });
+    }
+    Ok(Analysis {
+        live,
+        uses,
+        flops,
+        by_pass,
+        reads,
+    })
+}

@@ -1,0 +1,271 @@
+//! The statements of one step: its live nodes in graph order as `let`
+//! bindings of scalar expressions. A node used once, with no name, is
+//! written into its user's expression instead (up to a size, for
+//! readability); named values keep their names and the first entry of each
+//! gets a comment citing its equation.
+
+use super::step::Step;
+use crate::ir::graph::{Bin, Func, Guard, Op, Test, Un};
+use crate::ir::{Graph, Id};
+use std::collections::{HashMap, HashSet};
+use std::fmt::Write;
+
+/// Operands inlined into one expression at most (beyond, a temporary).
+const INLINE_SIZE: u32 = 12;
+
+/// A float literal that reads back to exactly `x` (shortest round trip).
+pub fn literal(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// `__comment!("…");`: a statement the formatter turns into `// …`.
+pub fn comment(out: &mut String, text: &str) {
+    let _ = writeln!(out, "__comment!({text:?});");
+}
+
+/// The identifiers of one function: given names for its parameters and
+/// named values, `t1, t2, …` for the other bound nodes.
+pub struct Local<'a> {
+    pub name: &'a dyn Fn(Id) -> Option<String>,
+    used: HashSet<String>,
+    temps: usize,
+}
+
+impl<'a> Local<'a> {
+    pub fn new(name: &'a dyn Fn(Id) -> Option<String>) -> Self {
+        // `x` is a step function's parameter array.
+        Local {
+            name,
+            used: HashSet::from(["x".to_string()]),
+            temps: 0,
+        }
+    }
+
+    /// A unique identifier for node `id` in this function.
+    pub fn bind(&mut self, id: Id) -> String {
+        let base = match (self.name)(id) {
+            Some(n) => n,
+            None => loop {
+                self.temps += 1;
+                let t = format!("t{}", self.temps);
+                if !self.used.contains(&t) {
+                    break t;
+                }
+            },
+        };
+        let mut name = base.clone();
+        let mut k = 1;
+        while !self.used.insert(name.clone()) {
+            k += 1;
+            name = format!("{base}_{k}");
+        }
+        name
+    }
+}
+
+/// The text of a step's body and what it needs.
+pub struct Rendered {
+    /// `let` statements (parameters destructured from `x` first).
+    pub text: String,
+    /// The expressions of the outputs, in order.
+    pub outputs: Vec<String>,
+    /// Whether it can return an error (a guard or a fallible call).
+    pub fallible: bool,
+}
+
+struct Printer<'g> {
+    g: &'g Graph,
+    bound: HashMap<Id, String>,
+}
+
+impl Printer<'_> {
+    /// The expression of a node and its precedence (1 sums, 2 products,
+    /// 3 negation, 4 atoms).
+    fn expr(&self, id: Id) -> (String, u8) {
+        if let Some(n) = self.bound.get(&id) {
+            return (n.clone(), 4);
+        }
+        match self.g.op(id) {
+            Op::Const(b) | Op::Opaque(b) => {
+                let x = f64::from_bits(*b);
+                (literal(x), if x < 0.0 { 3 } else { 4 })
+            }
+            Op::Bin(op, [a, b]) => {
+                let (prec, sym) = match op {
+                    Bin::Add => (1, "+"),
+                    Bin::Sub => (1, "-"),
+                    Bin::Mul => (2, "*"),
+                    Bin::Div => (2, "/"),
+                };
+                // Floating-point sums and products are not associative:
+                // Rust groups a + b + c as (a + b) + c, so a right operand
+                // of equal precedence keeps its parentheses.
+                let left = self.operand(*a, prec);
+                let right = self.operand(*b, prec + 1);
+                (format!("{left} {sym} {right}"), prec)
+            }
+            Op::Un(Un::Neg, [a]) => (format!("-{}", self.operand(*a, 4)), 3),
+            Op::Un(Un::Sqrt, [a]) => (format!("spatial::sqrt({})", self.expr(*a).0), 4),
+            Op::Input(..) | Op::Call(..) | Op::Out(..) => unreachable!("inputs, calls and their outputs are bound"),
+        }
+    }
+
+    /// An operand, parenthesized when it binds looser than `min`.
+    fn operand(&self, id: Id, min: u8) -> String {
+        let (e, p) = self.expr(id);
+        if p < min { format!("({e})") } else { e }
+    }
+
+    fn array(&self, ids: &[Id], rows: usize, cols: usize) -> String {
+        let rows: Vec<String> = (0..rows)
+            .map(|i| {
+                let row: Vec<String> = (0..cols).map(|j| self.expr(ids[i * cols + j]).0).collect();
+                format!("[{}]", row.join(", "))
+            })
+            .collect();
+        format!("[{}]", rows.join(", "))
+    }
+
+    /// `let [[o00, …], …] = <helper>(…);` for a call node.
+    fn call(&self, out: &mut String, f: Func, args: &[Id], outs: &[Option<String>]) {
+        let pattern = |rows: usize, cols: usize| -> String {
+            let rows: Vec<String> = (0..rows)
+                .map(|i| {
+                    let row: Vec<&str> = (0..cols).map(|j| outs[i * cols + j].as_deref().unwrap_or("_")).collect();
+                    format!("[{}]", row.join(", "))
+                })
+                .collect();
+            format!("[{}]", rows.join(", "))
+        };
+        match f {
+            Func::SinCos | Func::Rodrigues => {
+                let name = if f == Func::SinCos { "sin_cos" } else { "rodrigues" };
+                let p: Vec<&str> = outs.iter().map(|o| o.as_deref().unwrap_or("_")).collect();
+                let _ = writeln!(out, "let [{}] = spatial::{name}({});", p.join(", "), self.expr(args[0]).0);
+            }
+            Func::Solve { n, m } => {
+                let (n, m) = (n as usize, m as usize);
+                let c = format!("linalg::solve({}, {})", self.array(&args[..n * n], n, n), self.array(&args[n * n..], n, m));
+                let _ = writeln!(out, "let {} = {};", pattern(n, m), fallible(&c, f));
+            }
+            Func::Inverse { n } => {
+                let n = n as usize;
+                let c = format!("linalg::inverse({})", self.array(args, n, n));
+                let _ = writeln!(out, "let {} = {};", pattern(n, n), fallible(&c, f));
+            }
+        }
+    }
+}
+
+/// `match <call> { Some(x) => x, None => return Err(..) }`.
+fn fallible(call: &str, f: Func) -> String {
+    let e = f.failure().expect("a helper that can fail");
+    format!("match {call} {{ Some(x) => x, None => return Err(SolverError::{e:?}) }}")
+}
+
+fn guard(out: &mut String, name: &str, guard: &Guard) {
+    let test = match guard.test {
+        Test::Above(a) => format!("{name}.is_nan() || {name} <= {}", literal(a)),
+        Test::NonZero => format!("{name}.is_nan() || {name} == 0.0"),
+    };
+    let _ = writeln!(out, "if {test} {{ return Err(SolverError::{:?}); }}", guard.failure);
+}
+
+/// Renders a step's statements; parameters come destructured from `x`
+/// when `destructure` (a step function), else they are already bound by
+/// the caller under `local`'s names.
+pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> Rendered {
+    let mut p = Printer {
+        g,
+        bound: HashMap::new(),
+    };
+    let mut out = String::new();
+    let params: Vec<String> = step.params.iter().map(|&x| local.bind(x)).collect();
+    for (x, n) in step.params.iter().zip(&params) {
+        p.bound.insert(*x, n.clone());
+    }
+    if destructure && !params.is_empty() {
+        let _ = writeln!(out, "let [{}] = x;", params.join(", "));
+    }
+    let in_step: HashSet<Id> = step.nodes.iter().copied().collect();
+    let outputs: HashSet<Id> = step.outputs.iter().copied().collect();
+    let mut uses: HashMap<Id, u32> = HashMap::new();
+    for &n in &step.nodes {
+        for &x in g.op(n).operands() {
+            *uses.entry(x).or_insert(0) += 1;
+        }
+    }
+    // Which nodes get a `let`.
+    let mut size: HashMap<Id, u32> = HashMap::new();
+    let mut binds: HashSet<Id> = HashSet::new();
+    for &n in &step.nodes {
+        let op = g.op(n);
+        let bind = match op {
+            Op::Call(..) => false,
+            Op::Out(..) | Op::Const(_) | Op::Opaque(_) => true,
+            _ => {
+                let s = 1 + op
+                    .operands()
+                    .iter()
+                    .filter(|x| in_step.contains(x) && !binds.contains(x))
+                    .map(|x| size.get(x).copied().unwrap_or(0))
+                    .sum::<u32>();
+                size.insert(n, s);
+                outputs.contains(&n)
+                    || uses.get(&n).copied().unwrap_or(0) > 1
+                    || (local.name)(n).is_some()
+                    || g.guards.contains_key(&n)
+                    || s > INLINE_SIZE
+            }
+        };
+        if bind {
+            binds.insert(n);
+        }
+    }
+    let mut fallible = false;
+    let mut commented = HashSet::new();
+    for &n in &step.nodes {
+        let op = g.op(n);
+        if let Some(nr) = g.name_of(n)
+            && commented.insert(nr.value)
+        {
+            let v = &g.values[nr.value as usize];
+            comment(&mut out, &format!("{}.{} ({})", v.owner, v.role, v.eq));
+        }
+        match op {
+            Op::Call(f, args) => {
+                let outs: Vec<Option<String>> = (0..f.outputs())
+                    .map(|k| {
+                        g.output_of(n, k)
+                            .filter(|o| binds.contains(o))
+                            .map(|o| {
+                                let name = local.bind(o);
+                                p.bound.insert(o, name.clone());
+                                name
+                            })
+                    })
+                    .collect();
+                p.call(&mut out, *f, args, &outs);
+                fallible |= f.failure().is_some();
+            }
+            Op::Out(..) => {}
+            _ if binds.contains(&n) => {
+                let e = p.expr(n).0;
+                let name = local.bind(n);
+                let _ = writeln!(out, "let {name} = {e};");
+                p.bound.insert(n, name.clone());
+                if let Some(gd) = g.guards.get(&n) {
+                    guard(&mut out, &name, gd);
+                    fallible = true;
+                }
+            }
+            _ => {}
+        }
+    }
+    let outputs = step.outputs.iter().map(|&o| p.expr(o).0).collect();
+    Rendered {
+        text: out,
+        outputs,
+        fallible,
+    }
+}

@@ -1,0 +1,234 @@
+//! Lowering (DESIGN §4, stage 3): each method's live nodes cut into steps
+//! ([`step`]: one per body of each pass), each step a function of the
+//! values it reads, shared by every step of the same form ([`body`] renders
+//! them), and the method a sequence of step calls between the inputs it
+//! destructures (no indexing, so no panic paths) and the results it builds
+//! from literal arrays.
+//!
+//! Why functions per step and not one straight-line method: the debug
+//! information of tens of thousands of nested `let`s overflows rustc's
+//! stack (and takes minutes), identical bodies share their code (flat
+//! instruction-cache cost along a uniform chain), and each function stays
+//! small enough to read against the paper.
+
+pub mod body;
+pub mod names;
+pub mod step;
+
+use crate::analyse::{Analysis, Method};
+use crate::ir::{Field, Graph, Id, Mat};
+pub use body::literal;
+use body::{Local, comment, render};
+pub use names::Names;
+use std::collections::HashMap;
+use std::fmt::Write;
+use step::{Step, steps};
+
+/// One generated step function and the steps it serves.
+struct Function {
+    name: String,
+    /// (method, region) of every step it serves.
+    instances: Vec<(&'static str, usize)>,
+    step: Step,
+    fallible: bool,
+}
+
+/// The lowered methods of a solver: step functions and method bodies.
+pub struct Lowered {
+    /// The step functions' text.
+    pub functions: String,
+    /// Per method (by name): its statements and its outputs' expressions.
+    pub methods: HashMap<&'static str, MethodBody>,
+    /// Step functions, and steps served by a function of another step.
+    pub function_count: usize,
+    pub shared_steps: usize,
+}
+
+/// A method's statements and its roots' expressions.
+pub struct MethodBody {
+    pub statements: String,
+    roots: HashMap<Id, String>,
+}
+
+impl MethodBody {
+    /// The expression of a root node (a name or a literal).
+    pub fn root(&self, id: Id) -> &str {
+        &self.roots[&id]
+    }
+
+    /// A fixed-size matrix value from its entries:
+    /// `SMatrix::from_array_storage(ArrayStorage([[column 0], …]))`, or for
+    /// a large matrix mostly zero, a zero array with its nonzero entries set.
+    pub fn matrix(&self, m: &Mat) -> String {
+        let (rows, cols) = m.shape();
+        let nonzero = m.ids().iter().filter(|&&x| x != Id::ZERO).count();
+        if rows * cols > 64 && nonzero * 4 < rows * cols {
+            let mut s = format!("{{ let mut a = [[0.0; {rows}]; {cols}];");
+            for j in 0..cols {
+                for i in 0..rows {
+                    let id = m.id(i, j);
+                    if id != Id::ZERO {
+                        let _ = write!(s, " a[{j}][{i}] = {};", self.root(id));
+                    }
+                }
+            }
+            s.push_str(" SMatrix::from_array_storage(ArrayStorage(a)) }");
+            return s;
+        }
+        let columns: Vec<String> = (0..cols)
+            .map(|j| {
+                let col: Vec<&str> = (0..rows).map(|i| self.root(m.id(i, j))).collect();
+                format!("[{}]", col.join(", "))
+            })
+            .collect();
+        format!("SMatrix::from_array_storage(ArrayStorage([{}]))", columns.join(", "))
+    }
+}
+
+/// Lowers every method.
+pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: &dyn Fn(&Method) -> Vec<(Field, &'static str, usize)>) -> Lowered {
+    // Steps of every method and their canonical forms.
+    let mut per_method: Vec<(&Method, &Analysis, Vec<(Step, usize)>)> = Vec::new();
+    let mut functions: Vec<Function> = Vec::new();
+    let mut by_key: HashMap<String, usize> = HashMap::new();
+    for (m, a) in methods {
+        let roots: Vec<Id> = m.outputs.iter().flat_map(|(_, x)| x.ids().iter().copied()).collect();
+        let mut list = Vec::new();
+        for s in steps(g, a, &roots) {
+            let k = s.key(g);
+            let f = *by_key.entry(k).or_insert_with(|| {
+                functions.push(Function {
+                    name: String::new(),
+                    instances: Vec::new(),
+                    step: s.clone(),
+                    fallible: false,
+                });
+                functions.len() - 1
+            });
+            functions[f].instances.push((m.name, s.region));
+            list.push((s, f));
+        }
+        per_method.push((m, a, list));
+    }
+    // Function names and texts.
+    let mut taken: HashMap<String, usize> = HashMap::new();
+    let mut text = String::new();
+    let mut shared_steps = 0;
+    for f in &mut functions {
+        let shared = f.instances.len() > 1;
+        shared_steps += f.instances.len() - 1;
+        let r = &g.regions[f.step.region];
+        let labels: Vec<&str> = f.instances.iter().map(|(_, r)| g.regions[*r].label.as_str()).collect();
+        let stem = if shared { common_stem(&labels) } else { r.label.clone() };
+        let base = names::sanitize(&format!("{}_{stem}", r.pass.name()));
+        let k = taken.entry(base.clone()).or_insert(0);
+        *k += 1;
+        f.name = if *k == 1 { base } else { format!("{base}_{k}") };
+        let full = |id: Id| names.get(id).map(str::to_string);
+        let role = |id: Id| names.role(id);
+        let name_of: &dyn Fn(Id) -> Option<String> = if shared { &role } else { &full };
+        let mut local = Local::new(name_of);
+        let body = render(g, &f.step, &mut local, true);
+        f.fallible = body.fallible;
+        let mut served: Vec<String> = Vec::new();
+        for (m, r) in &f.instances {
+            let label = &g.regions[*r].label;
+            let s = format!("`{label}` ({m})");
+            if !served.contains(&s) {
+                served.push(s);
+            }
+        }
+        let what = if shared { format!("bodies {}", served.join(", ")) } else { served.join(", ") };
+        let (ret, ok) = if f.fallible {
+            (format!("Result<[f64; {}], SolverError>", f.step.outputs.len()), format!("Ok([{}])", body.outputs.join(", ")))
+        } else {
+            (format!("[f64; {}]", f.step.outputs.len()), format!("[{}]", body.outputs.join(", ")))
+        };
+        let params = if f.step.params.is_empty() {
+            String::new()
+        } else {
+            format!("x: [f64; {}]", f.step.params.len())
+        };
+        let _ = writeln!(
+            text,
+            "/// {}: {}. For {what}.\nfn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
+            r.pass.name(),
+            r.doc,
+            f.name,
+            body.text
+        );
+    }
+    // Method bodies: the calls.
+    let mut bodies = HashMap::new();
+    for (m, a, list) in per_method {
+        let full = |id: Id| names.get(id).map(str::to_string);
+        let mut local = Local::new(&full);
+        let mut out = String::new();
+        let mut bound: HashMap<Id, String> = HashMap::new();
+        for (field, source, len) in sources(m) {
+            if !a.reads.contains(&field) {
+                continue;
+            }
+            let entries: Vec<String> = (0..len)
+                .map(|i| match g.input_node(field, i) {
+                    Some(id) if a.live[id.index()] => {
+                        let n = local.bind(id);
+                        bound.insert(id, n.clone());
+                        n
+                    }
+                    _ => "_".to_string(),
+                })
+                .collect();
+            let _ = writeln!(out, "let [[{}]] = {source}.data.0;", entries.join(", "));
+        }
+        for (s, f) in &list {
+            let fun = &functions[*f];
+            let r = &g.regions[s.region];
+            let what = if r.label.is_empty() { String::new() } else { format!(" `{}`", r.label) };
+            comment(&mut out, &format!("{}{what}", r.pass.name()));
+            let args: Vec<String> = s.params.iter().map(|p| bound[p].clone()).collect();
+            let outs: Vec<String> = s
+                .outputs
+                .iter()
+                .map(|o| {
+                    let n = local.bind(*o);
+                    bound.insert(*o, n.clone());
+                    n
+                })
+                .collect();
+            let call = if args.is_empty() {
+                format!("{}()", fun.name)
+            } else {
+                format!("{}([{}])", fun.name, args.join(", "))
+            };
+            let q = if fun.fallible { "?" } else { "" };
+            let _ = writeln!(out, "let [{}] = {call}{q};", outs.join(", "));
+        }
+        let roots: HashMap<Id, String> = m
+            .outputs
+            .iter()
+            .flat_map(|(_, x)| x.ids().iter().copied())
+            .map(|id| {
+                let e = bound.get(&id).cloned().unwrap_or_else(|| literal(g.any_constant(id).expect("a root computed by no step is a constant")));
+                (id, e)
+            })
+            .collect();
+        bodies.insert(m.name, MethodBody { statements: out, roots });
+    }
+    Lowered {
+        functions: text,
+        methods: bodies,
+        function_count: functions.len(),
+        shared_steps,
+    }
+}
+
+/// The common leading part of labels (`link1`, `link2` → `link`), or
+/// `shared` when they have none.
+fn common_stem(labels: &[&str]) -> String {
+    let first: Vec<char> = labels.first().map_or(Vec::new(), |l| l.chars().collect());
+    let n = labels.iter().fold(first.len(), |n, l| first.iter().zip(l.chars()).take(n).take_while(|(a, b)| **a == *b).count());
+    let stem: String = first[..n].iter().collect();
+    let stem = stem.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
+    if stem.is_empty() { "shared".to_string() } else { stem.to_string() }
+}

@@ -1,0 +1,105 @@
+//! Identifiers of nodes in generated code: inputs by their slot names
+//! (`q_shoulder_angle`), named values by owner, role and index
+//! (`link3_m_hat_01`), unique within the module.
+
+use crate::ir::graph::{NameRef, Op};
+use crate::ir::{Field, Graph, Id};
+use flexloop_model::SlotNames;
+use std::collections::HashSet;
+
+/// Identifiers the generated functions use for themselves.
+const RESERVED: &[&str] = &[
+    "state", "inputs", "q", "u", "a", "d", "x", "w", "finite", "residual", "jacobian", "response", "energy", "lambda",
+];
+
+/// A snake_case identifier from any text.
+pub fn sanitize(text: &str) -> String {
+    let mut s: String = text
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' })
+        .collect();
+    while s.contains("__") {
+        s = s.replace("__", "_");
+    }
+    let s = s.trim_matches('_').to_string();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("v_{s}")
+    } else {
+        s
+    }
+}
+
+/// The names of every named node and input: unique in the module, and
+/// without their owner (for functions shared by several bodies).
+pub struct Names {
+    names: Vec<Option<String>>,
+    roles: Vec<Option<String>>,
+}
+
+impl Names {
+    pub fn new(g: &Graph, slots: &SlotNames) -> Names {
+        let mut used: HashSet<String> = RESERVED.iter().map(|s| s.to_string()).collect();
+        let mut unique = |base: String| -> String {
+            let base = if flexloop_model::is_keyword(&base) { format!("{base}_v") } else { base };
+            let mut name = base.clone();
+            let mut k = 1;
+            while !used.insert(name.clone()) {
+                k += 1;
+                name = format!("{base}_{k}");
+            }
+            name
+        };
+        let mut names = vec![None; g.len()];
+        let mut roles = vec![None; g.len()];
+        for id in g.ids() {
+            let (base, role) = match g.op(id) {
+                Op::Input(field, i) => {
+                    let list = match field {
+                        Field::Q => &slots.coordinates,
+                        Field::U => &slots.speeds,
+                        Field::Inputs => &slots.inputs,
+                        Field::Prescribed => &slots.prescribed,
+                    };
+                    let slot = list.get(*i as usize).map_or_else(|| i.to_string(), |s| s.clone());
+                    let part = slot.split_once('.').map_or(slot.as_str(), |(_, p)| p);
+                    (
+                        Some(format!("{}_{}", field.name(), sanitize(&slot))),
+                        Some(format!("{}_{}", field.name(), sanitize(part))),
+                    )
+                }
+                _ => match g.name_of(id) {
+                    Some(r) => (Some(value_name(g, r, true)), Some(value_name(g, r, false))),
+                    None => (None, None),
+                },
+            };
+            names[id.index()] = base.map(&mut unique);
+            roles[id.index()] = role;
+        }
+        Names { names, roles }
+    }
+
+    /// The module-unique name of a node.
+    pub fn get(&self, id: Id) -> Option<&str> {
+        self.names[id.index()].as_deref()
+    }
+
+    /// The name of a node without its owner (`omega_0`, `q_qw`).
+    pub fn role(&self, id: Id) -> Option<String> {
+        self.roles[id.index()].clone()
+    }
+}
+
+/// `<owner>_<role>` (or `<role>`) plus the entry's index: none for
+/// scalars, `_i` for vectors, `_ij` (or `_i_j` beyond 10) for matrices.
+fn value_name(g: &Graph, r: NameRef, owner: bool) -> String {
+    let v = &g.values[r.value as usize];
+    let base = if owner { sanitize(&format!("{}_{}", v.owner, v.role)) } else { sanitize(&v.role) };
+    let (i, j) = (r.row as usize, r.col as usize);
+    match (v.rows, v.cols) {
+        (1, 1) => base,
+        (_, 1) => format!("{base}_{i}"),
+        (1, _) => format!("{base}_{j}"),
+        (rows, cols) if rows <= 10 && cols <= 10 => format!("{base}_{i}{j}"),
+        _ => format!("{base}_{i}_{j}"),
+    }
+}
