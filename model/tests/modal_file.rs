@@ -40,6 +40,9 @@ fn written_modal_data_reads_back_to_round_off() {
     ];
     let (mass, data) = (modes.mass_properties(), modes.modal_data());
     let text = to_toml("test beam", &mass, &data, &nodes);
+    // Loading cleans the round-off of modal data (`model::modal::clean`):
+    // the file reads back as the cleaned original.
+    let (data, nodes) = flexloop_model::modal::clean(data, nodes);
     let dir = std::env::temp_dir().join(format!("flexloop-modal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("boom.modal.toml"), &text).unwrap();

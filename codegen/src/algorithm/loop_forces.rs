@@ -115,5 +115,6 @@ pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Mat {
     let rvec = Mat::vstack(&r_rows.iter().collect::<Vec<_>>()).name("loops", "constraint_rhs", "Eq. 115");
     // 𝒜 = A_c M⁻¹ A_cᵀ in effect; prescribed motion makes it unsymmetric,
     // so a runtime LU with partial pivoting solves it.
-    linalg::solve(&amat, &rvec, SolverError::SingularConstraints).name("loops", "lambda", "Eq. 115")
+    // Held: U̇ is differentiated with respect to λ (M⁻¹A_cᵀ = ∂U̇/∂λ).
+    linalg::solve(&amat, &rvec, SolverError::SingularConstraints).held().name("loops", "lambda", "Eq. 115")
 }

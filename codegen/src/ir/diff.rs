@@ -73,6 +73,7 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                     num.into_iter().map(|(k, x)| (k, g.div(x, *b))).collect()
                 }
                 Op::Un(Un::Neg, [a]) => t(a).into_iter().map(|(k, x)| (k, g.neg(x))).collect(),
+                Op::Un(Un::Hold, [a]) => t(a),
                 Op::Un(Un::Sqrt, [a]) => {
                     // d√a = da / (2√a).
                     let two = g.number(2.0);

@@ -61,6 +61,7 @@ pub fn evaluate(g: &Graph, x: &Point) -> Values {
             }
             Op::Un(Un::Neg, [a]) => -v[a.index()],
             Op::Un(Un::Sqrt, [a]) => spatial::sqrt(v[a.index()]),
+            Op::Un(Un::Hold, [a]) => v[a.index()],
             Op::Call(f, args) => {
                 let a: Vec<f64> = args.iter().map(|a| v[a.index()]).collect();
                 let out = call(*f, &a).unwrap_or_else(|e| {

@@ -67,6 +67,9 @@ pub enum Bin {
 pub enum Un {
     Neg,
     Sqrt,
+    /// The operand itself, as a leaf no rule looks through: a value other
+    /// nodes are differentiated with respect to (λ).
+    Hold,
 }
 
 /// A runtime helper with several outputs (read by [`Op::Out`]).
@@ -146,6 +149,7 @@ impl Op {
     /// Floating-point operations of the node.
     pub fn flops(&self) -> u64 {
         match self {
+            Op::Un(Un::Hold, _) => 0,
             Op::Bin(..) | Op::Un(..) => 1,
             Op::Call(f, _) => f.flops(),
             _ => 0,
@@ -530,6 +534,14 @@ impl Graph {
             return self.number(flexloop_runtime::spatial::sqrt(x));
         }
         self.intern(Op::Un(Un::Sqrt, [a]))
+    }
+
+    /// `a` as a leaf of the rules (see [`Un::Hold`]); constants stay constants.
+    pub fn hold(&mut self, a: Id) -> Id {
+        if self.ops[a.index()].is_constant() {
+            return a;
+        }
+        self.intern(Op::Un(Un::Hold, [a]))
     }
 
     /// The outputs of a runtime helper; folded when every argument is a

@@ -274,6 +274,12 @@ impl Mat {
         self.map(|g, x| g.guard(x, test, failure))
     }
 
+    /// The entries as leaves no simplification rule looks through, so that
+    /// other values can be differentiated with respect to them.
+    pub fn held(&self) -> Mat {
+        self.map(|g, x| g.hold(x))
+    }
+
     pub fn sqrt(&self) -> Mat {
         self.map(|g, x| g.sqrt(x))
     }

@@ -106,6 +106,7 @@ impl Printer<'_> {
             }
             Op::Un(Un::Neg, [a]) => (format!("-{}", self.operand(*a, 4)), 3),
             Op::Un(Un::Sqrt, [a]) => (format!("spatial::sqrt({})", self.expr(*a).0), 4),
+            Op::Un(Un::Hold, [a]) => self.expr(*a),
             Op::Input(..) | Op::Call(..) | Op::Out(..) => unreachable!("inputs, calls and their outputs are bound"),
         }
     }
@@ -155,6 +156,11 @@ impl Printer<'_> {
             }
         }
     }
+}
+
+fn has_identifier(e: &str) -> bool {
+    e.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .any(|t| t.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
 }
 
 /// `match <call> { Some(x) => x, None => return Err(..) }`.
@@ -252,7 +258,9 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
             _ if binds.contains(&n) => {
                 let e = p.expr(n).0;
                 let name = local.bind(n);
-                let _ = writeln!(out, "let {name} = {e};");
+                // An expression of literals alone (ablation builds) needs its type.
+                let ty = if has_identifier(&e) { "" } else { ": f64" };
+                let _ = writeln!(out, "let {name}{ty} = {e};");
                 p.bound.insert(n, name.clone());
                 if let Some(gd) = g.guards.get(&n) {
                     guard(&mut out, &name, gd);

@@ -64,7 +64,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
     let response = get("constraint_response").map(|r| {
         format!(
             "fn constraint_response(&self, q: &SVector<f64, NQ>) -> Result<Option<SMatrix<f64, NU, NC>>, SolverError> {{\n\
-             if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok(Some({}))\n}}\n",
+             if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({}).map(Some)\n}}\n",
             r.code(),
             r.value("response")
         )
@@ -73,6 +73,9 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
     let _ = write!(
         out,
         "fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {{ m.iter().all(|v| v.is_finite()) }}\n\
+         /// The result, unless an entry overflowed.\n\
+         fn checked<const R: usize, const C: usize>(m: SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, SolverError> {{\n\
+         if finite(&m) {{ Ok(m) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {{\n\
          fn quaternions(&self) -> &[usize] {{ &QUATERNIONS }}\n\
          fn derivatives(&self, state: &State<NQ, NU>, inputs: &Inputs<NI, NP>) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError> {{\n\
@@ -82,18 +85,20 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {{ Ok(d) }} else {{ Err(SolverError::NonFiniteResult) }}\n\
          }}\n\
          fn rate_matrix(&self, q: &SVector<f64, NQ>) -> Result<SMatrix<f64, NQ, NU>, SolverError> {{\n\
-         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok({})\n}}\n\
+         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({})\n}}\n\
          fn coordinate_rates(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> Result<SVector<f64, NQ>, SolverError> {{\n\
-         if !finite(q) || !finite(u) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok({})\n}}\n\
+         if !finite(q) || !finite(u) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({})\n}}\n\
          fn constraints(&self, q: &SVector<f64, NQ>) -> Result<Constraints<NC, NU>, SolverError> {{\n\
-         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok(Constraints {{ residual: {}, jacobian: {} }})\n}}\n\
+         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}let c = Constraints {{ residual: {}, jacobian: {} }};\n\
+         if finite(&c.residual) && finite(&c.jacobian) {{ Ok(c) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          fn residual(&self, q: &SVector<f64, NQ>) -> Result<SVector<f64, NC>, SolverError> {{\n\
-         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok({})\n}}\n\
+         if !finite(q) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({})\n}}\n\
          fn velocity_residual(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> Result<SVector<f64, NC>, SolverError> {{\n\
-         if !finite(q) || !finite(u) {{ return Err(SolverError::NonFiniteState); }}\n{}Ok({})\n}}\n\
+         if !finite(q) || !finite(u) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({})\n}}\n\
          {}\
          fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {{\n\
-         if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}Ok({energy})\n}}\n\
+         if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}let e: f64 = {energy};\n\
+         if e.is_finite() {{ Ok(e) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          }}\n",
         d.code(),
         d.value("qdot"),

@@ -1,11 +1,10 @@
 //! The algorithm evaluated at generation time against the reference, at
 //! random states.
 
-use flexloop_codegen::algorithm::Point;
-use flexloop_codegen::eval::evaluate;
+use flexloop_codegen::eval::{Evaluator, Point};
 use flexloop_model::{JointKind, Model, Plan};
 use flexloop_reference::{Reference, State};
-use nalgebra::{DVector, UnitQuaternion};
+use nalgebra::{DMatrix, DVector, UnitQuaternion};
 
 struct Rng(u64);
 impl Rng {
@@ -56,7 +55,14 @@ fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
     p
 }
 
-fn rel(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    (a - b).norm() / b.norm().max(1e-12)
+}
+
+fn relv(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
     if a.is_empty() {
         return 0.0;
     }
@@ -73,6 +79,7 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
     let model = model.clone();
     let plan = Plan::new(&model);
     let reference = Reference::new(model.clone());
+    let evaluator = Evaluator::new(&model, &plan).unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut rng = Rng(seed);
     let mut worst = [0.0f64; 4];
     let (mut i, mut skipped) = (0, 0);
@@ -102,12 +109,12 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
                 p.prescribed.as_slice(),
             )
             .unwrap();
-        let got = evaluate(&model, &plan, &p).unwrap_or_else(|e| panic!("{name} state {i}: {e:?}"));
+        let got = evaluator.evaluate(&p).unwrap_or_else(|e| panic!("{name} state {i}: {e:?}"));
         let errs = [
-            rel(&got.qdot, &expect.qdot),
-            rel(&got.udot, &expect.udot),
-            rel(&got.lambda, &expect.lambda),
-            rel(&got.prescribed_loads, &expect.prescribed_loads),
+            relv(&got.qdot, &expect.qdot),
+            relv(&got.udot, &expect.udot),
+            relv(&got.lambda, &expect.lambda),
+            relv(&got.prescribed_loads, &expect.prescribed_loads),
         ];
         for (w, e) in worst.iter_mut().zip(errs) {
             *w = w.max(e);
@@ -138,10 +145,20 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
         );
         let (a, pr) = reference.constraints(&p.q).unwrap();
         assert!(
-            rel(&got.residual, &pr) < 1e-9 && rel(&got.velocity_residual, &(&a * &p.u)) < 1e-9,
+            relv(&got.residual, &pr) < 1e-9 && relv(&got.velocity_residual, &(&a * &p.u)) < 1e-9,
             "{}: closure",
             name
         );
+        // The matrices the generator gets by differentiating its graph:
+        // W, A_c and M⁻¹A_cᵀ (linear maps, so exact up to rounding).
+        let w = reference.rate_matrix(&p.q).unwrap();
+        assert!(rel(&got.rate_matrix, &w) < 1e-9, "{name}: W {:e}", rel(&got.rate_matrix, &w));
+        assert!(rel(&got.constraint_jacobian, &a) < 1e-9, "{name}: A_c {:e}", rel(&got.constraint_jacobian, &a));
+        if let Some(r) = &got.constraint_response {
+            let m = reference.mass_matrix(&p.q).unwrap();
+            let want = m.lu().solve(&a.transpose()).unwrap();
+            assert!(rel(r, &want) < 1e-9, "{name}: M⁻¹A_cᵀ {:e}", rel(r, &want));
+        }
     }
     eprintln!(
         "{}: worst qdot {:e} udot {:e} lambda {:e} loads {:e} ({skipped} near-singular states skipped)",
