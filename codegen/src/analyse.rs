@@ -14,6 +14,10 @@ pub struct Method {
     pub outputs: Vec<(&'static str, Mat)>,
     /// The input vectors the method is given.
     pub given: &'static [Field],
+    /// The passes the method runs: a node it needs that another pass made
+    /// (shared by hash-consing: M w of the energy first made by the bias
+    /// terms) is computed where the method first uses it.
+    pub passes: &'static [Pass],
 }
 
 /// The methods of a traced mechanism, in the order they are rendered.
@@ -29,26 +33,31 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 ("prescribed_loads", o.prescribed_loads.clone()),
             ],
             given: &[Q, U, Inputs, Prescribed],
+            passes: &[Pass::Kinematics, Pass::Articulated, Pass::LoopForces, Pass::Accelerations],
         },
         Method {
             name: "coordinate_rates",
             outputs: vec![("qdot", o.qdot.clone())],
             given: &[Q, U],
+            passes: &[Pass::Kinematics],
         },
         Method {
             name: "rate_matrix",
             outputs: vec![("w", o.rate_matrix.clone())],
             given: &[Q],
+            passes: &[Pass::Kinematics, Pass::RateMatrix],
         },
         Method {
             name: "residual",
             outputs: vec![("residual", o.residual.clone())],
             given: &[Q],
+            passes: &[Pass::Kinematics, Pass::Closure],
         },
         Method {
             name: "velocity_residual",
             outputs: vec![("velocity", o.velocity_residual.clone())],
             given: &[Q, U],
+            passes: &[Pass::Kinematics, Pass::Closure],
         },
         Method {
             name: "constraints",
@@ -57,11 +66,13 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 ("jacobian", o.constraint_jacobian.clone()),
             ],
             given: &[Q],
+            passes: &[Pass::Kinematics, Pass::Closure, Pass::ConstraintJacobian],
         },
         Method {
             name: "energy",
             outputs: vec![("energy", o.energy.clone())],
             given: &[Q, U],
+            passes: &[Pass::Kinematics, Pass::Energy],
         },
     ];
     if let Some(r) = &o.constraint_response {
@@ -69,6 +80,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             name: "constraint_response",
             outputs: vec![("response", r.clone())],
             given: &[Q],
+            passes: &[Pass::Kinematics, Pass::Articulated, Pass::ConstraintResponse],
         });
     }
     m

@@ -261,7 +261,13 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
         debug_assert!(!symmetric || m.is_symmetric(), "𝕄 of `{p}` is symmetric node for node");
         // Eliminate the modes (Eqs. 53–56, 66–74).
         let (m_hat, x_hat, g_hat, modal) = if n > 0 {
-            let schur = Schur::new(&m.block(6, 6, n, n), &m.block(0, 6, 6, n), &m.block(6, 0, n, 6), symmetric);
+            let schur = Schur::new(
+                &m.block(6, 6, n, n),
+                &m.block(0, 6, 6, n),
+                &m.block(6, 0, n, 6),
+                symmetric,
+                (p, "modal", "Eqs. 53–56"),
+            );
             let m_hat = schur.complement(&m.block(0, 0, 6, 6));
             let b2 = schur.prepare(&b.rows_at(6, n)).name(p, "modal_bias", "Eq. 56");
             let x_hat = schur.reduce(&b.rows_at(0, 6), &b2);
@@ -298,12 +304,12 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
                 .collect();
             zeta += rp * &Mat::from_ids(accel.len(), 1, accel);
         }
-        let zeta = zeta.name(p, "zeta", "Eqs. 42–48");
+        let zeta = zeta.name(p, "zeta_prescribed", "Eqs. 42–48");
         let joint = r_free.map(|rf| {
             let rft = rf.t();
             let mr = &m_hat * &rf;
             let nu = if symmetric { rft.congruence(&m_hat) } else { &rft * &mr };
-            let schur = Schur::new(&nu.name(p, "nu", "Eq. 57"), &mr, &(&rft * &m_hat), symmetric);
+            let schur = Schur::new(&nu.name(p, "nu", "Eq. 57"), &mr, &(&rft * &m_hat), symmetric, (p, "nu", "Eq. 57"));
             let x = schur.prepare(&(&rft * &x_hat - &tau)).name(p, "joint_bias", "Eq. 57");
             let g = g_hat
                 .iter()

@@ -9,11 +9,12 @@ use nalgebra::DMatrix;
 pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
     let model = ctx.model;
     let g = Mat::konst(&model.gravity);
-    let mut total = Mat::zeros(1, 1);
+    let mut parts = Vec::new();
     for (j, b) in model.bodies.iter().enumerate() {
         let k = kin.body(j);
         let p = b.name.as_str();
         region(Pass::Energy, p, "kinetic, elastic, spring and gravity energy");
+        let mut total = Mat::zeros(1, 1);
         let w = match &k.modal {
             Some(m) => Mat::vstack(&[&k.omega, &k.velocity, &m.sigma]),
             None => Mat::vstack(&[&k.omega, &k.velocity]),
@@ -36,15 +37,16 @@ pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
             let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.stiffness)));
             total += dt.t().congruence(&k) * 0.5;
         }
-    }
-    if !model.springs.is_empty() {
-        region(Pass::Energy, "springs", "point-spring energy");
+        parts.push(total.name(p, "energy", "energy"));
     }
     for s in &model.springs {
+        region(Pass::Energy, &s.name, "point-spring energy");
         let (a, b) = (kin.node(s.a), kin.node(s.b));
         let d = &b.position - &a.position;
         let x = d.dot(&d).sqrt() - Mat::scalar(s.rest_length);
-        total += &x * &x * Mat::scalar(0.5 * s.stiffness);
+        parts.push((&x * &x * Mat::scalar(0.5 * s.stiffness)).name(&s.name, "energy", "spring energy"));
     }
+    region(Pass::Energy, "total", "the sum");
+    let total = parts.iter().fold(Mat::zeros(1, 1), |acc, e| acc + e);
     total.name("mechanism", "energy", "energy")
 }

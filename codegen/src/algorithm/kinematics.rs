@@ -206,7 +206,11 @@ fn modal(ctx: &Ctx, j: BodyId, omega: &Mat) -> Modal {
     let q = Mat::input(Field::Q, slots.modal_coordinates.start, n);
     let sigma = Mat::input(Field::U, slots.modal_speeds.start, n);
     let x: Vec<Mat> = (0..3).map(|c| Mat::konst(&b.modal.phi_cross_phi[c].transpose())).collect();
-    let gq: Vec<Mat> = x.iter().map(|xc| xc * &q).collect();
+    let gq: Vec<Mat> = x
+        .iter()
+        .enumerate()
+        .map(|(c, xc)| (xc * &q).name(p, &format!("g{c}"), "Eq. 8"))
+        .collect();
     // q̇ = σ − E⁻¹ G_q ω (Eq. 7), G_q ω = Σ_c (X_cᵀ q) ω_c.
     let ei = Mat::konst(&e_inverse(ctx, j));
     let qdot = (&sigma - &ei * &gq_times(&gq, omega)).name(p, "qdot", "Eq. 7");
@@ -288,6 +292,10 @@ pub fn kinematics(ctx: &Ctx) -> Kinematics {
             qdot[slots.modal_coordinates.clone()].copy_from_slice(m.qdot.ids());
         }
         let omega_error = (h.rel.t() * &node_error).name(p, "omega_error", "Eq. 22");
+        let h = Hinge {
+            zeta: h.zeta.name(p, "zeta", "Eqs. 42–48"),
+            ..h
+        };
         kin.bodies[j] = Some(BodyKin {
             rotation,
             origin,

@@ -63,18 +63,18 @@ pub fn node_loads(ctx: &Ctx, kin: &Kinematics) -> Vec<NodeLoad> {
     }
     for s in &model.springs {
         let (a, b) = (kin.node(s.a), kin.node(s.b));
-        let d = &b.position - &a.position;
+        let d = (&b.position - &a.position).name(&s.name, "span", "spring");
         let len = d.dot(&d).sqrt().name(&s.name, "length", "spring");
         let inv = len.guarded(Test::Above(0.0), SolverError::DegenerateSpring).recip();
-        let e = &d * &inv;
-        let rate = e.dot(&(&b.velocity - &a.velocity));
+        let e = (&d * &inv).name(&s.name, "direction", "spring");
+        let rate = e.dot(&(&b.velocity - &a.velocity)).name(&s.name, "rate", "spring");
         // Tension k(ℓ − ℓ₀) + cℓ̇ pulls b towards a.
         let stretch = &len - &Mat::scalar(s.rest_length);
         let tension = (stretch * Mat::scalar(s.stiffness) + rate * Mat::scalar(s.damping)).name(&s.name, "tension", "spring");
         let pull = &e * &tension;
         for (end, sign) in [(s.b, -1.0), (s.a, 1.0)] {
             if let Some(body) = end.body {
-                let f = kin.body(body).rotation.t() * &pull;
+                let f = (kin.body(body).rotation.t() * &pull).name(&s.name, "force", "spring");
                 out.push(NodeLoad {
                     body,
                     node: end.node,

@@ -138,7 +138,7 @@ pub fn closure(ctx: &Ctx, kin: &Kinematics) -> Closure {
         }
     }
     Closure {
-        residual: Mat::from_ids(m, 1, residual),
-        velocity: Mat::from_ids(m, 1, velocity),
+        residual: Mat::from_ids(m, 1, residual).name("loops", "residual", "loop closure"),
+        velocity: Mat::from_ids(m, 1, velocity).name("loops", "velocity", "loop closure"),
     }
 }

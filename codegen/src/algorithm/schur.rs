@@ -25,15 +25,18 @@ pub struct Schur {
 impl Schur {
     /// Prepares the elimination of M₂₂; the solver fails with
     /// `SingularMassMatrix` when M₂₂ is not positive definite (or singular).
-    pub fn new(m22: &Mat, m12: &Mat, m21: &Mat, symmetric: bool) -> Schur {
+    /// Its factors are named `<owner>_<role>_…` (`eq` cites their equation).
+    pub fn new(m22: &Mat, m12: &Mat, m21: &Mat, symmetric: bool, (owner, role, eq): (&str, &str, &str)) -> Schur {
         let failure = SolverError::SingularMassMatrix;
         let kind = if symmetric {
-            let f = Ldl::new(m22, failure);
-            let y = f.forward(m21);
+            let mut f = Ldl::new(m22, failure);
+            f.l = f.l.name(owner, &format!("{role}_l"), eq);
+            f.d_inv = f.d_inv.name(owner, &format!("{role}_pivot_inv"), eq);
+            let y = f.forward(m21).name(owner, &format!("{role}_y"), eq);
             Kind::Symmetric { f, y }
         } else {
-            let k = linalg::inverse(m22, failure);
-            let t = m12 * &k;
+            let k = linalg::inverse(m22, failure).name(owner, &format!("{role}_inv"), eq);
+            let t = (m12 * &k).name(owner, &format!("{role}_t"), eq);
             Kind::General { k, t }
         };
         Schur { kind, m21: m21.clone() }

@@ -82,7 +82,11 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                 }
                 other => return Err(NotDifferentiable(id, format!("{other:?}"))),
             };
-            tangents[i] = Some(tangent.into_iter().filter(|(_, x)| *x != Id::ZERO).collect());
+            let tangent: Tangent = tangent.into_iter().filter(|(_, x)| *x != Id::ZERO).collect();
+            for &(k, x) in &tangent {
+                g.name_derivative(x, id, seeds.ids()[k as usize]);
+            }
+            tangents[i] = Some(tangent);
         }
         let cols = seeds.ids().len();
         let mut e = vec![Id::ZERO; outputs.ids().len() * cols];

@@ -240,12 +240,16 @@ pub struct Value {
     pub cols: usize,
 }
 
-/// Where a node's name comes from: entry (i, j) of a named value.
+/// Where a node's name comes from: entry (i, j) of a named value, or its
+/// negation (x of an entry −x, which the rules hand to its users), or its
+/// derivative with respect to a node (`wrt`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NameRef {
     pub value: u32,
     pub row: u16,
     pub col: u16,
+    pub negated: bool,
+    pub wrt: Option<Id>,
 }
 
 /// The graph: nodes in creation order (a topological order), their
@@ -581,17 +585,47 @@ impl Graph {
     }
 
     /// Names entry (row, col) of a value, unless the node is named already
-    /// or is a constant or an input (which the renderer names).
+    /// or is a constant or an input (which the renderer names). An entry −x
+    /// names x too (as its negation): users of −x read x.
     pub fn set_name(&mut self, id: Id, value: u32, row: usize, col: usize) {
-        let op = &self.ops[id.index()];
-        if op.is_constant() || matches!(op, Op::Input(..)) || self.name_of[id.index()].is_some() {
-            return;
+        let name = |g: &mut Graph, id: Id, negated: bool| {
+            let op = &g.ops[id.index()];
+            if op.is_constant() || matches!(op, Op::Input(..)) || g.name_of[id.index()].is_some() {
+                return;
+            }
+            g.name_of[id.index()] = Some(NameRef {
+                value,
+                row: row as u16,
+                col: col as u16,
+                negated,
+                wrt: None,
+            });
+        };
+        name(self, id, false);
+        if let Some(x) = self.negated(id) {
+            name(self, x, true);
         }
-        self.name_of[id.index()] = Some(NameRef {
-            value,
-            row: row as u16,
-            col: col as u16,
-        });
+    }
+
+    /// Names `d` as the derivative of named node `of` with respect to `wrt`
+    /// (and x of d = −x as its negation), unless named already, a constant
+    /// or an input.
+    pub fn name_derivative(&mut self, d: Id, of: Id, wrt: Id) {
+        let Some(r) = self.name_of[of.index()].filter(|r| r.wrt.is_none()) else {
+            return;
+        };
+        for (id, negated) in [(Some(d), r.negated), (self.negated(d), !r.negated)] {
+            let Some(id) = id else { continue };
+            let op = &self.ops[id.index()];
+            if op.is_constant() || matches!(op, Op::Input(..)) || self.name_of[id.index()].is_some() {
+                continue;
+            }
+            self.name_of[id.index()] = Some(NameRef {
+                wrt: Some(wrt),
+                negated,
+                ..r
+            });
+        }
     }
 
     pub fn add_value(&mut self, value: Value) -> u32 {

@@ -24,18 +24,22 @@ pub fn comment(out: &mut String, text: &str) {
 }
 
 /// The identifiers of one function: given names for its parameters and
-/// named values, `t1, t2, …` for the other bound nodes.
+/// named values, `t1, t2, …` for the other bound nodes. A value passed to
+/// or from another step that the algorithm did not name is named after a
+/// value it is a term of (`export`).
 pub struct Local<'a> {
     pub name: &'a dyn Fn(Id) -> Option<String>,
+    export: &'a dyn Fn(Id) -> Option<String>,
     used: HashSet<String>,
     temps: usize,
 }
 
 impl<'a> Local<'a> {
-    pub fn new(name: &'a dyn Fn(Id) -> Option<String>) -> Self {
+    pub fn new(name: &'a dyn Fn(Id) -> Option<String>, export: &'a dyn Fn(Id) -> Option<String>) -> Self {
         // `x` is a step function's parameter array.
         Local {
             name,
+            export,
             used: HashSet::from(["x".to_string()]),
             temps: 0,
         }
@@ -43,7 +47,18 @@ impl<'a> Local<'a> {
 
     /// A unique identifier for node `id` in this function.
     pub fn bind(&mut self, id: Id) -> String {
-        let base = match (self.name)(id) {
+        let given = (self.name)(id);
+        self.unique(given)
+    }
+
+    /// A unique identifier for a node passed between steps.
+    pub fn bind_export(&mut self, id: Id) -> String {
+        let given = (self.name)(id).or_else(|| (self.export)(id));
+        self.unique(given)
+    }
+
+    fn unique(&mut self, given: Option<String>) -> String {
+        let base = match given {
             Some(n) => n,
             None => loop {
                 self.temps += 1;
@@ -186,7 +201,7 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
         bound: HashMap::new(),
     };
     let mut out = String::new();
-    let params: Vec<String> = step.params.iter().map(|&x| local.bind(x)).collect();
+    let params: Vec<String> = step.params.iter().map(|&x| local.bind_export(x)).collect();
     for (x, n) in step.params.iter().zip(&params) {
         p.bound.insert(*x, n.clone());
     }
@@ -257,7 +272,7 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
             Op::Out(..) => {}
             _ if binds.contains(&n) => {
                 let e = p.expr(n).0;
-                let name = local.bind(n);
+                let name = if outputs.contains(&n) { local.bind_export(n) } else { local.bind(n) };
                 // An expression of literals alone (ablation builds) needs its type.
                 let ty = if has_identifier(&e) { "" } else { ": f64" };
                 let _ = writeln!(out, "let {name}{ty} = {e};");

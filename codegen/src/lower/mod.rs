@@ -42,6 +42,9 @@ pub struct Lowered {
     /// Step functions, and steps served by a function of another step.
     pub function_count: usize,
     pub shared_steps: usize,
+    /// Values passed between steps that no algorithm step named (they get
+    /// `t1, t2, …`); none is the goal.
+    pub unnamed_exports: usize,
 }
 
 /// A method's statements and its roots' expressions.
@@ -94,7 +97,7 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
     for (m, a) in methods {
         let roots: Vec<Id> = m.outputs.iter().flat_map(|(_, x)| x.ids().iter().copied()).collect();
         let mut list = Vec::new();
-        for s in steps(g, a, &roots) {
+        for s in steps(g, a, &roots, m.passes) {
             let k = s.key(g);
             let f = *by_key.entry(k).or_insert_with(|| {
                 functions.push(Function {
@@ -126,8 +129,11 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         f.name = if *k == 1 { base } else { format!("{base}_{k}") };
         let full = |id: Id| names.get(id).map(str::to_string);
         let role = |id: Id| names.role(id);
-        let name_of: &dyn Fn(Id) -> Option<String> = if shared { &role } else { &full };
-        let mut local = Local::new(name_of);
+        let full_term = |id: Id| names.term(id);
+        let role_term = |id: Id| names.role_term(id);
+        let (name_of, term_of): (&dyn Fn(Id) -> Option<String>, &dyn Fn(Id) -> Option<String>) =
+            if shared { (&role, &role_term) } else { (&full, &full_term) };
+        let mut local = Local::new(name_of, term_of);
         let body = render(g, &f.step, &mut local, true);
         f.fallible = body.fallible;
         let mut served: Vec<String> = Vec::new();
@@ -160,9 +166,11 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
     }
     // Method bodies: the calls.
     let mut bodies = HashMap::new();
+    let mut unnamed_exports = 0;
     for (m, a, list) in per_method {
         let full = |id: Id| names.get(id).map(str::to_string);
-        let mut local = Local::new(&full);
+        let term = |id: Id| names.term(id);
+        let mut local = Local::new(&full, &term);
         let mut out = String::new();
         let mut bound: HashMap<Id, String> = HashMap::new();
         for (field, source, len) in sources(m) {
@@ -191,7 +199,8 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
                 .outputs
                 .iter()
                 .map(|o| {
-                    let n = local.bind(*o);
+                    unnamed_exports += usize::from(names.get(*o).is_none() && names.term(*o).is_none());
+                    let n = local.bind_export(*o);
                     bound.insert(*o, n.clone());
                     n
                 })
@@ -220,6 +229,7 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         methods: bodies,
         function_count: functions.len(),
         shared_steps,
+        unnamed_exports,
     }
 }
 

@@ -34,6 +34,8 @@ pub fn sanitize(text: &str) -> String {
 pub struct Names {
     names: Vec<Option<String>>,
     roles: Vec<Option<String>>,
+    /// A named node each unnamed one is a term of (its last named user).
+    term_of: Vec<Option<Id>>,
 }
 
 impl Names {
@@ -68,14 +70,48 @@ impl Names {
                     )
                 }
                 _ => match g.name_of(id) {
-                    Some(r) => (Some(value_name(g, r, true)), Some(value_name(g, r, false))),
+                    Some(r) => {
+                        let (full, role) = (value_name(g, r, true), value_name(g, r, false));
+                        // A derivative: ∂x/∂(seed), the seed an input or a named value.
+                        let wrt = r.wrt.and_then(|w| match g.op(w) {
+                            Op::Input(f, i) => Some(format!("{}{i}", f.name())),
+                            _ => g.name_of(w).map(|s| value_name(g, s, false)),
+                        });
+                        match wrt {
+                            Some(w) => (Some(format!("{full}_d_{w}")), Some(format!("{role}_d_{w}"))),
+                            None => (Some(full), Some(role)),
+                        }
+                    }
                     None => (None, None),
                 },
             };
             names[id.index()] = base.map(&mut unique);
             roles[id.index()] = role;
         }
-        Names { names, roles }
+        // Users have larger ids: from the last node back, each unnamed
+        // operand takes its (latest) user's name, or what that user took.
+        let mut term_of: Vec<Option<Id>> = vec![None; g.len()];
+        for id in g.ids().collect::<Vec<_>>().into_iter().rev() {
+            let user = if names[id.index()].is_some() { Some(id) } else { term_of[id.index()] };
+            for &x in g.op(id).operands() {
+                if names[x.index()].is_none() && term_of[x.index()].is_none() {
+                    term_of[x.index()] = user;
+                }
+            }
+        }
+        Names { names, roles, term_of }
+    }
+
+    /// `<name>_term` of the named value an unnamed node is a term of.
+    pub fn term(&self, id: Id) -> Option<String> {
+        let user = self.term_of[id.index()]?;
+        Some(format!("{}_term", self.get(user)?))
+    }
+
+    /// [`Self::term`] without the owner.
+    pub fn role_term(&self, id: Id) -> Option<String> {
+        let user = self.term_of[id.index()]?;
+        Some(format!("{}_term", self.role(user)?))
     }
 
     /// The module-unique name of a node.
@@ -95,11 +131,12 @@ fn value_name(g: &Graph, r: NameRef, owner: bool) -> String {
     let v = &g.values[r.value as usize];
     let base = if owner { sanitize(&format!("{}_{}", v.owner, v.role)) } else { sanitize(&v.role) };
     let (i, j) = (r.row as usize, r.col as usize);
-    match (v.rows, v.cols) {
+    let name = match (v.rows, v.cols) {
         (1, 1) => base,
         (_, 1) => format!("{base}_{i}"),
         (1, _) => format!("{base}_{j}"),
         (rows, cols) if rows <= 10 && cols <= 10 => format!("{base}_{i}{j}"),
         _ => format!("{base}_{i}_{j}"),
-    }
+    };
+    if r.negated { format!("{name}_neg") } else { name }
 }

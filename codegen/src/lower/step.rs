@@ -6,7 +6,7 @@
 
 use crate::analyse::Analysis;
 use crate::ir::graph::Op;
-use crate::ir::{Graph, Id};
+use crate::ir::{Graph, Id, Pass};
 use std::collections::HashMap;
 use std::fmt::Write;
 
@@ -27,8 +27,29 @@ fn external(g: &Graph, id: Id) -> bool {
     matches!(g.op(id), Op::Input(..))
 }
 
-/// The steps of a method, in graph order.
-pub fn steps(g: &Graph, a: &Analysis, roots: &[Id]) -> Vec<Step> {
+/// The region each live node is computed in by a method running `passes`:
+/// its own, or, when another pass made it, its earliest user's.
+fn homes(g: &Graph, a: &Analysis, passes: &[Pass]) -> Vec<usize> {
+    let mut home: Vec<usize> = (0..g.len()).map(|i| g.region_of(Id::from_index(i))).collect();
+    let mut first_user = vec![usize::MAX; g.len()];
+    for i in (0..g.len()).rev() {
+        if !a.live[i] {
+            continue;
+        }
+        let id = Id::from_index(i);
+        if !passes.contains(&g.regions[home[i]].pass) && first_user[i] != usize::MAX {
+            home[i] = first_user[i];
+        }
+        for &x in g.op(id).operands() {
+            first_user[x.index()] = first_user[x.index()].min(home[i]);
+        }
+    }
+    home
+}
+
+/// The steps of a method, in order of their regions.
+pub fn steps(g: &Graph, a: &Analysis, roots: &[Id], passes: &[Pass]) -> Vec<Step> {
+    let home = homes(g, a, passes);
     let mut by_region: HashMap<usize, usize> = HashMap::new();
     let mut steps: Vec<Step> = Vec::new();
     let mut is_output = vec![false; g.len()];
@@ -40,7 +61,7 @@ pub fn steps(g: &Graph, a: &Analysis, roots: &[Id]) -> Vec<Step> {
         if op.is_constant() || external(g, id) {
             continue;
         }
-        let region = g.region_of(id);
+        let region = home[id.index()];
         let s = *by_region.entry(region).or_insert_with(|| {
             steps.push(Step {
                 region,
@@ -56,7 +77,7 @@ pub fn steps(g: &Graph, a: &Analysis, roots: &[Id]) -> Vec<Step> {
             if xop.is_constant() {
                 continue;
             }
-            if external(g, x) || g.region_of(x) != region {
+            if external(g, x) || home[x.index()] != region {
                 if !external(g, x) {
                     is_output[x.index()] = true;
                 }
@@ -69,6 +90,7 @@ pub fn steps(g: &Graph, a: &Analysis, roots: &[Id]) -> Vec<Step> {
     for s in &mut steps {
         s.outputs = s.nodes.iter().copied().filter(|n| is_output[n.index()]).collect();
     }
+    steps.sort_by_key(|s| s.region);
     steps
 }
 

@@ -61,6 +61,11 @@ pub struct Generated {
     /// The module's `DIGEST`: a hash of its source, by which a program can
     /// tell whether a compiled solver is the one a mechanism file generates.
     pub digest: u64,
+    /// Step functions, steps sharing another's function, and values passed
+    /// between steps without a name from the algorithm.
+    pub functions: usize,
+    pub shared_steps: usize,
+    pub unnamed_exports: usize,
 }
 
 /// Why a solver could not be generated.
@@ -144,13 +149,20 @@ fn report(model: &Model, an: &Analysed) -> Report {
 pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateError> {
     let an = analysed(model, options)?;
     let report = report(model, &an);
-    let text = module(model, &an, &report);
+    let (text, lowered) = module(model, &an, &report);
     let body = format::pretty(&text).map_err(|message| GenerateError::Internal {
         mechanism: model.name.clone(),
         message: format!("the generated code does not parse ({message})"),
     })?;
     let (source, digest) = format::stamp(format!("{}{body}", format::header(model, &report, options)));
-    Ok(Generated { source, report, digest })
+    Ok(Generated {
+        source,
+        report,
+        digest,
+        functions: lowered.function_count,
+        shared_steps: lowered.shared_steps,
+        unnamed_exports: lowered.unnamed_exports,
+    })
 }
 
 /// The solver source of a model with default options, or the error's
@@ -179,7 +191,7 @@ fn vector_literal(v: &nalgebra::DVector<f64>) -> String {
     format!("SMatrix::from_array_storage(ArrayStorage([[{}]]))", cells.join(", "))
 }
 
-fn module(model: &Model, an: &Analysed, report: &Report) -> String {
+fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lower::Lowered) {
     let l = &an.plan.layout;
     let g = &an.traced.graph;
     let slots = SlotNames::new(model, &an.plan);
@@ -265,5 +277,5 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> String {
     solver::solver_impl(&mut out, &lowered, &methods);
     out.push_str(&lowered.functions);
     out.push_str("}\n");
-    out
+    (out, lowered)
 }
