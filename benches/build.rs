@@ -1,6 +1,7 @@
 //! Solvers the benches compare beyond the bundled ones (which come from
 //! `flexloop-generated`): the test mechanisms with every joint kind and a
-//! flexible Hooke loop, and the dense ablation of each, generated into
+//! flexible Hooke loop, the dense ablation of each, and the peer
+//! benchmark's rigid spherical chains (`benches/peers`), generated into
 //! OUT_DIR.
 
 use std::path::Path;
@@ -21,8 +22,45 @@ const BUNDLED: [&str; 12] = [
 ];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
 
+/// Links of the peer benchmark's chains.
+const CHAINS: [usize; 4] = [8, 16, 32, 64];
+
+/// The chain Pinocchio is timed on (`benches/peers/pinocchio_chain.cpp`):
+/// `n` links on spherical joints, each of mass 1 and length 1 along x,
+/// centre of mass (0.5, 0, 0), inertia about it diag(0.01, 1/12, 1/12).
+fn chain(n: usize) -> String {
+    let mut s = format!(
+        "name = \"chain_{n}\"\ndescription = \"Rigid chain of {n} spherical links (peer benchmark).\"\n\
+         gravity = [0.0, 0.0, -9.81]\n"
+    );
+    for i in 0..n {
+        s += &format!(
+            "\n[[body]]\nname = \"link{i}\"\nmass = 1.0\ncenter_of_mass = [0.5, 0.0, 0.0]\n\
+             principal_inertia = [0.01, {0:?}, {0:?}]\n",
+            1.0 / 12.0
+        );
+        if i + 1 < n {
+            s += "nodes = { tip = [1.0, 0.0, 0.0] }\n";
+        }
+    }
+    for i in 0..n {
+        let parent = if i == 0 { "ground".to_string() } else { format!("link{}.tip", i - 1) };
+        s += &format!("\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n");
+    }
+    s
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    for n in CHAINS {
+        let file = out.join(format!("chain_{n}.toml"));
+        let text = chain(n);
+        if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
+            std::fs::write(&file, text).expect("OUT_DIR is writable");
+        }
+        flexloop_codegen::mechanism(&file).build();
+    }
     let files = BUNDLED
         .iter()
         .map(|m| (m, root.join(format!("mechanisms/{m}.toml"))))

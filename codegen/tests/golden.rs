@@ -1,9 +1,10 @@
-//! The generated source of a small mechanism is committed
-//! (`tests/golden/double_pendulum.rs`): any change to the generator's
-//! output shows up here, to be reviewed and refreshed on purpose with
-//! `FLEXLOOP_BLESS=1 cargo test -p flexloop-codegen --test golden`.
-//! (That it compiles and matches the reference is tested in the
-//! `flexloop-generated` crate, which builds the same mechanism.)
+//! The generated sources of four small mechanisms are committed
+//! (`tests/golden/*.rs`): a rigid chain of revolute joints, a planar loop,
+//! a flexible body and a spherical-joint loop, so any change to the
+//! generator's output shows up here, to be reviewed and refreshed on
+//! purpose with `FLEXLOOP_BLESS=1 cargo test -p flexloop-codegen --test golden`.
+//! (That they compile and match the reference is tested in the
+//! `flexloop-generated` crate, which builds the same mechanisms.)
 
 use flexloop_codegen::generate_source;
 use std::path::Path;
@@ -12,30 +13,40 @@ fn root() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+const GOLDEN: [&str; 4] = [
+    "mechanisms/double_pendulum.toml",
+    "mechanisms/four_bar.toml",
+    "mechanisms/flexible_arm.toml",
+    "reference/tests/data/loop_spherical.toml",
+];
+
 #[test]
-fn the_generated_source_matches_the_committed_golden_file() {
-    let model = flexloop_model::load(root().join("mechanisms/double_pendulum.toml")).unwrap();
-    let source = generate_source(&model);
-    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/double_pendulum.rs");
-    if std::env::var_os("FLEXLOOP_BLESS").is_some() {
-        std::fs::write(&golden, &source).unwrap();
-        return;
-    }
-    let committed = std::fs::read_to_string(&golden).unwrap_or_default();
-    if committed != source {
-        let line = committed
-            .lines()
-            .zip(source.lines())
-            .position(|(a, b)| a != b)
-            .map_or(committed.lines().count().min(source.lines().count()), |i| i);
-        panic!(
-            "the generated source differs from {} from line {} on:\n  committed: {:?}\n  generated: {:?}\n\
-             review the change, then refresh with: FLEXLOOP_BLESS=1 cargo test -p flexloop-codegen --test golden",
-            golden.display(),
-            line + 1,
-            committed.lines().nth(line).unwrap_or("<end of file>"),
-            source.lines().nth(line).unwrap_or("<end of file>"),
-        );
+fn the_generated_sources_match_the_committed_golden_files() {
+    let bless = std::env::var_os("FLEXLOOP_BLESS").is_some();
+    for file in GOLDEN {
+        let model = flexloop_model::load(root().join(file)).unwrap();
+        let source = generate_source(&model);
+        let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{}.rs", model.name));
+        if bless {
+            std::fs::write(&golden, &source).unwrap();
+            continue;
+        }
+        let committed = std::fs::read_to_string(&golden).unwrap_or_default();
+        if committed != source {
+            let line = committed
+                .lines()
+                .zip(source.lines())
+                .position(|(a, b)| a != b)
+                .map_or(committed.lines().count().min(source.lines().count()), |i| i);
+            panic!(
+                "the generated source differs from {} from line {} on:\n  committed: {:?}\n  generated: {:?}\n\
+                 review the change, then refresh with: FLEXLOOP_BLESS=1 cargo test -p flexloop-codegen --test golden",
+                golden.display(),
+                line + 1,
+                committed.lines().nth(line).unwrap_or("<end of file>"),
+                source.lines().nth(line).unwrap_or("<end of file>"),
+            );
+        }
     }
 }
 

@@ -6,10 +6,15 @@
 //! from literal arrays.
 //!
 //! Why functions per step and not one straight-line method: the debug
-//! information of tens of thousands of nested `let`s overflows rustc's
-//! stack (and takes minutes), identical bodies share their code (flat
-//! instruction-cache cost along a uniform chain), and each function stays
-//! small enough to read against the paper.
+//! information of tens of thousands of nested `let`s in one scope
+//! overflows rustc's stack (and takes minutes); each function stays small
+//! enough to read against the paper, and identical bodies share theirs.
+//! Every step function is `#[inline(always)]`: measured on the peer
+//! benchmark's chains (`benches/peers`), calls that marshal each step's
+//! ~130 inputs and outputs through memory cost twice the arithmetic
+//! (985 ns against 463 ns a `derivatives` call at 8 links, 9.9 µs against
+//! 5.9 µs at 64), more than the instruction-cache pressure of the inlined
+//! code (58 ns per link at 8 links, 92 at 32 and 64).
 
 pub mod body;
 pub mod names;
@@ -157,9 +162,10 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         };
         let _ = writeln!(
             text,
-            "/// {}: {}. For {what}.\nfn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
+            "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
             r.pass.name(),
             r.doc,
+            "#[inline(always)]\n",
             f.name,
             body.text
         );

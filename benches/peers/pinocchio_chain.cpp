@@ -1,0 +1,113 @@
+// Pinocchio on the peer-benchmark chain (benches/peers/README.md): N rigid
+// links on spherical joints, each of mass 1 and length 1 along x, centre
+// of mass (0.5, 0, 0), inertia about it diag(0.01, 1/12, 1/12), gravity
+// -9.81 z. The same chain as flexloop's `chain_N` mechanisms.
+//
+// Usage: pinocchio_chain ROUNDS STATES_FILE
+// For each N in {8, 16, 32, 64} prints one line
+//   N aba_local_ns aba_world_ns dense_ns
+// (medians over ROUNDS rounds of the time per call), and writes to
+// STATES_FILE, per N, one random state in flexloop's layout and the
+// accelerations Pinocchio gives there: lines "N", "q …" (quaternions
+// [w, x, y, z] per joint), "u …" (each link's absolute angular velocity in
+// its own axes, data.v[i].angular), "udot …" (data.a[i].angular after
+// forwardKinematics(q, v, aba(q, v, 0))).
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace pinocchio;
+
+static Model chain(int n) {
+  Model m;
+  m.gravity.linear(Eigen::Vector3d(0, 0, -9.81));
+  JointIndex parent = 0;
+  for (int i = 0; i < n; ++i) {
+    SE3 placement = SE3::Identity();
+    if (i > 0) placement.translation() = Eigen::Vector3d(1, 0, 0);
+    JointIndex j = m.addJoint(parent, JointModelSpherical(), placement, "j" + std::to_string(i));
+    Eigen::Matrix3d inertia = Eigen::Vector3d(0.01, 1.0 / 12.0, 1.0 / 12.0).asDiagonal();
+    m.appendBodyToJoint(j, Inertia(1.0, Eigen::Vector3d(0.5, 0, 0), inertia), SE3::Identity());
+    parent = j;
+  }
+  return m;
+}
+
+// Median nanoseconds per call of f over `rounds` rounds of batches long
+// enough to take ~2 ms each.
+template <typename F> static double median_ns(int rounds, F f) {
+  using clock = std::chrono::steady_clock;
+  int batch = 1;
+  for (;;) {
+    auto t0 = clock::now();
+    for (int k = 0; k < batch; ++k) f();
+    double dt = std::chrono::duration<double>(clock::now() - t0).count();
+    if (dt > 2e-3) break;
+    batch *= 2;
+  }
+  std::vector<double> t;
+  for (int r = 0; r < rounds; ++r) {
+    auto t0 = clock::now();
+    for (int k = 0; k < batch; ++k) f();
+    t.push_back(std::chrono::duration<double>(clock::now() - t0).count() * 1e9 / batch);
+  }
+  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+  return t[t.size() / 2];
+}
+
+int main(int argc, char **argv) {
+  int rounds = argc > 1 ? std::atoi(argv[1]) : 31;
+  FILE *states = std::fopen(argc > 2 ? argv[2] : "pinocchio_states.txt", "w");
+  std::srand(7);
+  for (int n : {8, 16, 32, 64}) {
+    Model model = chain(n);
+    Data data(model);
+    Eigen::VectorXd q = randomConfiguration(model, -Eigen::VectorXd::Ones(model.nq), Eigen::VectorXd::Ones(model.nq));
+    Eigen::VectorXd v = Eigen::VectorXd::Random(model.nv);
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.nv);
+    volatile double sink = 0;
+    double local = median_ns(rounds, [&] {
+      aba(model, data, q, v, tau, Convention::LOCAL);
+      sink = sink + data.ddq[0];
+    });
+    double world = median_ns(rounds, [&] {
+      aba(model, data, q, v, tau, Convention::WORLD);
+      sink = sink + data.ddq[0];
+    });
+    // The standard dense route: M by CRBA, bias by RNEA, a Cholesky solve.
+    Eigen::VectorXd ddq(model.nv);
+    double dense = median_ns(rounds, [&] {
+      crba(model, data, q, Convention::WORLD);
+      data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+      nonLinearEffects(model, data, q, v);
+      ddq = data.M.llt().solve(tau - data.nle);
+      sink = sink + ddq[0];
+    });
+    std::printf("%d %.3f %.3f %.3f\n", n, local, world, dense);
+    // The accuracy state, in flexloop's layout.
+    Eigen::VectorXd a = aba(model, data, q, v, tau);
+    forwardKinematics(model, data, q, v, a);
+    std::fprintf(states, "%d\nq", n);
+    for (int i = 0; i < n; ++i)
+      std::fprintf(states, " %.17g %.17g %.17g %.17g", q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]);
+    std::fprintf(states, "\nu");
+    for (int i = 1; i <= n; ++i)
+      for (int k = 0; k < 3; ++k) std::fprintf(states, " %.17g", data.v[i].angular()[k]);
+    std::fprintf(states, "\nudot");
+    for (int i = 1; i <= n; ++i)
+      for (int k = 0; k < 3; ++k) std::fprintf(states, " %.17g", data.a[i].angular()[k]);
+    std::fprintf(states, "\n");
+  }
+  std::fclose(states);
+  return 0;
+}
