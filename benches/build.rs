@@ -44,8 +44,14 @@ fn chain(n: usize) -> String {
         }
     }
     for i in 0..n {
-        let parent = if i == 0 { "ground".to_string() } else { format!("link{}.tip", i - 1) };
-        s += &format!("\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n");
+        let parent = if i == 0 {
+            "ground".to_string()
+        } else {
+            format!("link{}.tip", i - 1)
+        };
+        s += &format!(
+            "\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n"
+        );
     }
     s
 }

@@ -56,7 +56,10 @@ fn accuracy<S: Solver<NQ, NU, 0, 0, 0>, const NQ: usize, const NU: usize>(solver
     };
     let file = std::path::Path::new(env!("OUT_DIR")).join(format!("chain_{n}.toml"));
     let dense = reference::<NQ, NU, 0, 0, 0>(&file);
-    match (solver.derivatives(&state, &Inputs::zeros()), dense.derivatives(&state, &Inputs::zeros())) {
+    match (
+        solver.derivatives(&state, &Inputs::zeros()),
+        dense.derivatives(&state, &Inputs::zeros()),
+    ) {
         (Ok(d), Ok(r)) => {
             let (ours, theirs) = (d.rate.u.as_slice(), r.rate.u.as_slice());
             println!(

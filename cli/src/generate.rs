@@ -51,7 +51,9 @@ pub fn describe(r: &Report) -> String {
         s.push_str(&format!("  method {method:<20} {flops:>8} flops\n"));
     }
     if let Some(f) = r.initial_failure {
-        s.push_str(&format!("  warning: at the initial state the solver fails: {f}\n"));
+        s.push_str(&format!(
+            "  warning: at the initial state the solver fails: {f}\n"
+        ));
     }
     s
 }

@@ -33,7 +33,12 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 ("prescribed_loads", o.prescribed_loads.clone()),
             ],
             given: &[Q, U, Inputs, Prescribed],
-            passes: &[Pass::Kinematics, Pass::Articulated, Pass::LoopForces, Pass::Accelerations],
+            passes: &[
+                Pass::Kinematics,
+                Pass::Articulated,
+                Pass::LoopForces,
+                Pass::Accelerations,
+            ],
         },
         Method {
             name: "coordinate_rates",

@@ -40,14 +40,22 @@ fn operation_counts_never_grow_unnoticed() {
             Some((name, w.map(|x| x.parse().unwrap()).collect()))
         })
         .collect();
-    let mut text = String::from("# mechanism, then operations of: derivatives, then each other method as named\n");
+    let mut text =
+        String::from("# mechanism, then operations of: derivatives, then each other method as named\n");
     let (mut grown, mut shrunk) = (Vec::new(), Vec::new());
     for file in mechanisms() {
-        let Ok(model) = flexloop_model::load(&file) else { continue };
+        let Ok(model) = flexloop_model::load(&file) else {
+            continue;
+        };
         let r = report_only(&model, &Options::default()).unwrap();
         let counts: Vec<u64> = r.methods.iter().map(|(_, f)| *f).collect();
         let labels: Vec<String> = r.methods.iter().map(|(m, f)| format!("{m}={f}")).collect();
-        text.push_str(&format!("{} {}  # {}\n", model.name, counts.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(" "), labels.join(" ")));
+        text.push_str(&format!(
+            "{} {}  # {}\n",
+            model.name,
+            counts.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(" "),
+            labels.join(" ")
+        ));
         match committed.get(&model.name) {
             Some(old) => {
                 for ((m, new), old) in r.methods.iter().zip(old) {
@@ -64,15 +72,28 @@ fn operation_counts_never_grow_unnoticed() {
         // one kinematics pass per speed.
         let method = |name: &str| r.methods.iter().find(|(m, _)| *m == name).map_or(0, |(_, f)| *f);
         let d = method("derivatives") as f64;
-        assert!(method("rate_matrix") as f64 <= 0.3 * d, "{}: rate_matrix {} vs derivatives {d}", model.name, method("rate_matrix"));
-        assert!(method("constraints") as f64 <= 1.5 * d, "{}: constraints {} vs derivatives {d}", model.name, method("constraints"));
+        assert!(
+            method("rate_matrix") as f64 <= 0.3 * d,
+            "{}: rate_matrix {} vs derivatives {d}",
+            model.name,
+            method("rate_matrix")
+        );
+        assert!(
+            method("constraints") as f64 <= 1.5 * d,
+            "{}: constraints {} vs derivatives {d}",
+            model.name,
+            method("constraints")
+        );
     }
     if std::env::var_os("FLEXLOOP_BLESS").is_some() {
         std::fs::write(&snapshot, text).unwrap();
         return;
     }
     if !shrunk.is_empty() {
-        eprintln!("operation counts that shrank (bless to make them the new floor):\n  {}", shrunk.join("\n  "));
+        eprintln!(
+            "operation counts that shrank (bless to make them the new floor):\n  {}",
+            shrunk.join("\n  ")
+        );
     }
     assert!(
         grown.is_empty(),
@@ -84,8 +105,14 @@ fn operation_counts_never_grow_unnoticed() {
 #[test]
 fn values_passed_between_steps_are_named() {
     for file in mechanisms() {
-        let Ok(model) = flexloop_model::load(&file) else { continue };
+        let Ok(model) = flexloop_model::load(&file) else {
+            continue;
+        };
         let g = generate(&model, &Options::default()).unwrap();
-        assert_eq!(g.unnamed_exports, 0, "{}: values passed between steps without a name", model.name);
+        assert_eq!(
+            g.unnamed_exports, 0,
+            "{}: values passed between steps without a name",
+            model.name
+        );
     }
 }

@@ -119,7 +119,10 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
 }
 
 /// A⁻¹ B for A N×N and B N×M (rows), or `None` when A is singular.
-pub fn solve<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {
+pub fn solve<const N: usize, const M: usize>(
+    mut a: [[f64; N]; N],
+    mut b: [[f64; M]; N],
+) -> Option<[[f64; M]; N]> {
     lu_solve_in_place(a.as_flattened_mut(), N, b.as_flattened_mut(), M).then_some(b)
 }
 

@@ -53,7 +53,13 @@ mod tests {
     fn closed(s: f64) -> [f64; 5] {
         let t = libm::sqrt(s);
         let (a, b) = (libm::sin(t) / t, (1.0 - libm::cos(t)) / s);
-        [a, b, (t * libm::cos(t) - libm::sin(t)) / (2.0 * s * t), (t * libm::sin(t) - 2.0 * (1.0 - libm::cos(t))) / (2.0 * s * s), (1.0 - a) / s]
+        [
+            a,
+            b,
+            (t * libm::cos(t) - libm::sin(t)) / (2.0 * s * t),
+            (t * libm::sin(t) - 2.0 * (1.0 - libm::cos(t))) / (2.0 * s * s),
+            (1.0 - a) / s,
+        ]
     }
 
     #[test]
@@ -65,7 +71,12 @@ mod tests {
             let (x, y) = (rodrigues(s), closed(s));
             for k in 0..5 {
                 let tol = if k < 2 { 1e-13 } else { 1e-9 };
-                assert!((x[k] - y[k]).abs() <= tol * y[k].abs(), "s {s} k {k}: {} vs {}", x[k], y[k]);
+                assert!(
+                    (x[k] - y[k]).abs() <= tol * y[k].abs(),
+                    "s {s} k {k}: {} vs {}",
+                    x[k],
+                    y[k]
+                );
             }
         }
     }

@@ -38,7 +38,11 @@ pub fn accelerations(ctx: &Ctx, art: &Articulated, lambda: Option<&Mat>) -> Acce
         let b = &model.bodies[j];
         let p = b.name.as_str();
         let slots = &l.bodies[j];
-        region(Pass::Accelerations, p, "U̇ and prescribed-dof loads (Eqs. 37, 53, 57)");
+        region(
+            Pass::Accelerations,
+            p,
+            "U̇ and prescribed-dof loads (Eqs. 37, 53, 57)",
+        );
         let mut alpha = a.zeta.clone();
         if let (Some(c), Some(gamma)) = (plan.parent[j], &a.gamma) {
             alpha += project(&gamma.apply_t(wdot[c].as_ref().expect("parent first")), &a.s_rot);
@@ -66,7 +70,11 @@ pub fn accelerations(ctx: &Ctx, art: &Articulated, lambda: Option<&Mat>) -> Acce
                 held -= s;
             }
             let held = held.name(p, "prescribed_load", "Fig. 6");
-            let first = l.prescribed.iter().position(|x| x.body == j).expect("prescribed dofs of this body");
+            let first = l
+                .prescribed
+                .iter()
+                .position(|x| x.body == j)
+                .expect("prescribed dofs of this body");
             loads[first..first + held.rows()].copy_from_slice(held.ids());
         }
         let w = match &a.modal {

@@ -156,17 +156,32 @@ fn selected_rows(r: &Mat) -> Option<Vec<usize>> {
 
 /// The joint's loads: actuator inputs and springs on the free dofs (τ_f),
 /// and the springs on the prescribed ones.
-fn joint_loads(ctx: &Ctx, kin: &Kinematics, j: BodyId, free: &[usize], presc: &[usize]) -> (Mat, Option<Mat>) {
+fn joint_loads(
+    ctx: &Ctx,
+    kin: &Kinematics,
+    j: BodyId,
+    free: &[usize],
+    presc: &[usize],
+) -> (Mat, Option<Mat>) {
     let b = &ctx.model.bodies[j];
     let springs = b.joint.spring.as_ref().map(|s| {
         // −k(θ − θ₀) − cθ̇ per dof.
         let slots = &ctx.plan.layout.bodies[j];
         let d = b.joint.kind.dofs();
         let theta = Mat::input(Field::Q, slots.joint_coordinates.start, d);
-        let rates = kin.body(j).hinge.coordinate_rates.clone().expect("scalar-coordinate joints have rates");
+        let rates = kin
+            .body(j)
+            .hinge
+            .coordinate_rates
+            .clone()
+            .expect("scalar-coordinate joints have rates");
         let rest = Mat::konst(&DMatrix::from_column_slice(d, 1, &s.rest));
-        let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.stiffness)));
-        let c = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.damping)));
+        let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(
+            &s.stiffness,
+        )));
+        let c = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(
+            &s.damping,
+        )));
         (-(k * (theta - rest) + c * rates)).name(&b.name, "spring_load", "Eq. 16")
     });
     let tau: Vec<Id> = free
@@ -189,7 +204,9 @@ fn joint_loads(ctx: &Ctx, kin: &Kinematics, j: BodyId, free: &[usize], presc: &[
         })
         .collect();
     let tau = Mat::from_ids(free.len(), 1, tau).name(&b.name, "tau", "Eq. 57");
-    let presc = springs.filter(|_| !presc.is_empty()).map(|s| s.select_rows(presc));
+    let presc = springs
+        .filter(|_| !presc.is_empty())
+        .map(|s| s.select_rows(presc));
     (tau, presc)
 }
 
@@ -201,16 +218,23 @@ fn gamma(kin: &Kinematics, ctx: &Ctx, j: BodyId) -> Option<Gamma> {
     let map = node_map(kin.node(body.joint.parent));
     let k = kin.body(j);
     let dcc = k.transfer_offset.skew() * &k.transfer;
-    let d = Mat::grid(&[vec![&k.transfer, &dcc], vec![&Mat::zeros(3, 3), &k.transfer]]).name(p, "d", "Eq. 70");
+    let d =
+        Mat::grid(&[vec![&k.transfer, &dcc], vec![&Mat::zeros(3, 3), &k.transfer]]).name(p, "d", "Eq. 70");
     Some(Gamma { map, d })
 }
 
 pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
     let (model, plan) = (ctx.model, ctx.plan);
-    region(Pass::Articulated, "loads", "loop directions, node loads and springs (Eqs. 24–25)");
+    region(
+        Pass::Articulated,
+        "loads",
+        "loop directions, node loads and springs (Eqs. 24–25)",
+    );
     let dirs: Vec<Directions> = (0..model.loops.len()).map(|l| directions(ctx, kin, l)).collect();
     let loads: Vec<NodeLoad> = node_loads(ctx, kin);
-    let active: Vec<BTreeSet<BodyId>> = (0..model.loops.len()).map(|l| loop_bodies(model, plan, l)).collect();
+    let active: Vec<BTreeSet<BodyId>> = (0..model.loops.len())
+        .map(|l| loop_bodies(model, plan, l))
+        .collect();
     let mut art: Vec<Option<BodyArt>> = (0..model.bodies.len()).map(|_| None).collect();
     for &j in plan.order.iter().rev() {
         let body = &model.bodies[j];
@@ -240,25 +264,36 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
         // Fold in the children.
         let mut symmetric = true;
         for &c in &plan.children[j] {
-            let ca = art[c].as_ref().expect("children precede parents in reverse order");
+            let ca = art[c]
+                .as_ref()
+                .expect("children precede parents in reverse order");
             let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
             let projected = prescribes_rotation(model, c);
             symmetric &= ca.symmetric && !projected;
             let (pc, zc) = (ca.p.as_ref().expect("P"), ca.z.as_ref().expect("z"));
             let ps = if projected {
                 // P S with S = diag(s_rot, I).
-                pc * &Mat::grid(&[vec![&ca.s_rot, &Mat::zeros(3, 3)], vec![&Mat::zeros(3, 3), &Mat::identity(3)]])
+                pc * &Mat::grid(&[
+                    vec![&ca.s_rot, &Mat::zeros(3, 3)],
+                    vec![&Mat::zeros(3, 3), &Mat::identity(3)],
+                ])
             } else {
                 pc.clone()
             };
             m += gamma.congruence(&ps, ca.symmetric && !projected);
             b += gamma.apply(&(pc * &ca.zeta + zc));
             for (l, bl) in &ca.b {
-                let slot = g.iter_mut().find(|(x, _)| x == l).expect("a child's loop is active at its parent");
+                let slot = g
+                    .iter_mut()
+                    .find(|(x, _)| x == l)
+                    .expect("a child's loop is active at its parent");
                 slot.1 += gamma.apply(bl);
             }
         }
-        debug_assert!(!symmetric || m.is_symmetric(), "𝕄 of `{p}` is symmetric node for node");
+        debug_assert!(
+            !symmetric || m.is_symmetric(),
+            "𝕄 of `{p}` is symmetric node for node"
+        );
         // Eliminate the modes (Eqs. 53–56, 66–74).
         let (m_hat, x_hat, g_hat, modal) = if n > 0 {
             let schur = Schur::new(
@@ -284,13 +319,24 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
         };
         let m_hat = m_hat.name(p, "m_hat", "Eq. 56");
         let x_hat = x_hat.name(p, "x_hat", "Eq. 56");
-        let g_hat: Vec<(usize, Mat)> = g_hat.into_iter().map(|(l, x)| (l, x.name(p, "g_hat", "Eq. A8"))).collect();
+        let g_hat: Vec<(usize, Mat)> = g_hat
+            .into_iter()
+            .map(|(l, x)| (l, x.name(p, "g_hat", "Eq. A8")))
+            .collect();
         // Joint: working loads, free and prescribed columns.
         let h = &kin.body(j).hinge;
         let presc: Vec<usize> = body.joint.prescribed.clone();
-        let free: Vec<usize> = (0..body.joint.kind.dofs()).filter(|d| !presc.contains(d)).collect();
-        let r_free = h.r.as_ref().filter(|_| !free.is_empty()).map(|r| r.select_cols(&free));
-        let r_prescribed = h.r.as_ref().filter(|_| !presc.is_empty()).map(|r| r.select_cols(&presc));
+        let free: Vec<usize> = (0..body.joint.kind.dofs())
+            .filter(|d| !presc.contains(d))
+            .collect();
+        let r_free =
+            h.r.as_ref()
+                .filter(|_| !free.is_empty())
+                .map(|r| r.select_cols(&free));
+        let r_prescribed =
+            h.r.as_ref()
+                .filter(|_| !presc.is_empty())
+                .map(|r| r.select_cols(&presc));
         let (tau, tau_prescribed_spring) = joint_loads(ctx, kin, j, &free, &presc);
         let mut zeta = h.zeta.clone();
         if let Some(rp) = &r_prescribed {
@@ -308,14 +354,31 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
         let joint = r_free.map(|rf| {
             let rft = rf.t();
             let mr = &m_hat * &rf;
-            let nu = if symmetric { rft.congruence(&m_hat) } else { &rft * &mr };
-            let schur = Schur::new(&nu.name(p, "nu", "Eq. 57"), &mr, &(&rft * &m_hat), symmetric, (p, "nu", "Eq. 57"));
-            let x = schur.prepare(&(&rft * &x_hat - &tau)).name(p, "joint_bias", "Eq. 57");
+            let nu = if symmetric {
+                rft.congruence(&m_hat)
+            } else {
+                &rft * &mr
+            };
+            let schur = Schur::new(
+                &nu.name(p, "nu", "Eq. 57"),
+                &mr,
+                &(&rft * &m_hat),
+                symmetric,
+                (p, "nu", "Eq. 57"),
+            );
+            let x = schur
+                .prepare(&(&rft * &x_hat - &tau))
+                .name(p, "joint_bias", "Eq. 57");
             let g = g_hat
                 .iter()
                 .map(|(l, gl)| (*l, schur.prepare(&(&rft * gl)).name(p, "joint_loop", "Eq. A9")))
                 .collect();
-            JointArt { r_free: rf, schur, x, g }
+            JointArt {
+                r_free: rf,
+                schur,
+                x,
+                g,
+            }
         });
         let (mut pm, mut zv, mut bv) = (None, None, Vec::new());
         if body.joint.parent.body.is_some() {
@@ -343,7 +406,10 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
             }
             pm = Some(pmat.name(p, "p", "Eq. 60"));
             zv = Some(z.name(p, "z", "Eq. 60"));
-            bv = bl.into_iter().map(|(l, x)| (l, x.name(p, "b", "Eq. 79"))).collect();
+            bv = bl
+                .into_iter()
+                .map(|(l, x)| (l, x.name(p, "b", "Eq. 79")))
+                .collect();
         }
         art[j] = Some(BodyArt {
             gamma: gamma(kin, ctx, j),

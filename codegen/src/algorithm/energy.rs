@@ -34,7 +34,9 @@ pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
             let d = b.joint.kind.dofs();
             let theta = Mat::input(Field::Q, slots.joint_coordinates.start, d);
             let dt = theta - Mat::konst(&DMatrix::from_column_slice(d, 1, &s.rest));
-            let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&s.stiffness)));
+            let k = Mat::konst(&DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(
+                &s.stiffness,
+            )));
             total += dt.t().congruence(&k) * 0.5;
         }
         parts.push(total.name(p, "energy", "energy"));

@@ -94,7 +94,11 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             let rel = (&r1 * &r2 * &c0v).name(p, "rel", "Eq. 32");
             let relt = rel.t();
             // ω^j = Rᵀ[(I − h₁h₁ᵀ − h₂h₂ᵀ) ω^Q + u₁h₁ + u₂h₂] (Eq. 32).
-            let wn = (reject(&reject(node.omega, &h1), &h2c) + &h1 * &u1 + &h2c * &u2).name(p, "omega_node", "Eq. 32");
+            let wn = (reject(&reject(node.omega, &h1), &h2c) + &h1 * &u1 + &h2c * &u2).name(
+                p,
+                "omega_node",
+                "Eq. 32",
+            );
             let omega = &relt * &wn;
             let velocity = &relt * node.velocity;
             let rate1 = &u1 - h1.dot(node.omega);
@@ -164,7 +168,8 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             let velocity = &c0t * &vo;
             // ζ: ω̇^Q⁰ × δ + ω^Q × δ̇ on top of v̇^Q⁰.
             let zr = &c0t * node.omega_dot0;
-            let zt = &c0t * &(node.velocity_dot0 + node.omega_dot0.cross(&delta) + node.omega.cross(&delta_dot));
+            let zt =
+                &c0t * &(node.velocity_dot0 + node.omega_dot0.cross(&delta) + node.omega.cross(&delta_dot));
             let r_tr = Mat::konst(&(DMatrix::from_fn(3, 3, |i, j| c0[(j, i)]) * t));
             Hinge {
                 rel: c0v,

@@ -77,7 +77,9 @@ pub struct Kinematics {
 
 impl Kinematics {
     pub fn body(&self, b: BodyId) -> &BodyKin {
-        self.bodies[b].as_ref().expect("bodies are processed in plan order")
+        self.bodies[b]
+            .as_ref()
+            .expect("bodies are processed in plan order")
     }
     pub fn node(&self, r: NodeRef) -> &NodeKin {
         &self.nodes[&(r.body, r.node)]
@@ -137,15 +139,16 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
     let mut velocity_b = &k.velocity + k.omega.cross(&rq);
     let mut position_b = rq.clone();
     let (mut psi_v, mut phi_v) = (None, None);
-    let (mut local_frame, mut local_frame_rate, mut p) = (Mat::identity(3), Mat::zeros(3, 3), Mat::identity(3));
+    let (mut local_frame, mut local_frame_rate, mut p) =
+        (Mat::identity(3), Mat::zeros(3, 3), Mat::identity(3));
     let mut omega_dot0_b = Mat::zeros(3, 1);
     let mut frame_error = Mat::zeros(3, 1);
     if let Some(m) = &k.modal {
         let psi = Mat::konst(&dm(&nd.psi));
         let phi = Mat::konst(&dm(&nd.phi));
         // ω^Q = ω + ψ q̇ (Eq. 22); v^Q = v + ω × r + φσ (Eq. 5 at Q).
-        omega_b = omega_b + &psi * &m.qdot;
-        velocity_b = velocity_b + &phi * &m.sigma;
+        omega_b += &psi * &m.qdot;
+        velocity_b += &phi * &m.sigma;
         position_b = &rq + &phi * &m.q;
         if !psi.is_zero() {
             let theta = (&psi * &m.q).name(owner, "tilt", "Eq. 22");
@@ -205,7 +208,9 @@ fn modal(ctx: &Ctx, j: BodyId, omega: &Mat) -> Modal {
     let n = b.modal.modes();
     let q = Mat::input(Field::Q, slots.modal_coordinates.start, n);
     let sigma = Mat::input(Field::U, slots.modal_speeds.start, n);
-    let x: Vec<Mat> = (0..3).map(|c| Mat::konst(&b.modal.phi_cross_phi[c].transpose())).collect();
+    let x: Vec<Mat> = (0..3)
+        .map(|c| Mat::konst(&b.modal.phi_cross_phi[c].transpose()))
+        .collect();
     let gq: Vec<Mat> = x
         .iter()
         .enumerate()
@@ -247,7 +252,11 @@ pub fn kinematics(ctx: &Ctx) -> Kinematics {
                 b.joint.kind.name(),
                 b.joint.name,
                 model.node_label(b.joint.parent),
-                if b.is_flexible() { format!(", {} modes", b.modal.modes()) } else { String::new() }
+                if b.is_flexible() {
+                    format!(", {} modes", b.modal.modes())
+                } else {
+                    String::new()
+                }
             ),
         );
         node(ctx, &mut kin, b.joint.parent);
@@ -260,7 +269,11 @@ pub fn kinematics(ctx: &Ctx) -> Kinematics {
         let ndt = parent.local_frame_rate.t();
         let omega_dot0 = &nt * &parent.omega_dot0_b + &ndt * &parent.omega_b;
         let velocity_dot0 = &ndt * &parent.velocity_b;
-        let (frame, position, local_frame) = (parent.frame.clone(), parent.position.clone(), parent.local_frame.clone());
+        let (frame, position, local_frame) = (
+            parent.frame.clone(),
+            parent.position.clone(),
+            parent.local_frame.clone(),
+        );
         // δ of the node frame (node axes): Nᵀ δ_parent + (ω_N − Nᵀ ψ q̇).
         let parent_error = match b.joint.parent.body {
             Some(c) => kin.body(c).omega_error.clone(),
@@ -317,7 +330,11 @@ pub fn kinematics(ctx: &Ctx) -> Kinematics {
         .chain(model.loads.iter().map(|l| l.node))
         .collect();
     if !refs.is_empty() {
-        region(Pass::Kinematics, "nodes", "nodes of loops, springs and loads (Eqs. 5, 22)");
+        region(
+            Pass::Kinematics,
+            "nodes",
+            "nodes of loops, springs and loads (Eqs. 5, 22)",
+        );
     }
     for r in refs {
         node(ctx, &mut kin, r);

@@ -13,7 +13,10 @@ use nalgebra::DMatrix;
 /// [Z_Q; Φ_Qᵀ]: a load (T, F) at node Q in body axes → generalized force,
 /// [P_Qᵀ T + r_Q × F; F; ψ_Qᵀ T + φ_Qᵀ F] (Eqs. 24–25), (6 + n) × 6.
 pub fn node_map(node: &NodeKin) -> Mat {
-    let mut rows = vec![vec![node.p.t(), node.r.skew()], vec![Mat::zeros(3, 3), Mat::identity(3)]];
+    let mut rows = vec![
+        vec![node.p.t(), node.r.skew()],
+        vec![Mat::zeros(3, 3), Mat::identity(3)],
+    ];
     if let (Some(psi), Some(phi)) = (&node.psi, &node.phi) {
         rows.push(vec![psi.t(), phi.t()]);
     }
@@ -65,12 +68,17 @@ pub fn node_loads(ctx: &Ctx, kin: &Kinematics) -> Vec<NodeLoad> {
         let (a, b) = (kin.node(s.a), kin.node(s.b));
         let d = (&b.position - &a.position).name(&s.name, "span", "spring");
         let len = d.dot(&d).sqrt().name(&s.name, "length", "spring");
-        let inv = len.guarded(Test::Above(0.0), SolverError::DegenerateSpring).recip();
+        let inv = len
+            .guarded(Test::Above(0.0), SolverError::DegenerateSpring)
+            .recip();
         let e = (&d * &inv).name(&s.name, "direction", "spring");
-        let rate = e.dot(&(&b.velocity - &a.velocity)).name(&s.name, "rate", "spring");
+        let rate = e
+            .dot(&(&b.velocity - &a.velocity))
+            .name(&s.name, "rate", "spring");
         // Tension k(ℓ − ℓ₀) + cℓ̇ pulls b towards a.
         let stretch = &len - &Mat::scalar(s.rest_length);
-        let tension = (stretch * Mat::scalar(s.stiffness) + rate * Mat::scalar(s.damping)).name(&s.name, "tension", "spring");
+        let tension = (stretch * Mat::scalar(s.stiffness) + rate * Mat::scalar(s.damping))
+            .name(&s.name, "tension", "spring");
         let pull = &e * &tension;
         for (end, sign) in [(s.b, -1.0), (s.a, 1.0)] {
             if let Some(body) = end.body {
@@ -121,10 +129,13 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, loads: &[NodeLoad]) -> Mat {
             rot -= &akw * &m.sigma.el(c);
         }
         e += Mat::vstack(&quad.iter().collect::<Vec<_>>());
-        let xs: Vec<Mat> = (0..3).map(|c| Mat::konst(&d.phi_cross_phi[c].transpose()) * &m.sigma).collect();
+        let xs: Vec<Mat> = (0..3)
+            .map(|c| Mat::konst(&d.phi_cross_phi[c].transpose()) * &m.sigma)
+            .collect();
         e += gq_times(&xs, w);
         // Elasticity and damping: generalized force [Gᵀ E⁻¹ y; 0; −y], y = Kq + Cq̇.
-        let y = (Mat::konst(&d.stiffness) * &m.q + Mat::konst(&d.damping) * &m.qdot).name(p, "elastic", "Eq. 16");
+        let y =
+            (Mat::konst(&d.stiffness) * &m.q + Mat::konst(&d.damping) * &m.qdot).name(p, "elastic", "Eq. 16");
         let ey = Mat::konst(&e_inverse(ctx, j)) * &y;
         let gty: Vec<Mat> = m.gq.iter().map(|g| g.dot(&ey)).collect();
         rot -= Mat::vstack(&gty.iter().collect::<Vec<_>>());

@@ -39,9 +39,16 @@ fn node_accel(kin: &Kinematics, r: NodeRef, gt: &Mat, linear: bool) -> (Mat, Mat
     let (mut row, rem) = if linear {
         (vec![-node.r.skew(), Mat::identity(3)], w.cross(&node.velocity_b))
     } else {
-        (vec![node.p.clone(), Mat::zeros(3, 3)], &node.omega_dot0_b + w.cross(&node.omega_b))
+        (
+            vec![node.p.clone(), Mat::zeros(3, 3)],
+            &node.omega_dot0_b + w.cross(&node.omega_b),
+        )
     };
-    row.extend(if linear { node.phi.clone() } else { node.psi.clone() });
+    row.extend(if linear {
+        node.phi.clone()
+    } else {
+        node.psi.clone()
+    });
     let map = Mat::hstack(&row.iter().collect::<Vec<_>>());
     (&gc * &map, &gc * &rem)
 }
@@ -51,7 +58,10 @@ fn node_accel(kin: &Kinematics, r: NodeRef, gt: &Mat, linear: bool) -> (Mat, Mat
 fn accelerations_in_lambda(ctx: &Ctx, a: &BodyArt, parent: Option<&(Mat, Mat)>) -> (Mat, Mat) {
     let m = ctx.plan.layout.constraint_rows;
     let (af, ah) = match (parent, &a.gamma) {
-        (Some((fc, hc)), Some(gamma)) => (project(&gamma.apply_t(fc), &a.s_rot), project(&gamma.apply_t(hc), &a.s_rot)),
+        (Some((fc, hc)), Some(gamma)) => (
+            project(&gamma.apply_t(fc), &a.s_rot),
+            project(&gamma.apply_t(hc), &a.s_rot),
+        ),
         _ => (Mat::zeros(6, 1), Mat::zeros(6, m)),
     };
     let af = af + &a.zeta;
@@ -76,14 +86,19 @@ fn accelerations_in_lambda(ctx: &Ctx, a: &BodyArt, parent: Option<&(Mat, Mat)>) 
 pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Mat {
     let (model, plan) = (ctx.model, ctx.plan);
     let m = plan.layout.constraint_rows;
-    let reach: BTreeSet<usize> = (0..model.loops.len()).flat_map(|l| loop_bodies(model, plan, l)).collect();
+    let reach: BTreeSet<usize> = (0..model.loops.len())
+        .flat_map(|l| loop_bodies(model, plan, l))
+        .collect();
     let mut fh: Vec<Option<(Mat, Mat)>> = (0..model.bodies.len()).map(|_| None).collect();
     for &j in plan.order.iter().filter(|j| reach.contains(j)) {
         let p = model.bodies[j].name.as_str();
         region(Pass::LoopForces, p, "accelerations as F + H λ (Eqs. 103–114)");
         let parent = plan.parent[j].map(|c| fh[c].as_ref().expect("parents of reached bodies are reached"));
         let (f, h) = accelerations_in_lambda(ctx, art.body(j), parent);
-        fh[j] = Some((f.name(p, "accel_free", "Eq. 103"), h.name(p, "accel_lambda", "Eq. 103")));
+        fh[j] = Some((
+            f.name(p, "accel_free", "Eq. 103"),
+            h.name(p, "accel_lambda", "Eq. 103"),
+        ));
     }
     // Acceleration constraints, row by row: gᵀ(a_b − a_a) + ġᵀ(v_b − v_a) = 0
     // with a = A ẇ + κ and ẇ = F + H λ.
@@ -116,5 +131,7 @@ pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Mat {
     // 𝒜 = A_c M⁻¹ A_cᵀ in effect; prescribed motion makes it unsymmetric,
     // so a runtime LU with partial pivoting solves it.
     // Held: U̇ is differentiated with respect to λ (M⁻¹A_cᵀ = ∂U̇/∂λ).
-    linalg::solve(&amat, &rvec, SolverError::SingularConstraints).held().name("loops", "lambda", "Eq. 115")
+    linalg::solve(&amat, &rvec, SolverError::SingularConstraints)
+        .held()
+        .name("loops", "lambda", "Eq. 115")
 }

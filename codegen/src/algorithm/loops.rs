@@ -45,7 +45,9 @@ pub fn true_omega(kin: &Kinematics, b: usize) -> Mat {
 fn frame_rate(kin: &Kinematics, r: NodeRef, node: &NodeKin) -> Mat {
     match r.body {
         None => Mat::zeros(3, 3),
-        Some(b) => &kin.body(b).rotation * &(true_omega(kin, b).skew() * &node.local_frame + &node.local_frame_rate),
+        Some(b) => {
+            &kin.body(b).rotation * &(true_omega(kin, b).skew() * &node.local_frame + &node.local_frame_rate)
+        }
     }
 }
 

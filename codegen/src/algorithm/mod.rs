@@ -80,11 +80,12 @@ pub fn trace(model: &Model, plan: &Plan, specialize: bool) -> Result<Traced, Not
         let energy = energy::energy(&ctx, &kin);
         let u = Mat::input(Field::U, 0, plan.layout.speeds);
         let rate_matrix = jacobian(&kin.qdot, &u, Pass::RateMatrix)?.name("mechanism", "w", "Eq. 15");
-        let constraint_jacobian = jacobian(&closure.velocity, &u, Pass::ConstraintJacobian)?.name("loops", "a_c", "Eq. 115");
+        let constraint_jacobian =
+            jacobian(&closure.velocity, &u, Pass::ConstraintJacobian)?.name("loops", "a_c", "Eq. 115");
         let constraint_response = match &lambda {
-            Some(l) if plan.layout.prescribed.is_empty() => {
-                Some(jacobian(&acc.udot, l, Pass::ConstraintResponse)?.name("mechanism", "response", "M⁻¹A_cᵀ"))
-            }
+            Some(l) if plan.layout.prescribed.is_empty() => Some(
+                jacobian(&acc.udot, l, Pass::ConstraintResponse)?.name("mechanism", "response", "M⁻¹A_cᵀ"),
+            ),
             _ => None,
         };
         Ok(Outputs {

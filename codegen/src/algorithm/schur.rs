@@ -26,7 +26,13 @@ impl Schur {
     /// Prepares the elimination of M₂₂; the solver fails with
     /// `SingularMassMatrix` when M₂₂ is not positive definite (or singular).
     /// Its factors are named `<owner>_<role>_…` (`eq` cites their equation).
-    pub fn new(m22: &Mat, m12: &Mat, m21: &Mat, symmetric: bool, (owner, role, eq): (&str, &str, &str)) -> Schur {
+    pub fn new(
+        m22: &Mat,
+        m12: &Mat,
+        m21: &Mat,
+        symmetric: bool,
+        (owner, role, eq): (&str, &str, &str),
+    ) -> Schur {
         let failure = SolverError::SingularMassMatrix;
         let kind = if symmetric {
             let mut f = Ldl::new(m22, failure);
@@ -39,7 +45,10 @@ impl Schur {
             let t = (m12 * &k).name(owner, &format!("{role}_t"), eq);
             Kind::General { k, t }
         };
-        Schur { kind, m21: m21.clone() }
+        Schur {
+            kind,
+            m21: m21.clone(),
+        }
     }
 
     /// M₁₁ − M₁₂M₂₂⁻¹M₂₁.

@@ -99,7 +99,9 @@ pub fn call(f: Func, a: &[f64]) -> Result<Vec<f64>, SolverError> {
         Func::Inverse { n } => {
             let n = n as usize;
             let mut lhs = a.to_vec();
-            let mut rhs: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 1.0 } else { 0.0 }).collect();
+            let mut rhs: Vec<f64> = (0..n * n)
+                .map(|k| if k / n == k % n { 1.0 } else { 0.0 })
+                .collect();
             linalg::lu_solve_in_place(&mut lhs, n, &mut rhs, n)
                 .then_some(rhs)
                 .ok_or(SolverError::SingularMassMatrix)

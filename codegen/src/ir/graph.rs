@@ -391,7 +391,10 @@ impl Graph {
 
     /// Commutative operands in canonical order: a constant first, else by id.
     fn ordered(&self, a: Id, b: Id) -> [Id; 2] {
-        match (self.ops[a.index()].is_constant(), self.ops[b.index()].is_constant()) {
+        match (
+            self.ops[a.index()].is_constant(),
+            self.ops[b.index()].is_constant(),
+        ) {
             (false, true) => [b, a],
             (true, false) => [a, b],
             _ => [a.min(b), a.max(b)],

@@ -139,6 +139,14 @@ pub fn solve(a: &Mat, b: &Mat, failure: SolverError) -> Mat {
     }
     let mut args = a.ids().to_vec();
     args.extend_from_slice(b.ids());
-    let out = with(|g| g.call(Func::Solve { n: n as u16, m: m as u16 }, &args));
+    let out = with(|g| {
+        g.call(
+            Func::Solve {
+                n: n as u16,
+                m: m as u16,
+            },
+            &args,
+        )
+    });
     Mat::from_ids(n, m, out)
 }

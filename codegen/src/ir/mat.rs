@@ -79,7 +79,12 @@ impl Mat {
     }
 
     pub fn id(&self, i: usize, j: usize) -> Id {
-        assert!(i < self.rows && j < self.cols, "entry ({i}, {j}) of {}×{}", self.rows, self.cols);
+        assert!(
+            i < self.rows && j < self.cols,
+            "entry ({i}, {j}) of {}×{}",
+            self.rows,
+            self.cols
+        );
         self.e[i * self.cols + j]
     }
 
@@ -133,7 +138,10 @@ impl Mat {
     }
 
     pub fn block(&self, r0: usize, c0: usize, rows: usize, cols: usize) -> Mat {
-        assert!(r0 + rows <= self.rows && c0 + cols <= self.cols, "block out of range");
+        assert!(
+            r0 + rows <= self.rows && c0 + cols <= self.cols,
+            "block out of range"
+        );
         let mut e = Vec::with_capacity(rows * cols);
         for i in r0..r0 + rows {
             e.extend_from_slice(&self.e[i * self.cols + c0..i * self.cols + c0 + cols]);
@@ -164,7 +172,10 @@ impl Mat {
 
     /// Replaces the block at (r0, c0) by `b`.
     pub fn set_block(&mut self, r0: usize, c0: usize, b: &Mat) {
-        assert!(r0 + b.rows <= self.rows && c0 + b.cols <= self.cols, "block out of range");
+        assert!(
+            r0 + b.rows <= self.rows && c0 + b.cols <= self.cols,
+            "block out of range"
+        );
         for i in 0..b.rows {
             for j in 0..b.cols {
                 self.e[(r0 + i) * self.cols + c0 + j] = b.e[i * b.cols + j];
@@ -187,7 +198,9 @@ impl Mat {
     /// equal widths.
     pub fn grid(blocks: &[Vec<&Mat>]) -> Mat {
         let heights: Vec<usize> = blocks.iter().map(|r| r.first().map_or(0, |b| b.rows)).collect();
-        let widths: Vec<usize> = blocks.first().map_or(Vec::new(), |r| r.iter().map(|b| b.cols).collect());
+        let widths: Vec<usize> = blocks
+            .first()
+            .map_or(Vec::new(), |r| r.iter().map(|b| b.cols).collect());
         let (rows, cols) = (heights.iter().sum(), widths.iter().sum());
         let mut m = Mat::from_ids(rows, cols, vec![Id::ZERO; rows * cols]);
         let mut r0 = 0;
@@ -240,13 +253,23 @@ impl Mat {
     /// selfᵀ b for vectors of equal length, a 1×1 matrix.
     pub fn dot(&self, b: &Mat) -> Mat {
         assert_eq!(self.e.len(), b.e.len(), "dot of equal lengths");
-        Mat::from_ids(1, 1, vec![with(|g| sum_of_products(g, self.e.iter().copied().zip(b.e.iter().copied())))])
+        Mat::from_ids(
+            1,
+            1,
+            vec![with(|g| {
+                sum_of_products(g, self.e.iter().copied().zip(b.e.iter().copied()))
+            })],
+        )
     }
 
     /// A P Aᵀ for symmetric P: the upper triangle computed, mirrored below,
     /// so that the result is symmetric node for node.
     pub fn congruence(&self, p: &Mat) -> Mat {
-        assert_eq!((p.rows, p.cols), (self.cols, self.cols), "congruence with a square matrix");
+        assert_eq!(
+            (p.rows, p.cols),
+            (self.cols, self.cols),
+            "congruence with a square matrix"
+        );
         let ap = self * p;
         let n = self.rows;
         with(|g| {
@@ -325,7 +348,11 @@ fn product(a: &Mat, b: &Mat) -> Mat {
         let (s, m) = if a.is_scalar() { (a.e[0], b) } else { (b.e[0], a) };
         return m.map(|g, x| g.mul(s, x));
     }
-    assert_eq!(a.cols, b.rows, "inner dimensions of a {}×{} by {}×{} product", a.rows, a.cols, b.rows, b.cols);
+    assert_eq!(
+        a.cols, b.rows,
+        "inner dimensions of a {}×{} by {}×{} product",
+        a.rows, a.cols, b.rows, b.cols
+    );
     let (r, c, k) = (a.rows, b.cols, a.cols);
     with(|g| {
         let mut e = Vec::with_capacity(r * c);

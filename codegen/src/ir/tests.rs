@@ -135,33 +135,52 @@ fn opaque_constants_block_every_rule() {
 fn simplified_expressions_evaluate_to_the_bits_of_plain_arithmetic() {
     // Each rewritten form against the expression as written, in f64.
     let [x, y, z, ..] = Q;
-    let cases: Vec<(Box<dyn Fn(&mut Graph, Id, Id, Id) -> Id>, f64)> = vec![
-        (Box::new(|g, x, y, _| {
-            let n = g.neg(y);
-            g.add(x, n)
-        }), x + -y),
-        (Box::new(|g, x, y, _| {
-            let n = g.neg(x);
-            g.sub(n, y)
-        }), -x - y),
-        (Box::new(|g, x, y, z| {
-            let (nx, ny) = (g.neg(x), g.neg(y));
-            let p = g.mul(nx, ny);
-            g.mul(p, z)
-        }), (-x * -y) * z),
-        (Box::new(|g, x, _, _| {
-            let m = g.number(-2.5);
-            g.mul(m, x)
-        }), -2.5 * x),
-        (Box::new(|g, x, y, _| {
-            let d = g.sub(x, y);
-            g.neg(d)
-        }), -(x - y)),
-        (Box::new(|g, x, y, z| {
-            let ny = g.neg(y);
-            let q = g.div(ny, z);
-            g.add(x, q)
-        }), x + (-y / z)),
+    type Case = Box<dyn Fn(&mut Graph, Id, Id, Id) -> Id>;
+    let cases: Vec<(Case, f64)> = vec![
+        (
+            Box::new(|g, x, y, _| {
+                let n = g.neg(y);
+                g.add(x, n)
+            }),
+            x + -y,
+        ),
+        (
+            Box::new(|g, x, y, _| {
+                let n = g.neg(x);
+                g.sub(n, y)
+            }),
+            -x - y,
+        ),
+        (
+            Box::new(|g, x, y, z| {
+                let (nx, ny) = (g.neg(x), g.neg(y));
+                let p = g.mul(nx, ny);
+                g.mul(p, z)
+            }),
+            (-x * -y) * z,
+        ),
+        (
+            Box::new(|g, x, _, _| {
+                let m = g.number(-2.5);
+                g.mul(m, x)
+            }),
+            -2.5 * x,
+        ),
+        (
+            Box::new(|g, x, y, _| {
+                let d = g.sub(x, y);
+                g.neg(d)
+            }),
+            -(x - y),
+        ),
+        (
+            Box::new(|g, x, y, z| {
+                let ny = g.neg(y);
+                let q = g.div(ny, z);
+                g.add(x, q)
+            }),
+            x + (-y / z),
+        ),
     ];
     for (k, (f, want)) in cases.iter().enumerate() {
         let (g, id) = trace(true, || {
@@ -204,7 +223,11 @@ fn matrix_products_skip_zeros_and_match_nalgebra() {
     let (g, (prod, sym)) = trace(true, || {
         let m = q_mat(2, 3);
         let prod = &m * &Mat::konst(&k);
-        let p = Mat::konst(&DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.0, 0.5, 3.0, 0.0, 0.0, 0.0, 1.0]));
+        let p = Mat::konst(&DMatrix::from_row_slice(
+            3,
+            3,
+            &[2.0, 0.5, 0.0, 0.5, 3.0, 0.0, 0.0, 0.0, 1.0],
+        ));
         let sym = m.congruence(&p);
         (prod, sym)
     });

@@ -122,7 +122,9 @@ impl Printer<'_> {
             Op::Un(Un::Neg, [a]) => (format!("-{}", self.operand(*a, 4)), 3),
             Op::Un(Un::Sqrt, [a]) => (format!("spatial::sqrt({})", self.expr(*a).0), 4),
             Op::Un(Un::Hold, [a]) => self.expr(*a),
-            Op::Input(..) | Op::Call(..) | Op::Out(..) => unreachable!("inputs, calls and their outputs are bound"),
+            Op::Input(..) | Op::Call(..) | Op::Out(..) => {
+                unreachable!("inputs, calls and their outputs are bound")
+            }
         }
     }
 
@@ -147,7 +149,9 @@ impl Printer<'_> {
         let pattern = |rows: usize, cols: usize| -> String {
             let rows: Vec<String> = (0..rows)
                 .map(|i| {
-                    let row: Vec<&str> = (0..cols).map(|j| outs[i * cols + j].as_deref().unwrap_or("_")).collect();
+                    let row: Vec<&str> = (0..cols)
+                        .map(|j| outs[i * cols + j].as_deref().unwrap_or("_"))
+                        .collect();
                     format!("[{}]", row.join(", "))
                 })
                 .collect();
@@ -157,11 +161,20 @@ impl Printer<'_> {
             Func::SinCos | Func::Rodrigues => {
                 let name = if f == Func::SinCos { "sin_cos" } else { "rodrigues" };
                 let p: Vec<&str> = outs.iter().map(|o| o.as_deref().unwrap_or("_")).collect();
-                let _ = writeln!(out, "let [{}] = spatial::{name}({});", p.join(", "), self.expr(args[0]).0);
+                let _ = writeln!(
+                    out,
+                    "let [{}] = spatial::{name}({});",
+                    p.join(", "),
+                    self.expr(args[0]).0
+                );
             }
             Func::Solve { n, m } => {
                 let (n, m) = (n as usize, m as usize);
-                let c = format!("linalg::solve({}, {})", self.array(&args[..n * n], n, n), self.array(&args[n * n..], n, m));
+                let c = format!(
+                    "linalg::solve({}, {})",
+                    self.array(&args[..n * n], n, n),
+                    self.array(&args[n * n..], n, m)
+                );
                 let _ = writeln!(out, "let {} = {};", pattern(n, m), fallible(&c, f));
             }
             Func::Inverse { n } => {
@@ -189,7 +202,11 @@ fn guard(out: &mut String, name: &str, guard: &Guard) {
         Test::Above(a) => format!("{name}.is_nan() || {name} <= {}", literal(a)),
         Test::NonZero => format!("{name}.is_nan() || {name} == 0.0"),
     };
-    let _ = writeln!(out, "if {test} {{ return Err(SolverError::{:?}); }}", guard.failure);
+    let _ = writeln!(
+        out,
+        "if {test} {{ return Err(SolverError::{:?}); }}",
+        guard.failure
+    );
 }
 
 /// Renders a step's statements; parameters come destructured from `x`
@@ -257,13 +274,11 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
             Op::Call(f, args) => {
                 let outs: Vec<Option<String>> = (0..f.outputs())
                     .map(|k| {
-                        g.output_of(n, k)
-                            .filter(|o| binds.contains(o))
-                            .map(|o| {
-                                let name = local.bind(o);
-                                p.bound.insert(o, name.clone());
-                                name
-                            })
+                        g.output_of(n, k).filter(|o| binds.contains(o)).map(|o| {
+                            let name = local.bind(o);
+                            p.bound.insert(o, name.clone());
+                            name
+                        })
                     })
                     .collect();
                 p.call(&mut out, *f, args, &outs);
@@ -272,7 +287,11 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
             Op::Out(..) => {}
             _ if binds.contains(&n) => {
                 let e = p.expr(n).0;
-                let name = if outputs.contains(&n) { local.bind_export(n) } else { local.bind(n) };
+                let name = if outputs.contains(&n) {
+                    local.bind_export(n)
+                } else {
+                    local.bind(n)
+                };
                 // An expression of literals alone (ablation builds) needs its type.
                 let ty = if has_identifier(&e) { "" } else { ": f64" };
                 let _ = writeln!(out, "let {name}{ty} = {e};");

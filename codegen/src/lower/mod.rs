@@ -89,18 +89,44 @@ impl MethodBody {
                 format!("[{}]", col.join(", "))
             })
             .collect();
-        format!("SMatrix::from_array_storage(ArrayStorage([{}]))", columns.join(", "))
+        format!(
+            "SMatrix::from_array_storage(ArrayStorage([{}]))",
+            columns.join(", ")
+        )
     }
 }
 
+/// Where a method finds each input vector it is given (field, expression,
+/// length).
+pub type Sources = Vec<(Field, &'static str, usize)>;
+
+/// Names of nodes in one function (see [`Local`]).
+type Namer<'a> = &'a dyn Fn(Id) -> Option<String>;
+
+/// A method's steps, each with the function that computes it.
+struct MethodSteps<'a> {
+    method: &'a Method,
+    analysis: &'a Analysis,
+    steps: Vec<(Step, usize)>,
+}
+
 /// Lowers every method.
-pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: &dyn Fn(&Method) -> Vec<(Field, &'static str, usize)>) -> Lowered {
+pub fn lower(
+    g: &Graph,
+    names: &Names,
+    methods: &[(Method, Analysis)],
+    sources: &dyn Fn(&Method) -> Sources,
+) -> Lowered {
     // Steps of every method and their canonical forms.
-    let mut per_method: Vec<(&Method, &Analysis, Vec<(Step, usize)>)> = Vec::new();
+    let mut per_method: Vec<MethodSteps> = Vec::new();
     let mut functions: Vec<Function> = Vec::new();
     let mut by_key: HashMap<String, usize> = HashMap::new();
     for (m, a) in methods {
-        let roots: Vec<Id> = m.outputs.iter().flat_map(|(_, x)| x.ids().iter().copied()).collect();
+        let roots: Vec<Id> = m
+            .outputs
+            .iter()
+            .flat_map(|(_, x)| x.ids().iter().copied())
+            .collect();
         let mut list = Vec::new();
         for s in steps(g, a, &roots, m.passes) {
             let k = s.key(g);
@@ -116,7 +142,11 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
             functions[f].instances.push((m.name, s.region));
             list.push((s, f));
         }
-        per_method.push((m, a, list));
+        per_method.push(MethodSteps {
+            method: m,
+            analysis: a,
+            steps: list,
+        });
     }
     // Function names and texts.
     let mut taken: HashMap<String, usize> = HashMap::new();
@@ -126,8 +156,16 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         let shared = f.instances.len() > 1;
         shared_steps += f.instances.len() - 1;
         let r = &g.regions[f.step.region];
-        let labels: Vec<&str> = f.instances.iter().map(|(_, r)| g.regions[*r].label.as_str()).collect();
-        let stem = if shared { common_stem(&labels) } else { r.label.clone() };
+        let labels: Vec<&str> = f
+            .instances
+            .iter()
+            .map(|(_, r)| g.regions[*r].label.as_str())
+            .collect();
+        let stem = if shared {
+            common_stem(&labels)
+        } else {
+            r.label.clone()
+        };
         let base = names::sanitize(&format!("{}_{stem}", r.pass.name()));
         let k = taken.entry(base.clone()).or_insert(0);
         *k += 1;
@@ -136,8 +174,11 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         let role = |id: Id| names.role(id);
         let full_term = |id: Id| names.term(id);
         let role_term = |id: Id| names.role_term(id);
-        let (name_of, term_of): (&dyn Fn(Id) -> Option<String>, &dyn Fn(Id) -> Option<String>) =
-            if shared { (&role, &role_term) } else { (&full, &full_term) };
+        let (name_of, term_of): (Namer, Namer) = if shared {
+            (&role, &role_term)
+        } else {
+            (&full, &full_term)
+        };
         let mut local = Local::new(name_of, term_of);
         let body = render(g, &f.step, &mut local, true);
         f.fallible = body.fallible;
@@ -149,11 +190,21 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
                 served.push(s);
             }
         }
-        let what = if shared { format!("bodies {}", served.join(", ")) } else { served.join(", ") };
-        let (ret, ok) = if f.fallible {
-            (format!("Result<[f64; {}], SolverError>", f.step.outputs.len()), format!("Ok([{}])", body.outputs.join(", ")))
+        let what = if shared {
+            format!("bodies {}", served.join(", "))
         } else {
-            (format!("[f64; {}]", f.step.outputs.len()), format!("[{}]", body.outputs.join(", ")))
+            served.join(", ")
+        };
+        let (ret, ok) = if f.fallible {
+            (
+                format!("Result<[f64; {}], SolverError>", f.step.outputs.len()),
+                format!("Ok([{}])", body.outputs.join(", ")),
+            )
+        } else {
+            (
+                format!("[f64; {}]", f.step.outputs.len()),
+                format!("[{}]", body.outputs.join(", ")),
+            )
         };
         let params = if f.step.params.is_empty() {
             String::new()
@@ -162,10 +213,9 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         };
         let _ = writeln!(
             text,
-            "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
+            "/// {}: {}. For {what}.\n#[inline(always)]\nfn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
             r.pass.name(),
             r.doc,
-            "#[inline(always)]\n",
             f.name,
             body.text
         );
@@ -173,7 +223,12 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
     // Method bodies: the calls.
     let mut bodies = HashMap::new();
     let mut unnamed_exports = 0;
-    for (m, a, list) in per_method {
+    for MethodSteps {
+        method: m,
+        analysis: a,
+        steps: list,
+    } in per_method
+    {
         let full = |id: Id| names.get(id).map(str::to_string);
         let term = |id: Id| names.term(id);
         let mut local = Local::new(&full, &term);
@@ -198,7 +253,11 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
         for (s, f) in &list {
             let fun = &functions[*f];
             let r = &g.regions[s.region];
-            let what = if r.label.is_empty() { String::new() } else { format!(" `{}`", r.label) };
+            let what = if r.label.is_empty() {
+                String::new()
+            } else {
+                format!(" `{}`", r.label)
+            };
             comment(&mut out, &format!("{}{what}", r.pass.name()));
             let args: Vec<String> = s.params.iter().map(|p| bound[p].clone()).collect();
             let outs: Vec<String> = s
@@ -224,11 +283,22 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
             .iter()
             .flat_map(|(_, x)| x.ids().iter().copied())
             .map(|id| {
-                let e = bound.get(&id).cloned().unwrap_or_else(|| literal(g.any_constant(id).expect("a root computed by no step is a constant")));
+                let e = bound.get(&id).cloned().unwrap_or_else(|| {
+                    literal(
+                        g.any_constant(id)
+                            .expect("a root computed by no step is a constant"),
+                    )
+                });
                 (id, e)
             })
             .collect();
-        bodies.insert(m.name, MethodBody { statements: out, roots });
+        bodies.insert(
+            m.name,
+            MethodBody {
+                statements: out,
+                roots,
+            },
+        );
     }
     Lowered {
         functions: text,
@@ -243,8 +313,19 @@ pub fn lower(g: &Graph, names: &Names, methods: &[(Method, Analysis)], sources: 
 /// `shared` when they have none.
 fn common_stem(labels: &[&str]) -> String {
     let first: Vec<char> = labels.first().map_or(Vec::new(), |l| l.chars().collect());
-    let n = labels.iter().fold(first.len(), |n, l| first.iter().zip(l.chars()).take(n).take_while(|(a, b)| **a == *b).count());
+    let n = labels.iter().fold(first.len(), |n, l| {
+        first
+            .iter()
+            .zip(l.chars())
+            .take(n)
+            .take_while(|(a, b)| **a == *b)
+            .count()
+    });
     let stem: String = first[..n].iter().collect();
     let stem = stem.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
-    if stem.is_empty() { "shared".to_string() } else { stem.to_string() }
+    if stem.is_empty() {
+        "shared".to_string()
+    } else {
+        stem.to_string()
+    }
 }

@@ -9,14 +9,21 @@ use std::collections::HashSet;
 
 /// Identifiers the generated functions use for themselves.
 const RESERVED: &[&str] = &[
-    "state", "inputs", "q", "u", "a", "d", "x", "w", "finite", "residual", "jacobian", "response", "energy", "lambda",
+    "state", "inputs", "q", "u", "a", "d", "x", "w", "finite", "residual", "jacobian", "response", "energy",
+    "lambda",
 ];
 
 /// A snake_case identifier from any text.
 pub fn sanitize(text: &str) -> String {
     let mut s: String = text
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
         .collect();
     while s.contains("__") {
         s = s.replace("__", "_");
@@ -42,7 +49,11 @@ impl Names {
     pub fn new(g: &Graph, slots: &SlotNames) -> Names {
         let mut used: HashSet<String> = RESERVED.iter().map(|s| s.to_string()).collect();
         let mut unique = |base: String| -> String {
-            let base = if flexloop_model::is_keyword(&base) { format!("{base}_v") } else { base };
+            let base = if flexloop_model::is_keyword(&base) {
+                format!("{base}_v")
+            } else {
+                base
+            };
             let mut name = base.clone();
             let mut k = 1;
             while !used.insert(name.clone()) {
@@ -92,14 +103,22 @@ impl Names {
         // operand takes its (latest) user's name, or what that user took.
         let mut term_of: Vec<Option<Id>> = vec![None; g.len()];
         for id in g.ids().collect::<Vec<_>>().into_iter().rev() {
-            let user = if names[id.index()].is_some() { Some(id) } else { term_of[id.index()] };
+            let user = if names[id.index()].is_some() {
+                Some(id)
+            } else {
+                term_of[id.index()]
+            };
             for &x in g.op(id).operands() {
                 if names[x.index()].is_none() && term_of[x.index()].is_none() {
                     term_of[x.index()] = user;
                 }
             }
         }
-        Names { names, roles, term_of }
+        Names {
+            names,
+            roles,
+            term_of,
+        }
     }
 
     /// `<name>_term` of the named value an unnamed node is a term of.
@@ -129,7 +148,11 @@ impl Names {
 /// scalars, `_i` for vectors, `_ij` (or `_i_j` beyond 10) for matrices.
 fn value_name(g: &Graph, r: NameRef, owner: bool) -> String {
     let v = &g.values[r.value as usize];
-    let base = if owner { sanitize(&format!("{}_{}", v.owner, v.role)) } else { sanitize(&v.role) };
+    let base = if owner {
+        sanitize(&format!("{}_{}", v.owner, v.role))
+    } else {
+        sanitize(&v.role)
+    };
     let (i, j) = (r.row as usize, r.col as usize);
     let name = match (v.rows, v.cols) {
         (1, 1) => base,

@@ -89,12 +89,16 @@ pub fn header(model: &Model, report: &Report, options: &Options) -> String {
         report.derivative_flops,
         passes.join(", ")
     ));
-    let methods: Vec<String> = report.methods.iter().skip(1).map(|(n, f)| format!("{n} {f}")).collect();
+    let methods: Vec<String> = report
+        .methods
+        .iter()
+        .skip(1)
+        .map(|(n, f)| format!("{n} {f}"))
+        .collect();
     h.push_str(&format!("// Other methods: {}.\n", methods.join(", ")));
     if !options.specialize {
         h.push_str("// Ablation build: constants opaque, zero entries not skipped.\n");
     }
     h.push('\n');
     h
-
 }

@@ -114,20 +114,36 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
             });
         }
     }
-    Ok(Analysed { plan, traced, methods })
+    Ok(Analysed {
+        plan,
+        traced,
+        methods,
+    })
 }
 
 fn report(model: &Model, an: &Analysed) -> Report {
     let l = &an.plan.layout;
-    let (_, d) = an.methods.iter().find(|(m, _)| m.name == "derivatives").expect("every solver has derivatives");
+    let (_, d) = an
+        .methods
+        .iter()
+        .find(|(m, _)| m.name == "derivatives")
+        .expect("every solver has derivatives");
     let g = &an.traced.graph;
     let point = Point::initial(model, &an.plan);
     let values = crate::ir::eval::evaluate(g, &point.view());
-    let initial_failure = values.failures.iter().find(|(id, _)| d.live[id.index()]).map(|(_, e)| *e);
+    let initial_failure = values
+        .failures
+        .iter()
+        .find(|(id, _)| d.live[id.index()])
+        .map(|(_, e)| *e);
     let statements = an
         .methods
         .iter()
-        .map(|(_, a)| g.ids().filter(|id| a.live[id.index()] && !matches!(g.op(*id), Op::Const(_) | Op::Input(..))).count())
+        .map(|(_, a)| {
+            g.ids()
+                .filter(|id| a.live[id.index()] && !matches!(g.op(*id), Op::Const(_) | Op::Input(..)))
+                .count()
+        })
         .sum();
     Report {
         name: model.name.clone(),
@@ -183,12 +199,19 @@ pub fn report_only(model: &Model, options: &Options) -> Result<Report, GenerateE
 
 fn names_const(out: &mut String, name: &str, size: &str, names: &[String], doc: &str) {
     let list: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
-    let _ = writeln!(out, "/// {doc}\npub const {name}: [&str; {size}] = [{}];", list.join(", "));
+    let _ = writeln!(
+        out,
+        "/// {doc}\npub const {name}: [&str; {size}] = [{}];",
+        list.join(", ")
+    );
 }
 
 fn vector_literal(v: &nalgebra::DVector<f64>) -> String {
     let cells: Vec<String> = v.iter().map(|x| literal(*x)).collect();
-    format!("SMatrix::from_array_storage(ArrayStorage([[{}]]))", cells.join(", "))
+    format!(
+        "SMatrix::from_array_storage(ArrayStorage([[{}]]))",
+        cells.join(", ")
+    )
 }
 
 fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lower::Lowered) {
@@ -203,18 +226,42 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
          in efficient variables, unrolled for this tree and its loops.",
         model.name
     );
-    let _ = writeln!(out, "#[allow(clippy::approx_constant, clippy::excessive_precision, clippy::neg_multiply)]");
+    let _ = writeln!(
+        out,
+        "#[allow(clippy::approx_constant, clippy::excessive_precision, clippy::neg_multiply, clippy::eq_op)]"
+    );
     let _ = writeln!(out, "pub mod {} {{", model.name);
     out.push_str("use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};\n");
     out.push_str("use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};\n");
-    let used = |f: &dyn Fn(&Op) -> bool| an.methods.iter().any(|(_, a)| g.ids().any(|id| a.live[id.index()] && f(g.op(id))));
+    let used = |f: &dyn Fn(&Op) -> bool| {
+        an.methods
+            .iter()
+            .any(|(_, a)| g.ids().any(|id| a.live[id.index()] && f(g.op(id))))
+    };
     let helpers: Vec<&str> = [
-        ("linalg", used(&|op| matches!(op, Op::Call(crate::ir::graph::Func::Solve { .. } | crate::ir::graph::Func::Inverse { .. }, _)))),
+        (
+            "linalg",
+            used(&|op| {
+                matches!(
+                    op,
+                    Op::Call(
+                        crate::ir::graph::Func::Solve { .. } | crate::ir::graph::Func::Inverse { .. },
+                        _
+                    )
+                )
+            }),
+        ),
         (
             "spatial",
             used(&|op| {
                 matches!(op, Op::Un(crate::ir::graph::Un::Sqrt, _))
-                    || matches!(op, Op::Call(crate::ir::graph::Func::SinCos | crate::ir::graph::Func::Rodrigues, _))
+                    || matches!(
+                        op,
+                        Op::Call(
+                            crate::ir::graph::Func::SinCos | crate::ir::graph::Func::Rodrigues,
+                            _
+                        )
+                    )
             }),
         ),
     ]
@@ -252,11 +299,35 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
          /// file exactly when the file generates this solver.\n\
          pub const DIGEST: u64 = 0;\n",
     );
-    names_const(&mut out, "COORDINATES", "NQ", &slots.coordinates, "Names of the coordinates q.");
+    names_const(
+        &mut out,
+        "COORDINATES",
+        "NQ",
+        &slots.coordinates,
+        "Names of the coordinates q.",
+    );
     names_const(&mut out, "SPEEDS", "NU", &slots.speeds, "Names of the speeds U.");
-    names_const(&mut out, "CONSTRAINTS", "NC", &slots.constraints, "Names of the loop constraint rows (and of λ).");
-    names_const(&mut out, "INPUTS", "NI", &slots.inputs, "Names of the inputs (actuators, then load components).");
-    names_const(&mut out, "PRESCRIBED", "NP", &slots.prescribed, "Names of the prescribed speeds.");
+    names_const(
+        &mut out,
+        "CONSTRAINTS",
+        "NC",
+        &slots.constraints,
+        "Names of the loop constraint rows (and of λ).",
+    );
+    names_const(
+        &mut out,
+        "INPUTS",
+        "NI",
+        &slots.inputs,
+        "Names of the inputs (actuators, then load components).",
+    );
+    names_const(
+        &mut out,
+        "PRESCRIBED",
+        "NP",
+        &slots.prescribed,
+        "Names of the prescribed speeds.",
+    );
     let initial = Point::initial(model, &an.plan);
     let _ = writeln!(
         out,

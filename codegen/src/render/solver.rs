@@ -37,7 +37,13 @@ struct Parts<'a> {
 impl Parts<'_> {
     /// An output as an `SVector`/`SMatrix` expression.
     fn value(&self, name: &str) -> String {
-        let m = &self.method.outputs.iter().find(|(n, _)| *n == name).expect("an output of the method").1;
+        let m = &self
+            .method
+            .outputs
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("an output of the method")
+            .1;
         self.body.matrix(m)
     }
 

@@ -109,7 +109,9 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
                 p.prescribed.as_slice(),
             )
             .unwrap();
-        let got = evaluator.evaluate(&p).unwrap_or_else(|e| panic!("{name} state {i}: {e:?}"));
+        let got = evaluator
+            .evaluate(&p)
+            .unwrap_or_else(|e| panic!("{name} state {i}: {e:?}"));
         let errs = [
             relv(&got.qdot, &expect.qdot),
             relv(&got.udot, &expect.udot),
@@ -152,8 +154,16 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
         // The matrices the generator gets by differentiating its graph:
         // W, A_c and M⁻¹A_cᵀ (linear maps, so exact up to rounding).
         let w = reference.rate_matrix(&p.q).unwrap();
-        assert!(rel(&got.rate_matrix, &w) < 1e-9, "{name}: W {:e}", rel(&got.rate_matrix, &w));
-        assert!(rel(&got.constraint_jacobian, &a) < 1e-9, "{name}: A_c {:e}", rel(&got.constraint_jacobian, &a));
+        assert!(
+            rel(&got.rate_matrix, &w) < 1e-9,
+            "{name}: W {:e}",
+            rel(&got.rate_matrix, &w)
+        );
+        assert!(
+            rel(&got.constraint_jacobian, &a) < 1e-9,
+            "{name}: A_c {:e}",
+            rel(&got.constraint_jacobian, &a)
+        );
         if let Some(r) = &got.constraint_response {
             let m = reference.mass_matrix(&p.q).unwrap();
             let want = m.lu().solve(&a.transpose()).unwrap();

@@ -83,5 +83,6 @@ macro_rules! every_mechanism {
 mod ablation;
 mod against_reference;
 mod common;
+mod mass_projection;
 mod power_balance;
 mod simulation;
