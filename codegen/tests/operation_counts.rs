@@ -35,7 +35,7 @@ fn operation_counts_never_grow_unnoticed() {
         .lines()
         .filter(|l| !l.starts_with('#'))
         .filter_map(|l| {
-            let mut w = l.split_whitespace();
+            let mut w = l.split('#').next().unwrap_or_default().split_whitespace();
             let name = w.next()?.to_string();
             Some((name, w.map(|x| x.parse().unwrap()).collect()))
         })

@@ -135,6 +135,173 @@ pub fn inverse<const N: usize>(a: [[f64; N]; N]) -> Option<[[f64; N]; N]> {
     solve(a, identity)
 }
 
+/// The dense kernels of the generated solvers' modal eliminations: a
+/// symmetric positive definite block A = L D Lᵀ of a flexible body's
+/// articulated inertia, eliminated by Schur complement (`flexloop_codegen`'s
+/// `Schur`). Slice cores, which the generator's interpreter calls, and
+/// fixed-size wrappers, which generated code calls, so both round alike.
+/// Matrices are row-major; L is n×n unit lower triangular: only its strict
+/// lower part is read (the factorization keeps scratch above the diagonal).
+/// No allocation, no panics on any input (mismatched lengths do nothing).
+pub mod dense {
+    /// A = L D Lᵀ from A's lower triangle: L's strict lower part and 1/D.
+    /// False at a pivot that is not positive (or NaN).
+    pub fn ldl_factor(a: &[f64], n: usize, l: &mut [f64], d_inv: &mut [f64]) -> bool {
+        if a.len() != n * n || l.len() != n * n || d_inv.len() != n {
+            return false;
+        }
+        for j in 0..n {
+            // c_ij = a_ij − Σ_k l_ik c_jk (k < j); c_jk sits above the
+            // diagonal, at (k, j).
+            for i in j..n {
+                let mut x = a[i * n + j];
+                for k in 0..j {
+                    x -= l[i * n + k] * l[k * n + j];
+                }
+                if i == j {
+                    if x.is_nan() || x <= 0.0 {
+                        return false;
+                    }
+                    d_inv[j] = 1.0 / x;
+                } else {
+                    l[j * n + i] = x;
+                    l[i * n + j] = x * d_inv[j];
+                }
+            }
+        }
+        true
+    }
+
+    /// B ← L⁻¹ B for B n×m.
+    pub fn forward(l: &[f64], n: usize, b: &mut [f64], m: usize) {
+        if l.len() != n * n || b.len() != n * m {
+            return;
+        }
+        for i in 0..n {
+            for k in 0..i {
+                let lik = l[i * n + k];
+                for c in 0..m {
+                    b[i * m + c] -= lik * b[k * m + c];
+                }
+            }
+        }
+    }
+
+    /// B ← L⁻ᵀ B for B n×m.
+    pub fn backward(l: &[f64], n: usize, b: &mut [f64], m: usize) {
+        if l.len() != n * n || b.len() != n * m {
+            return;
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                let lki = l[k * n + i];
+                for c in 0..m {
+                    b[i * m + c] -= lki * b[k * m + c];
+                }
+            }
+        }
+    }
+
+    /// R = Yᵀ D⁻¹ P for Y n×r, P n×c, R r×c: R_ij = Σ_k y_ki (d_k p_kj).
+    pub fn scaled_t_product(
+        y: &[f64],
+        d_inv: &[f64],
+        p: &[f64],
+        (n, r, c): (usize, usize, usize),
+        out: &mut [f64],
+    ) {
+        if y.len() != n * r || d_inv.len() != n || p.len() != n * c || out.len() != r * c {
+            return;
+        }
+        for i in 0..r {
+            for j in 0..c {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += y[k * r + i] * (d_inv[k] * p[k * c + j]);
+                }
+                out[i * c + j] = acc;
+            }
+        }
+    }
+
+    /// X = L⁻ᵀ D⁻¹ (P − Y V) for P n×c, Y n×k, V k×c: the eliminated
+    /// unknowns once the kept ones V are known; X overwrites P.
+    pub fn back_substitute(
+        l: &[f64],
+        d_inv: &[f64],
+        p: &mut [f64],
+        y: &[f64],
+        v: &[f64],
+        (n, k, c): (usize, usize, usize),
+    ) {
+        if l.len() != n * n || d_inv.len() != n || p.len() != n * c || y.len() != n * k || v.len() != k * c {
+            return;
+        }
+        for i in 0..n {
+            for j in 0..c {
+                let mut x = p[i * c + j];
+                for t in 0..k {
+                    x -= y[i * k + t] * v[t * c + j];
+                }
+                p[i * c + j] = d_inv[i] * x;
+            }
+        }
+        backward(l, n, p, c);
+    }
+
+    /// [`ldl_factor`] of a fixed-size matrix: (L, 1/D), or `None`.
+    pub fn factor<const N: usize>(mut a: [[f64; N]; N]) -> Option<([[f64; N]; N], [f64; N])> {
+        let mut l = [[0.0; N]; N];
+        let mut d = [0.0; N];
+        ldl_factor(a.as_flattened_mut(), N, l.as_flattened_mut(), &mut d).then_some((l, d))
+    }
+
+    /// L⁻¹ B.
+    pub fn solve_lower<const N: usize, const M: usize>(
+        l: &[[f64; N]; N],
+        mut b: [[f64; M]; N],
+    ) -> [[f64; M]; N] {
+        forward(l.as_flattened(), N, b.as_flattened_mut(), M);
+        b
+    }
+
+    /// Yᵀ D⁻¹ P.
+    pub fn product<const N: usize, const R: usize, const C: usize>(
+        y: &[[f64; R]; N],
+        d_inv: &[f64; N],
+        p: &[[f64; C]; N],
+    ) -> [[f64; C]; R] {
+        let mut out = [[0.0; C]; R];
+        scaled_t_product(
+            y.as_flattened(),
+            d_inv,
+            p.as_flattened(),
+            (N, R, C),
+            out.as_flattened_mut(),
+        );
+        out
+    }
+
+    /// L⁻ᵀ D⁻¹ (P − Y V).
+    pub fn back<const N: usize, const K: usize, const C: usize>(
+        l: &[[f64; N]; N],
+        d_inv: &[f64; N],
+        mut p: [[f64; C]; N],
+        y: &[[f64; K]; N],
+        v: &[[f64; C]; K],
+    ) -> [[f64; C]; N] {
+        back_substitute(
+            l.as_flattened(),
+            d_inv,
+            p.as_flattened_mut(),
+            y.as_flattened(),
+            v.as_flattened(),
+            (N, K, C),
+        );
+        p
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,5 +347,42 @@ mod tests {
         assert!((p - nalgebra::Matrix3::identity()).amax() < 1e-15);
         assert!(inverse([[1.0, 2.0], [2.0, 4.0]]).is_none());
         assert!(solve([[f64::NAN]], [[1.0]]).is_none());
+    }
+
+    #[test]
+    fn dense_kernels_factor_solve_and_back_substitute() {
+        // A = G Gᵀ + I (SPD) against nalgebra.
+        let g = nalgebra::SMatrix::<f64, 4, 3>::from_fn(|i, j| ((i * 5 + j * 3) % 7) as f64 * 0.3 - 0.8);
+        let a = g * g.transpose() + nalgebra::Matrix4::identity();
+        let rows = |m: &nalgebra::Matrix4<f64>| -> [[f64; 4]; 4] {
+            core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
+        };
+        let (l, d) = dense::factor(rows(&a)).unwrap();
+        let lm = nalgebra::Matrix4::from_fn(|i, j| {
+            if i == j {
+                1.0
+            } else if i > j {
+                l[i][j]
+            } else {
+                0.0
+            }
+        });
+        let dm = nalgebra::Matrix4::from_diagonal(&nalgebra::Vector4::from_fn(|i, _| 1.0 / d[i]));
+        assert!((lm * dm * lm.transpose() - a).amax() < 1e-14);
+        // A⁻¹ b = L⁻ᵀ D⁻¹ L⁻¹ b, by the kernels.
+        let b = [[1.0], [-2.0], [0.5], [3.0]];
+        let y = dense::solve_lower(&l, b);
+        let x = dense::back(&l, &d, y, &[[0.0]; 4], &[[0.0]]);
+        let want = a
+            .lu()
+            .solve(&nalgebra::Vector4::new(1.0, -2.0, 0.5, 3.0))
+            .unwrap();
+        for i in 0..4 {
+            assert!((x[i][0] - want[i]).abs() < 1e-14);
+        }
+        // bᵀ A⁻¹ b = yᵀ D⁻¹ y.
+        let q = dense::product(&y, &d, &y);
+        assert!((q[0][0] - want.dot(&nalgebra::Vector4::new(1.0, -2.0, 0.5, 3.0))).abs() < 1e-13);
+        assert!(dense::factor([[1.0, 2.0], [2.0, 1.0]]).is_none());
     }
 }

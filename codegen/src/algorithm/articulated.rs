@@ -308,10 +308,18 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
             let x_hat = schur.reduce(&b.rows_at(0, 6), &b2);
             let mut g_hat = Vec::new();
             let mut g2 = Vec::new();
-            for (l, gl) in &g {
-                let gm = schur.prepare(&gl.rows_at(6, n)).name(p, "modal_loop", "Eq. A8");
-                g_hat.push((*l, schur.reduce(&gl.rows_at(0, 6), &gm)));
-                g2.push((*l, gm));
+            // Every loop's columns at once: one elimination of all of them.
+            if !g.is_empty() {
+                let all = Mat::hstack(&g.iter().map(|(_, gl)| gl).collect::<Vec<_>>());
+                let gm = schur.prepare(&all.rows_at(6, n)).name(p, "modal_loop", "Eq. A8");
+                let gh = schur.reduce(&all.rows_at(0, 6), &gm);
+                let mut c0 = 0;
+                for (l, gl) in &g {
+                    let w = gl.cols();
+                    g_hat.push((*l, gh.cols_at(c0, w)));
+                    g2.push((*l, gm.cols_at(c0, w)));
+                    c0 += w;
+                }
             }
             (m_hat, x_hat, g_hat, Some(ModalArt { schur, b2, g2 }))
         } else {

@@ -9,12 +9,35 @@
 //! is formed. Unsymmetric ones (a prescribed rotation below) invert M₂₂
 //! by a runtime LU call.
 
-use crate::ir::{Ldl, Mat, linalg};
+use crate::ir::{DenseLdl, Ldl, Mat, linalg, with};
 use flexloop_runtime::SolverError;
 
 enum Kind {
-    Symmetric { f: Ldl, y: Mat },
-    General { k: Mat, t: Mat },
+    Symmetric {
+        f: Ldl,
+        y: Mat,
+    },
+    /// Symmetric, by the dense kernels: a large block of computed entries.
+    Dense {
+        f: DenseLdl,
+        y: Mat,
+    },
+    General {
+        k: Mat,
+        t: Mat,
+    },
+}
+
+/// Blocks of at least this order with at least 3/4 of their entries
+/// computed (a body's modes coupled by its children) go to the dense
+/// kernels; smaller or mostly constant ones stay scalar, where entry-wise
+/// structure pays.
+const DENSE_ORDER: usize = 4;
+
+/// Whether `m22` is eliminated by the dense kernels.
+fn dense(m22: &Mat) -> bool {
+    let computed = with(|g| m22.ids().iter().filter(|&&x| !g.op(x).is_constant()).count());
+    m22.rows() >= DENSE_ORDER && with(|g| g.specialize) && 4 * computed >= 3 * m22.ids().len()
 }
 
 pub struct Schur {
@@ -34,7 +57,15 @@ impl Schur {
         (owner, role, eq): (&str, &str, &str),
     ) -> Schur {
         let failure = SolverError::SingularMassMatrix;
-        let kind = if symmetric {
+        let kind = if symmetric && dense(m22) {
+            let f = DenseLdl::new(m22);
+            let f = DenseLdl {
+                l: f.l.name(owner, &format!("{role}_l"), eq),
+                d_inv: f.d_inv.name(owner, &format!("{role}_pivot_inv"), eq),
+            };
+            let y = f.forward(m21).name(owner, &format!("{role}_y"), eq);
+            Kind::Dense { f, y }
+        } else if symmetric {
             let mut f = Ldl::new(m22, failure);
             f.l = f.l.name(owner, &format!("{role}_l"), eq);
             f.d_inv = f.d_inv.name(owner, &format!("{role}_pivot_inv"), eq);
@@ -55,6 +86,7 @@ impl Schur {
     pub fn complement(&self, m11: &Mat) -> Mat {
         match &self.kind {
             Kind::Symmetric { f, y } => m11 - f.inverse_congruence(y),
+            Kind::Dense { f, y } => m11 - f.inverse_congruence(y),
             Kind::General { t, .. } => m11 - t * &self.m21,
         }
     }
@@ -64,6 +96,7 @@ impl Schur {
     pub fn prepare(&self, x2: &Mat) -> Mat {
         match &self.kind {
             Kind::Symmetric { f, .. } => f.forward(x2),
+            Kind::Dense { f, .. } => f.forward(x2),
             Kind::General { .. } => x2.clone(),
         }
     }
@@ -72,6 +105,7 @@ impl Schur {
     pub fn reduce(&self, x1: &Mat, prepared: &Mat) -> Mat {
         match &self.kind {
             Kind::Symmetric { f, y } => x1 - y.t() * f.scale(prepared),
+            Kind::Dense { f, y } => x1 - f.product(y, prepared),
             Kind::General { t, .. } => x1 - t * prepared,
         }
     }
@@ -81,6 +115,7 @@ impl Schur {
     pub fn back(&self, prepared: &Mat, v: &Mat) -> Mat {
         match &self.kind {
             Kind::Symmetric { f, y } => f.backward(&f.scale(&(prepared - y * v))),
+            Kind::Dense { f, y } => f.back(prepared, y, v),
             Kind::General { k, .. } => k * &(prepared - &self.m21 * v),
         }
     }

@@ -4,9 +4,10 @@
 //! rules as everything else, so a map linear in the seeds — q̇ = W(q) U,
 //! A_c(q) U, U̇(λ) — yields its matrix directly, free of the seeds.
 
-use super::graph::{Bin, Graph, Id, Op, Pass, Un};
+use super::graph::{Bin, Func, Graph, Id, Op, Pass, Un};
 use super::mat::Mat;
 use super::trace::with;
+use std::collections::HashMap;
 
 /// A node no tangent rule covers lies between the seeds and the outputs.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -37,6 +38,8 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
             seed_of[s.index()] = Some(k as u32);
         }
         let mut tangents: Vec<Option<Tangent>> = vec![None; n];
+        // Tangents of the outputs of calls, by call node.
+        let mut call_outputs: HashMap<Id, Vec<Tangent>> = HashMap::new();
         let mut region = usize::MAX;
         for i in 0..n {
             if !needed[i] {
@@ -47,6 +50,12 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                 continue;
             }
             let op = g.ops()[i].clone();
+            if let Op::Out([c], k) = op {
+                if let Some(t) = call_outputs.get(&c) {
+                    tangents[i] = Some(t[k as usize].clone()).filter(|t| !t.is_empty());
+                }
+                continue;
+            }
             if op.operands().iter().all(|a| tangents[a.index()].is_none()) {
                 continue;
             }
@@ -80,6 +89,12 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                     let den = g.mul(two, id);
                     t(a).into_iter().map(|(k, x)| (k, g.div(x, den))).collect()
                 }
+                Op::Call(f, args) => {
+                    let t = call_tangents(g, *f, args, &tangents)
+                        .ok_or_else(|| NotDifferentiable(id, format!("{f:?}")))?;
+                    call_outputs.insert(id, t);
+                    continue;
+                }
                 other => return Err(NotDifferentiable(id, format!("{other:?}"))),
             };
             let tangent: Tangent = tangent.into_iter().filter(|(_, x)| *x != Id::ZERO).collect();
@@ -97,6 +112,119 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
         }
         Ok(Mat::from_ids(outputs.ids().len(), cols, e))
     })
+}
+
+/// The tangents of a call's outputs, one new call per seed with the
+/// arguments the outputs are linear in replaced by their tangents; `None`
+/// when another argument has a tangent.
+fn call_tangents(g: &mut Graph, f: Func, args: &[Id], tangents: &[Option<Tangent>]) -> Option<Vec<Tangent>> {
+    let mut linear = vec![false; args.len()];
+    let mut start = 0;
+    for (b, (r, c)) in f.arguments().into_iter().enumerate() {
+        linear[start..start + r * c].fill(f.linear_arguments().contains(&b));
+        start += r * c;
+    }
+    let mut seeds: Vec<u32> = Vec::new();
+    for (a, l) in args.iter().zip(&linear) {
+        if let Some(t) = &tangents[a.index()] {
+            if !l {
+                return None;
+            }
+            seeds.extend(t.iter().map(|(k, _)| *k));
+        }
+    }
+    seeds.sort_unstable();
+    seeds.dedup();
+    if let Some(wide) = widened(f, seeds.len()) {
+        return Some(batched(g, f, wide, args, &linear, tangents, &seeds));
+    }
+    let mut out: Vec<Tangent> = vec![Vec::new(); f.outputs()];
+    for k in seeds {
+        let varied: Vec<Id> = args
+            .iter()
+            .zip(&linear)
+            .map(|(a, l)| {
+                if !l {
+                    return *a;
+                }
+                tangents[a.index()]
+                    .as_ref()
+                    .and_then(|t| t.iter().find(|(s, _)| *s == k))
+                    .map_or(Id::ZERO, |(_, x)| *x)
+            })
+            .collect();
+        for (o, x) in g.call(f, &varied).into_iter().enumerate() {
+            if x != Id::ZERO {
+                out[o].push((k, x));
+            }
+        }
+    }
+    Some(out)
+}
+
+/// A dense kernel whose outputs are column-separable in its linear
+/// arguments, with those `seeds` times as wide: all seeds in one call.
+fn widened(f: Func, seeds: usize) -> Option<Func> {
+    let s = seeds as u16;
+    match f {
+        Func::DenseSolveLower { n, m } => Some(Func::DenseSolveLower { n, m: m * s }),
+        Func::DenseProduct { n, r, c } => Some(Func::DenseProduct { n, r, c: c * s }),
+        Func::DenseBack { n, k, c } => Some(Func::DenseBack { n, k, c: c * s }),
+        _ => None,
+    }
+}
+
+/// The tangents of a column-separable kernel's outputs for every seed at
+/// once: the linear argument blocks side by side, one block per seed.
+fn batched(
+    g: &mut Graph,
+    f: Func,
+    wide: Func,
+    args: &[Id],
+    linear: &[bool],
+    tangents: &[Option<Tangent>],
+    seeds: &[u32],
+) -> Vec<Tangent> {
+    let tangent = |a: Id, k: u32| {
+        tangents[a.index()]
+            .as_ref()
+            .and_then(|t| t.iter().find(|(s, _)| *s == k))
+            .map_or(Id::ZERO, |(_, x)| *x)
+    };
+    let mut varied = Vec::new();
+    let mut start = 0;
+    for (r, c) in f.arguments() {
+        let block = &args[start..start + r * c];
+        if linear[start] {
+            for i in 0..r {
+                for &k in seeds {
+                    varied.extend(block[i * c..(i + 1) * c].iter().map(|&a| tangent(a, k)));
+                }
+            }
+        } else {
+            varied.extend_from_slice(block);
+        }
+        start += r * c;
+    }
+    let wide_out = g.call(wide, &varied);
+    // Outputs are (rows × cols) per seed, side by side.
+    let cols = f.outputs()
+        / match f {
+            Func::DenseProduct { r, .. } => r as usize,
+            Func::DenseSolveLower { n, .. } | Func::DenseBack { n, .. } => n as usize,
+            _ => unreachable!("column-separable kernels only"),
+        };
+    let mut out: Vec<Tangent> = vec![Vec::new(); f.outputs()];
+    for (o, t) in out.iter_mut().enumerate() {
+        let (i, j) = (o / cols, o % cols);
+        for (s, &k) in seeds.iter().enumerate() {
+            let x = wide_out[i * cols * seeds.len() + s * cols + j];
+            if x != Id::ZERO {
+                t.push((k, x));
+            }
+        }
+    }
+    out
 }
 
 fn scale(g: &mut Graph, t: &Tangent, by: Id) -> Tangent {

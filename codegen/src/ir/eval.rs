@@ -96,6 +96,38 @@ pub fn call(f: Func, a: &[f64]) -> Result<Vec<f64>, SolverError> {
                 .then_some(rhs)
                 .ok_or(SolverError::SingularConstraints)
         }
+        Func::DenseFactor { n } => {
+            let n = n as usize;
+            let mut out = vec![0.0; n * n + n];
+            let (l, d) = out.split_at_mut(n * n);
+            linalg::dense::ldl_factor(a, n, l, d)
+                .then_some(out)
+                .ok_or(SolverError::SingularMassMatrix)
+        }
+        Func::DenseSolveLower { n, m } => {
+            let (n, m) = (n as usize, m as usize);
+            let mut b = a[n * n..].to_vec();
+            linalg::dense::forward(&a[..n * n], n, &mut b, m);
+            Ok(b)
+        }
+        Func::DenseProduct { n, r, c } => {
+            let (n, r, c) = (n as usize, r as usize, c as usize);
+            let mut out = vec![0.0; r * c];
+            let (y, rest) = a.split_at(n * r);
+            let (d, p) = rest.split_at(n);
+            linalg::dense::scaled_t_product(y, d, p, (n, r, c), &mut out);
+            Ok(out)
+        }
+        Func::DenseBack { n, k, c } => {
+            let (n, k, c) = (n as usize, k as usize, c as usize);
+            let (l, rest) = a.split_at(n * n);
+            let (d, rest) = rest.split_at(n);
+            let (p, rest) = rest.split_at(n * c);
+            let (y, v) = rest.split_at(n * k);
+            let mut x = p.to_vec();
+            linalg::dense::back_substitute(l, d, &mut x, y, v, (n, k, c));
+            Ok(x)
+        }
         Func::Inverse { n } => {
             let n = n as usize;
             let mut lhs = a.to_vec();

@@ -84,6 +84,16 @@ pub enum Func {
     Solve { n: u16, m: u16 },
     /// A⁻¹ for A n×n: LU with partial pivoting.
     Inverse { n: u16 },
+    /// The dense kernels of `flexloop_runtime::linalg::dense` (modal
+    /// eliminations; arguments row-major, concatenated):
+    /// A (n×n) ↦ L (n×n, strict lower part) then 1/D (n), A = L D Lᵀ.
+    DenseFactor { n: u16 },
+    /// L (n×n), B (n×m) ↦ L⁻¹B.
+    DenseSolveLower { n: u16, m: u16 },
+    /// Y (n×r), 1/D (n), P (n×c) ↦ YᵀD⁻¹P (r×c).
+    DenseProduct { n: u16, r: u16, c: u16 },
+    /// L (n×n), 1/D (n), P (n×c), Y (n×k), V (k×c) ↦ L⁻ᵀD⁻¹(P − YV).
+    DenseBack { n: u16, k: u16, c: u16 },
 }
 
 impl Func {
@@ -93,15 +103,49 @@ impl Func {
             Func::Rodrigues => 5,
             Func::Solve { n, m } => n as usize * m as usize,
             Func::Inverse { n } => n as usize * n as usize,
+            Func::DenseFactor { n } => n as usize * (n as usize + 1),
+            Func::DenseSolveLower { n, m } => n as usize * m as usize,
+            Func::DenseProduct { r, c, .. } => r as usize * c as usize,
+            Func::DenseBack { n, c, .. } => n as usize * c as usize,
+        }
+    }
+
+    /// The arguments' blocks (rows, columns) in order.
+    pub fn arguments(self) -> Vec<(usize, usize)> {
+        let u = |x: u16| x as usize;
+        match self {
+            Func::SinCos | Func::Rodrigues => vec![(1, 1)],
+            Func::Solve { n, m } => vec![(u(n), u(n)), (u(n), u(m))],
+            Func::Inverse { n } | Func::DenseFactor { n } => vec![(u(n), u(n))],
+            Func::DenseSolveLower { n, m } => vec![(u(n), u(n)), (u(n), u(m))],
+            Func::DenseProduct { n, r, c } => vec![(u(n), u(r)), (u(n), 1), (u(n), u(c))],
+            Func::DenseBack { n, k, c } => {
+                vec![(u(n), u(n)), (u(n), 1), (u(n), u(c)), (u(n), u(k)), (u(k), u(c))]
+            }
+        }
+    }
+
+    /// The arguments the outputs are linear in (jointly), by block index;
+    /// derivatives flow through these alone.
+    pub fn linear_arguments(self) -> &'static [usize] {
+        match self {
+            Func::DenseSolveLower { .. } => &[1],
+            Func::DenseProduct { .. } => &[2],
+            Func::DenseBack { .. } => &[2, 4],
+            _ => &[],
         }
     }
 
     /// The failure a call reports, if it can fail.
     pub fn failure(self) -> Option<SolverError> {
         match self {
-            Func::SinCos | Func::Rodrigues => None,
+            Func::SinCos
+            | Func::Rodrigues
+            | Func::DenseSolveLower { .. }
+            | Func::DenseProduct { .. }
+            | Func::DenseBack { .. } => None,
             Func::Solve { .. } => Some(SolverError::SingularConstraints),
-            Func::Inverse { .. } => Some(SolverError::SingularMassMatrix),
+            Func::Inverse { .. } | Func::DenseFactor { .. } => Some(SolverError::SingularMassMatrix),
         }
     }
 
@@ -116,6 +160,16 @@ impl Func {
                 2 * n * n * n / 3 + 2 * n * n * m
             }
             Func::Inverse { n } => 2 * (n as u64).pow(3),
+            Func::DenseFactor { n } => {
+                let n = n as u64;
+                n * (n - 1) * (n + 1) / 3 + n + n * (n - 1) / 2
+            }
+            Func::DenseSolveLower { n, m } => m as u64 * n as u64 * (n as u64 - 1),
+            Func::DenseProduct { n, r, c } => 3 * n as u64 * r as u64 * c as u64,
+            Func::DenseBack { n, k, c } => {
+                let (n, k, c) = (n as u64, k as u64, c as u64);
+                n * c * (2 * k + 1) + c * n * (n - 1)
+            }
         }
     }
 }

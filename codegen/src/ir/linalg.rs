@@ -150,3 +150,80 @@ pub fn solve(a: &Mat, b: &Mat, failure: SolverError) -> Mat {
     });
     Mat::from_ids(n, m, out)
 }
+
+/// The modal eliminations' dense kernels (runtime `linalg::dense`) as
+/// calls of the graph: for a large block whose entries are all computed,
+/// one loop-based helper per operation compiles to far less code than its
+/// unrolled scalar form and runs as fast. A = L D Lᵀ.
+#[derive(Clone, Debug)]
+pub struct DenseLdl {
+    /// L's strict lower part (zeros elsewhere: the helpers do not read them).
+    pub l: Mat,
+    /// 1/D (n×1).
+    pub d_inv: Mat,
+}
+
+fn call(f: Func, blocks: &[&Mat], rows: usize, cols: usize) -> Mat {
+    let args: Vec<Id> = blocks.iter().flat_map(|b| b.ids().iter().copied()).collect();
+    Mat::from_ids(rows, cols, with(|g| g.call(f, &args)))
+}
+
+impl DenseLdl {
+    /// Factors symmetric positive definite `a` (its lower triangle); the
+    /// solver fails with `SingularMassMatrix` at a pivot that is not positive.
+    pub fn new(a: &Mat) -> DenseLdl {
+        let n = a.rows();
+        let out = call(Func::DenseFactor { n: n as u16 }, &[a], n * n + n, 1);
+        let l = Mat::build(n, n, |_, i, j| if i > j { out.at(i * n + j) } else { Id::ZERO });
+        DenseLdl {
+            l,
+            d_inv: out.rows_at(n * n, n),
+        }
+    }
+
+    fn n(&self) -> usize {
+        self.d_inv.rows()
+    }
+
+    /// L⁻¹ B.
+    pub fn forward(&self, b: &Mat) -> Mat {
+        let (n, m) = (self.n(), b.cols());
+        call(
+            Func::DenseSolveLower {
+                n: n as u16,
+                m: m as u16,
+            },
+            &[&self.l, b],
+            n,
+            m,
+        )
+    }
+
+    /// Yᵀ D⁻¹ P.
+    pub fn product(&self, y: &Mat, p: &Mat) -> Mat {
+        let (n, r, c) = (self.n(), y.cols(), p.cols());
+        let f = Func::DenseProduct {
+            n: n as u16,
+            r: r as u16,
+            c: c as u16,
+        };
+        call(f, &[y, &self.d_inv, p], r, c)
+    }
+
+    /// Yᵀ D⁻¹ Y, its upper triangle mirrored (symmetric node for node).
+    pub fn inverse_congruence(&self, y: &Mat) -> Mat {
+        let full = self.product(y, y);
+        Mat::build(full.rows(), full.cols(), |_, i, j| full.id(i.min(j), i.max(j)))
+    }
+
+    /// L⁻ᵀ D⁻¹ (P − Y V).
+    pub fn back(&self, p: &Mat, y: &Mat, v: &Mat) -> Mat {
+        let (n, k, c) = (self.n(), y.cols(), p.cols());
+        let f = Func::DenseBack {
+            n: n as u16,
+            k: k as u16,
+            c: c as u16,
+        };
+        call(f, &[&self.l, &self.d_inv, p, y, v], n, c)
+    }
+}

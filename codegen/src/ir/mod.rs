@@ -18,7 +18,7 @@ pub mod mat;
 pub mod trace;
 
 pub use graph::{Field, Graph, Id, Pass, Test};
-pub use linalg::Ldl;
+pub use linalg::{DenseLdl, Ldl};
 pub use mat::Mat;
 pub use trace::{region, trace, with};
 #[cfg(test)]

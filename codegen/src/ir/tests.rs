@@ -350,3 +350,66 @@ fn jacobians_of_nonlinear_and_linear_maps() {
     };
     assert!(wmat.ids().iter().all(|&i| !reads_u(i)));
 }
+
+#[test]
+fn dense_kernels_match_dense_linear_algebra_and_differentiate_linearly() {
+    // A = B Bᵀ + I (4×4, SPD) from the inputs; P, V linear in u.
+    let b = DMatrix::from_fn(4, 3, |i, j| Q[(i * 3 + j) % 6] * (1.0 + 0.1 * i as f64));
+    let a = &b * b.transpose() + DMatrix::identity(4, 4);
+    let y0 = DMatrix::from_fn(4, 2, |i, j| 0.3 * i as f64 - 0.2 * j as f64 + 0.1);
+    let (g, (x, jac, prod)) = trace(true, || {
+        let bm = Mat::build(4, 3, |g, i, j| {
+            let q = g.input(Field::Q, (i * 3 + j) % 6);
+            let s = g.number(1.0 + 0.1 * i as f64);
+            g.mul(q, s)
+        });
+        let am = bm.congruence(&Mat::identity(3)) + Mat::identity(4);
+        let f = super::DenseLdl::new(&am);
+        let u = Mat::input(Field::U, 0, 2);
+        let p = Mat::build(4, 1, |g, i, _| {
+            let k = g.number(i as f64 + 1.0);
+            g.mul(k, u.at(0))
+        });
+        let v = Mat::from_ids(2, 1, vec![u.at(1), u.at(0)]);
+        let ym = Mat::konst(&y0);
+        // back(L⁻¹P, L⁻¹Y, V) = A⁻¹(P − Y V), the Schur elimination's use.
+        let x = f.back(&f.forward(&p), &f.forward(&ym), &v);
+        let jac = diff::jacobian(&x, &u, Pass::ConstraintResponse).unwrap();
+        let prod = f.product(&f.forward(&ym), &f.forward(&ym));
+        (x, jac, prod)
+    });
+    let u = [0.7, -0.4];
+    let v = evaluate(
+        &g,
+        &Point {
+            q: &Q,
+            u: &u,
+            inputs: &[],
+            prescribed: &[],
+        },
+    );
+    assert!(v.failures.is_empty());
+    // x = A⁻¹ (p − Y v), and its Jacobian in u (x is linear in u).
+    let pv = DVector::from_fn(4, |i, _| (i as f64 + 1.0) * u[0]);
+    let vv = DVector::from_vec(vec![u[1], u[0]]);
+    let want = a.clone().lu().solve(&(pv - &y0 * vv)).unwrap();
+    for i in 0..4 {
+        assert!((v.get(x.at(i)) - want[i]).abs() < 1e-13, "x[{i}]");
+    }
+    let d0 = a
+        .clone()
+        .lu()
+        .solve(&(DVector::from_fn(4, |i, _| i as f64 + 1.0) - y0.column(1)))
+        .unwrap();
+    let d1 = a.clone().lu().solve(&(-y0.column(0))).unwrap();
+    for i in 0..4 {
+        assert!((v.get(jac.id(i, 0)) - d0[i]).abs() < 1e-13 && (v.get(jac.id(i, 1)) - d1[i]).abs() < 1e-13);
+    }
+    // (L⁻¹Y)ᵀ D⁻¹ (L⁻¹Y) = Yᵀ A⁻¹ Y.
+    let want = y0.transpose() * a.lu().solve(&y0).unwrap();
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((v.get(prod.id(i, j)) - want[(i, j)]).abs() < 1e-13);
+        }
+    }
+}

@@ -57,7 +57,7 @@ impl<'a> Local<'a> {
         self.unique(given)
     }
 
-    fn unique(&mut self, given: Option<String>) -> String {
+    pub fn unique(&mut self, given: Option<String>) -> String {
         let base = match given {
             Some(n) => n,
             None => loop {
@@ -91,6 +91,9 @@ pub struct Rendered {
 struct Printer<'g> {
     g: &'g Graph,
     bound: HashMap<Id, String>,
+    /// Results of dense kernels kept as arrays: (variable, entries
+    /// row-major, whether only the strict lower part is meaningful).
+    arrays: Vec<(String, Vec<Id>, bool)>,
 }
 
 impl Printer<'_> {
@@ -144,9 +147,83 @@ impl Printer<'_> {
         format!("[{}]", rows.join(", "))
     }
 
+    /// The array variable holding exactly these entries (r × c), if a dense
+    /// kernel of this step made them.
+    fn array_of(&self, block: &[Id], r: usize, c: usize) -> Option<String> {
+        self.arrays.iter().find_map(|(var, ids, lower)| {
+            let fits = ids.len() == block.len()
+                && if *lower {
+                    (0..r).all(|i| {
+                        (0..c).all(|j| {
+                            if i > j {
+                                block[i * c + j] == ids[i * c + j]
+                            } else {
+                                block[i * c + j] == Id::ZERO
+                            }
+                        })
+                    })
+                } else {
+                    block == ids.as_slice()
+                };
+            fits.then(|| var.clone())
+        })
+    }
+
+    /// A dense kernel's call with its results bound as arrays, entries read
+    /// as `var[i][j]`.
+    fn dense_call(&mut self, out: &mut String, call: Id, f: Func, args: &[Id], local: &mut Local) {
+        let g = self.g;
+        let outs: Vec<Id> = (0..f.outputs())
+            .map(|k| g.output_of(call, k).unwrap_or(Id::ZERO))
+            .collect();
+        // The array's name: its first named entry's, without the index.
+        let base = outs
+            .iter()
+            .find_map(|&o| (local.name)(o))
+            .map(|n| {
+                n.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_')
+                    .to_string()
+            })
+            .unwrap_or_else(|| "dense".to_string());
+        let var = local.unique(Some(base));
+        let (rows, cols) = match f {
+            Func::DenseFactor { n } => (n as usize, n as usize),
+            Func::DenseSolveLower { n, m } => (n as usize, m as usize),
+            Func::DenseProduct { r, c, .. } => (r as usize, c as usize),
+            Func::DenseBack { n, c, .. } => (n as usize, c as usize),
+            _ => unreachable!("dense kernels only"),
+        };
+        for i in 0..rows {
+            for j in 0..cols {
+                self.bound.insert(outs[i * cols + j], format!("{var}[{i}][{j}]"));
+            }
+        }
+        let pattern = if let Func::DenseFactor { n } = f {
+            let n = n as usize;
+            let d = local.unique(Some(format!("{var}_pivot_inv")));
+            for i in 0..n {
+                self.bound.insert(outs[n * n + i], format!("{d}[{i}]"));
+            }
+            format!("({var}, {d})")
+        } else {
+            var.clone()
+        };
+        let names: Vec<Option<String>> = vec![None; outs.len()];
+        let mut line = String::new();
+        self.call(&mut line, f, args, &names);
+        // `let <pattern> = …;` with the call's own pattern replaced.
+        let rhs = line.split_once(" = ").map_or(line.as_str(), |(_, r)| r);
+        let _ = write!(out, "let {pattern} = {rhs}");
+        self.arrays.push((
+            var,
+            outs[..rows * cols].to_vec(),
+            matches!(f, Func::DenseFactor { .. }),
+        ));
+    }
+
     /// `let [[o00, …], …] = <helper>(…);` for a call node.
     fn call(&self, out: &mut String, f: Func, args: &[Id], outs: &[Option<String>]) {
-        let pattern = |rows: usize, cols: usize| -> String {
+        let pattern = |outs: &[Option<String>], rows: usize, cols: usize| -> String {
             let rows: Vec<String> = (0..rows)
                 .map(|i| {
                     let row: Vec<&str> = (0..cols)
@@ -157,7 +234,26 @@ impl Printer<'_> {
                 .collect();
             format!("[{}]", rows.join(", "))
         };
-        match f {
+        // The argument blocks as array literals: `&` for those the helper
+        // borrows, one-dimensional for the pivots 1/D.
+        let blocks = f.arguments();
+        let mut rest = args;
+        let mut arg = |k: usize, by_ref: bool| -> String {
+            let (r, c) = blocks[k];
+            let (block, tail) = rest.split_at(r * c);
+            rest = tail;
+            if let Some(var) = self.array_of(block, r, c) {
+                return if by_ref { format!("&{var}") } else { var };
+            }
+            let a = if c == 1 && matches!(f, Func::DenseProduct { .. } | Func::DenseBack { .. }) && k == 1 {
+                let v: Vec<String> = block.iter().map(|&x| self.expr(x).0).collect();
+                format!("[{}]", v.join(", "))
+            } else {
+                self.array(block, r, c)
+            };
+            if by_ref { format!("&{a}") } else { a }
+        };
+        let (line, (rows, cols)) = match f {
             Func::SinCos | Func::Rodrigues => {
                 let name = if f == Func::SinCos { "sin_cos" } else { "rodrigues" };
                 let p: Vec<&str> = outs.iter().map(|o| o.as_deref().unwrap_or("_")).collect();
@@ -167,22 +263,56 @@ impl Printer<'_> {
                     p.join(", "),
                     self.expr(args[0]).0
                 );
+                return;
             }
-            Func::Solve { n, m } => {
-                let (n, m) = (n as usize, m as usize);
-                let c = format!(
-                    "linalg::solve({}, {})",
-                    self.array(&args[..n * n], n, n),
-                    self.array(&args[n * n..], n, m)
-                );
-                let _ = writeln!(out, "let {} = {};", pattern(n, m), fallible(&c, f));
-            }
-            Func::Inverse { n } => {
+            Func::Solve { n, m } => (
+                format!("linalg::solve({}, {})", arg(0, false), arg(1, false)),
+                (n, m),
+            ),
+            Func::Inverse { n } => (format!("linalg::inverse({})", arg(0, false)), (n, n)),
+            Func::DenseFactor { n } => {
                 let n = n as usize;
-                let c = format!("linalg::inverse({})", self.array(args, n, n));
-                let _ = writeln!(out, "let {} = {};", pattern(n, n), fallible(&c, f));
+                let d: Vec<&str> = outs[n * n..]
+                    .iter()
+                    .map(|o| o.as_deref().unwrap_or("_"))
+                    .collect();
+                let c = format!("linalg::dense::factor({})", arg(0, false));
+                let p = format!("({}, [{}])", pattern(&outs[..n * n], n, n), d.join(", "));
+                let _ = writeln!(out, "let {p} = {};", fallible(&c, f));
+                return;
             }
-        }
+            Func::DenseSolveLower { n, m } => (
+                format!("linalg::dense::solve_lower({}, {})", arg(0, true), arg(1, false)),
+                (n, m),
+            ),
+            Func::DenseProduct { r, c, .. } => (
+                format!(
+                    "linalg::dense::product({}, {}, {})",
+                    arg(0, true),
+                    arg(1, true),
+                    arg(2, true)
+                ),
+                (r, c),
+            ),
+            Func::DenseBack { n, c, .. } => (
+                format!(
+                    "linalg::dense::back({}, {}, {}, {}, {})",
+                    arg(0, true),
+                    arg(1, true),
+                    arg(2, false),
+                    arg(3, true),
+                    arg(4, true)
+                ),
+                (n, c),
+            ),
+        };
+        let p = pattern(outs, rows as usize, cols as usize);
+        let rhs = if f.failure().is_some() {
+            fallible(&line, f)
+        } else {
+            line
+        };
+        let _ = writeln!(out, "let {p} = {rhs};");
     }
 }
 
@@ -216,6 +346,7 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
     let mut p = Printer {
         g,
         bound: HashMap::new(),
+        arrays: Vec::new(),
     };
     let mut out = String::new();
     let params: Vec<String> = step.params.iter().map(|&x| local.bind_export(x)).collect();
@@ -271,6 +402,16 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
             comment(&mut out, &format!("{}.{} ({})", v.owner, v.role, v.eq));
         }
         match op {
+            Op::Call(
+                f @ (Func::DenseFactor { .. }
+                | Func::DenseSolveLower { .. }
+                | Func::DenseProduct { .. }
+                | Func::DenseBack { .. }),
+                args,
+            ) => {
+                p.dense_call(&mut out, n, *f, args, local);
+                fallible |= f.failure().is_some();
+            }
             Op::Call(f, args) => {
                 let outs: Vec<Option<String>> = (0..f.outputs())
                     .map(|k| {

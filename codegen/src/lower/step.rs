@@ -44,6 +44,12 @@ fn homes(g: &Graph, a: &Analysis, passes: &[Pass]) -> Vec<usize> {
             first_user[x.index()] = first_user[x.index()].min(home[i]);
         }
     }
+    // A call's outputs are read where the call is made (its earliest).
+    for i in 0..g.len() {
+        if let Op::Out([c], _) = g.op(Id::from_index(i)) {
+            home[i] = home[c.index()];
+        }
+    }
     home
 }
 
