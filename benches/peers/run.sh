@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The peer benchmark (README.md here): flexloop's generated `derivatives`
+# against Pinocchio's `aba` on rigid chains of 8, 16, 32 and 64 spherical
+# links, measured side by side in one run. Not part of CI.
+#
+#   benches/peers/run.sh [ROUNDS]
+#
+# Installs Pinocchio (`pin`) and Eigen (`cmeel-eigen`) from PyPI into a
+# virtual environment under target/peers, builds the C++ timing program with
+# -O3 -march=native, builds flexloop's chain bench with -C target-cpu=native
+# (its own target directory, so the workspace's builds are left alone), then
+# times Pinocchio, flexloop (criterion) and Pinocchio again, and prints the
+# ratio table and the accuracy of both against flexloop's dense reference.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root=$(pwd)
+rounds=${1:-31}
+work="$root/target/peers"
+mkdir -p "$work"
+
+if [ ! -x "$work/venv/bin/python" ]; then
+    python3 -m venv "$work/venv"
+fi
+"$work/venv/bin/pip" install --quiet pin cmeel-eigen
+prefix=$("$work/venv/bin/python" -c 'import cmeel, os; print(os.path.join(os.path.dirname(cmeel.__file__), "..", "cmeel.prefix"))' 2>/dev/null ||
+    "$work/venv/bin/python" -c 'import site; print(site.getsitepackages()[0] + "/cmeel.prefix")')
+prefix=$(cd "$prefix" && pwd)
+version=$("$work/venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')
+
+echo "== building the Pinocchio $version timing program (g++ -O3 -march=native)"
+# Pinocchio's CMake targets define these for its boost::variant of joints;
+# PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION is left undefined, so `aba` is
+# compiled here, with -march=native, and not taken from the library.
+g++ -std=c++17 -O3 -march=native -DNDEBUG \
+    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+    -I"$prefix/include" -I"$prefix/include/eigen3" \
+    benches/peers/pinocchio_chain.cpp -o "$work/pinocchio_chain"
+
+echo "== building flexloop's chain bench (-C target-cpu=native)"
+export CARGO_TARGET_DIR="$work/target"
+RUSTFLAGS="-C target-cpu=native" cargo bench -q -p flexloop-benches --bench chains --no-run
+
+echo "== timing: Pinocchio, flexloop, Pinocchio"
+"$work/pinocchio_chain" "$rounds" "$work/states.txt" > "$work/pinocchio_1.txt"
+FLEXLOOP_PINOCCHIO_STATES="$work/states.txt" RUSTFLAGS="-C target-cpu=native" \
+    cargo bench -q -p flexloop-benches --bench chains -- --warm-up-time 1 --measurement-time 3 \
+    2>&1 | tee "$work/flexloop.txt" | grep -E "accuracy|time:"
+"$work/pinocchio_chain" "$rounds" "$work/states_2.txt" > "$work/pinocchio_2.txt"
+
+"$work/venv/bin/python" benches/peers/report.py "$work" "$version"
