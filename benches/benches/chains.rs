@@ -21,8 +21,9 @@ macro_rules! include_solvers {
 
 include_solvers!(chain_8, chain_16, chain_32, chain_64);
 
-/// The states file's record for an `n`-link chain: q, u and Pinocchio's U̇.
-fn pinocchio_state(text: &str, n: usize) -> Option<[Vec<f64>; 3]> {
+/// The states file's record for an `n`-link chain: q, u and Pinocchio's U̇
+/// by `aba` in the LOCAL and WORLD conventions.
+fn pinocchio_state(text: &str, n: usize) -> Option<[Vec<f64>; 4]> {
     let mut lines = text.lines();
     while let Some(l) = lines.next() {
         if l.trim() == n.to_string() {
@@ -31,7 +32,7 @@ fn pinocchio_state(text: &str, n: usize) -> Option<[Vec<f64>; 3]> {
                 let rest = l.strip_prefix(tag)?;
                 rest.split_whitespace().map(|x| x.parse().ok()).collect()
             };
-            return Some([next("q")?, next("u")?, next("udot")?]);
+            return Some([next("q ")?, next("u ")?, next("udot ")?, next("udot_world ")?]);
         }
     }
     None
@@ -46,7 +47,7 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
 /// The three pairwise differences of flexloop's, Pinocchio's and the
 /// reference's U̇ at Pinocchio's state.
 fn accuracy<S: Solver<NQ, NU, 0, 0, 0>, const NQ: usize, const NU: usize>(solver: &S, text: &str, n: usize) {
-    let Some([q, u, pinocchio]) = pinocchio_state(text, n) else {
+    let Some([q, u, local, world]) = pinocchio_state(text, n) else {
         eprintln!("chain_{n}: no state in the file");
         return;
     };
@@ -63,10 +64,13 @@ fn accuracy<S: Solver<NQ, NU, 0, 0, 0>, const NQ: usize, const NU: usize>(solver
         (Ok(d), Ok(r)) => {
             let (ours, theirs) = (d.rate.u.as_slice(), r.rate.u.as_slice());
             println!(
-                "accuracy chain_{n}: max |ΔU̇| / max |U̇|: flexloop − Pinocchio {:.1e}, flexloop − reference {:.1e}, Pinocchio − reference {:.1e}",
-                rel(ours, &pinocchio),
+                "accuracy chain_{n}: max |ΔU̇| / max |U̇|: flexloop − reference {:.1e}; Pinocchio aba − reference \
+                 {:.1e} (LOCAL), {:.1e} (WORLD); flexloop − Pinocchio {:.1e} (LOCAL), {:.1e} (WORLD)",
                 rel(ours, theirs),
-                rel(&pinocchio, theirs)
+                rel(&local, theirs),
+                rel(&world, theirs),
+                rel(ours, &local),
+                rel(ours, &world)
             );
         }
         (a, b) => println!("accuracy chain_{n}: {:?} {:?}", a.err(), b.err()),

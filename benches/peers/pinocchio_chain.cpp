@@ -11,7 +11,8 @@
 // accelerations Pinocchio gives there: lines "N", "q …" (quaternions
 // [w, x, y, z] per joint), "u …" (each link's absolute angular velocity in
 // its own axes, data.v[i].angular), "udot …" (data.a[i].angular after
-// forwardKinematics(q, v, aba(q, v, 0))).
+// forwardKinematics(q, v, aba(q, v, 0))) and "udot_world …" (the same with
+// aba's WORLD convention).
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
@@ -94,8 +95,14 @@ int main(int argc, char **argv) {
       sink = sink + ddq[0];
     });
     std::printf("%d %.3f %.3f %.3f\n", n, local, world, dense);
-    // The accuracy state, in flexloop's layout.
-    Eigen::VectorXd a = aba(model, data, q, v, tau);
+    // The accuracy state, in flexloop's layout: accelerations of both
+    // conventions.
+    Eigen::VectorXd a_world = aba(model, data, q, v, tau, Convention::WORLD);
+    Eigen::VectorXd a = aba(model, data, q, v, tau, Convention::LOCAL);
+    forwardKinematics(model, data, q, v, a_world);
+    std::vector<double> world_angular;
+    for (int i = 1; i <= n; ++i)
+      for (int k = 0; k < 3; ++k) world_angular.push_back(data.a[i].angular()[k]);
     forwardKinematics(model, data, q, v, a);
     std::fprintf(states, "%d\nq", n);
     for (int i = 0; i < n; ++i)
@@ -106,6 +113,8 @@ int main(int argc, char **argv) {
     std::fprintf(states, "\nudot");
     for (int i = 1; i <= n; ++i)
       for (int k = 0; k < 3; ++k) std::fprintf(states, " %.17g", data.a[i].angular()[k]);
+    std::fprintf(states, "\nudot_world");
+    for (double x : world_angular) std::fprintf(states, " %.17g", x);
     std::fprintf(states, "\n");
   }
   std::fclose(states);

@@ -31,7 +31,7 @@ echo "== building the Pinocchio $version timing program (g++ -O3 -march=native)"
 # Pinocchio's CMake targets define these for its boost::variant of joints;
 # PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION is left undefined, so `aba` is
 # compiled here, with -march=native, and not taken from the library.
-g++ -std=c++17 -O3 -march=native -DNDEBUG \
+g++ -std=c++17 -O3 -march=native -DNDEBUG -w \
     -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
     -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
     -I"$prefix/include" -I"$prefix/include/eigen3" \
