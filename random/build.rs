@@ -31,8 +31,14 @@ fn main() {
         write_if_changed(&file, &flexloop_testkit::random_mechanism(seed));
         let report = flexloop_codegen::mechanism(&file).out_dir(&out).build().report;
         let model = model_of(&file);
-        let dense = flexloop_codegen::report_only(&model, &flexloop_codegen::Options { specialize: false })
-            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let dense = flexloop_codegen::report_only(
+            &model,
+            &flexloop_codegen::Options {
+                specialize: false,
+                ..Default::default()
+            },
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         let _ = writeln!(includes, "include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));");
         let _ = writeln!(
             calls,

@@ -14,12 +14,17 @@ pub struct GenerateArgs {
     /// constants (same numbers, more operations).
     #[arg(long)]
     dense: bool,
+    /// Eliminate the modes of bodies with flexible children by dense loop
+    /// kernels: faster to compile, slower to run.
+    #[arg(long)]
+    compact: bool,
 }
 
 pub fn run(args: &GenerateArgs) -> Result<(), String> {
     let model = flexloop_model::load(&args.file).map_err(|e| e.to_string())?;
     let options = Options {
         specialize: !args.dense,
+        compact: args.compact,
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
     match &args.output {

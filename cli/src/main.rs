@@ -82,8 +82,14 @@ fn check(file: &std::path::Path) -> Result<(), String> {
     let model = flexloop_model::load(file).map_err(|e| e.to_string())?;
     let plan = flexloop_model::Plan::new(&model);
     let flops = |specialize| {
-        flexloop_codegen::report_only(&model, &flexloop_codegen::Options { specialize })
-            .map_err(|e| e.to_string())
+        flexloop_codegen::report_only(
+            &model,
+            &flexloop_codegen::Options {
+                specialize,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| e.to_string())
     };
     print!(
         "{}",

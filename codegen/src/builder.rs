@@ -94,6 +94,13 @@ impl Builder {
         self
     }
 
+    /// Dense loop kernels for large modal eliminations: faster to compile,
+    /// slower to run (see [`Options::compact`]).
+    pub fn compact(mut self, on: bool) -> Self {
+        self.options.compact = on;
+        self
+    }
+
     /// Loads, generates and writes the solver; the file is rewritten only
     /// when its content changes, so dependent crates do not rebuild for
     /// nothing.

@@ -4,8 +4,8 @@
 
 use crate::algorithm::{Traced, trace};
 use crate::analyse::{analyse, methods};
-use crate::ir::Mat;
 use crate::ir::eval::{Values, evaluate as interpret};
+use crate::ir::{Mat, Settings};
 use flexloop_model::{Model, Plan};
 use flexloop_runtime::SolverError;
 use nalgebra::{DMatrix, DVector};
@@ -81,7 +81,19 @@ impl Evaluator {
     /// Traces the mechanism's solver; `Err` (with the message) only on a
     /// bug in the generator.
     pub fn new(model: &Model, plan: &Plan) -> Result<Self, String> {
-        let traced = trace(model, plan, true).map_err(|e| e.to_string())?;
+        Self::with_settings(
+            model,
+            plan,
+            Settings {
+                specialize: true,
+                compact: false,
+            },
+        )
+    }
+
+    /// [`Self::new`] for a build of other settings (compact, ablation).
+    pub fn with_settings(model: &Model, plan: &Plan, settings: Settings) -> Result<Self, String> {
+        let traced = trace(model, plan, settings).map_err(|e| e.to_string())?;
         let methods = methods(&traced.outputs);
         let d = analyse(&traced.graph, &methods[0]).map_err(|e| e.to_string())?;
         Ok(Evaluator {

@@ -3,7 +3,8 @@
 
 mod common;
 
-use common::compare;
+use common::{compare, compare_build};
+use flexloop_codegen::ir::Settings;
 use flexloop_model::load;
 use std::path::Path;
 
@@ -44,5 +45,26 @@ fn test_mechanisms() {
     ] {
         let path = root().join(format!("reference/tests/data/{f}.toml"));
         compare(&load(&path).unwrap(), &path.display().to_string(), 20, 7);
+    }
+}
+
+/// The compact build (dense loop kernels for the modal eliminations of
+/// bodies with flexible children, 4 modes or more) on mechanisms that have
+/// such bodies: the same comparison.
+#[test]
+fn compact_builds() {
+    for f in ["mechanisms/whirling_chain_4.toml", "mechanisms/multiloop_4.toml"] {
+        let path = root().join(f);
+        let settings = Settings {
+            specialize: true,
+            compact: true,
+        };
+        compare_build(
+            &load(&path).unwrap(),
+            &path.display().to_string(),
+            10,
+            3,
+            settings,
+        );
     }
 }

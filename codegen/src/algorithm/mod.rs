@@ -23,7 +23,7 @@ pub mod rotation;
 pub mod schur;
 
 use crate::ir::diff::{NotDifferentiable, jacobian};
-use crate::ir::{Field, Graph, Mat, Pass, trace as trace_graph};
+use crate::ir::{Field, Graph, Mat, Pass, Settings, trace as trace_graph};
 use flexloop_model::{Model, Plan};
 
 /// Everything the algorithm reads, shared by the passes.
@@ -66,12 +66,12 @@ pub struct Traced {
     pub outputs: Outputs,
 }
 
-/// Traces every pass of the algorithm; `specialize` off gives the ablation
-/// build (constants opaque). Fails only on a bug: a derivative rule missing
-/// on the way from U or λ to an output that must be linear in them.
-pub fn trace(model: &Model, plan: &Plan, specialize: bool) -> Result<Traced, NotDifferentiable> {
+/// Traces every pass of the algorithm (see [`Settings`]). Fails only on a
+/// bug: a derivative rule missing on the way from U or λ to an output that
+/// must be linear in them.
+pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, NotDifferentiable> {
     let ctx = Ctx { model, plan };
-    let (graph, outputs) = trace_graph(specialize, || -> Result<Outputs, NotDifferentiable> {
+    let (graph, outputs) = trace_graph(settings, || -> Result<Outputs, NotDifferentiable> {
         let kin = kinematics::kinematics(&ctx);
         let closure = loops::closure(&ctx, &kin);
         let art = articulated::articulated(&ctx, &kin);

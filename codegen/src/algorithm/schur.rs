@@ -28,16 +28,16 @@ enum Kind {
     },
 }
 
-/// Blocks of at least this order with at least 3/4 of their entries
-/// computed (a body's modes coupled by its children) go to the dense
-/// kernels; smaller or mostly constant ones stay scalar, where entry-wise
-/// structure pays.
+/// In compact builds, blocks of at least this order with at least 3/4 of
+/// their entries computed (a body's modes coupled by its children) go to
+/// the dense kernels; smaller or mostly constant ones stay scalar, where
+/// entry-wise structure pays.
 const DENSE_ORDER: usize = 4;
 
 /// Whether `m22` is eliminated by the dense kernels.
 fn dense(m22: &Mat) -> bool {
     let computed = with(|g| m22.ids().iter().filter(|&&x| !g.op(x).is_constant()).count());
-    m22.rows() >= DENSE_ORDER && with(|g| g.specialize) && 4 * computed >= 3 * m22.ids().len()
+    m22.rows() >= DENSE_ORDER && with(|g| g.specialize && g.compact) && 4 * computed >= 3 * m22.ids().len()
 }
 
 pub struct Schur {

@@ -306,11 +306,22 @@ pub struct NameRef {
     pub wrt: Option<Id>,
 }
 
+/// How the algorithm is traced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Settings {
+    /// Constants visible to the rules (off: the ablation build).
+    pub specialize: bool,
+    /// Large modal eliminations by dense loop kernels instead of unrolled
+    /// scalar code: less code to compile, slower to run.
+    pub compact: bool,
+}
+
 /// The graph: nodes in creation order (a topological order), their
 /// regions, names and guards.
 #[derive(Debug)]
 pub struct Graph {
     pub specialize: bool,
+    pub compact: bool,
     ops: Vec<Op>,
     index: HashMap<Op, Id>,
     region_of: Vec<u32>,
@@ -326,9 +337,10 @@ fn canonical(x: f64) -> u64 {
 }
 
 impl Graph {
-    pub fn new(specialize: bool) -> Self {
+    pub fn new(settings: Settings) -> Self {
         let mut g = Graph {
-            specialize,
+            specialize: settings.specialize,
+            compact: settings.compact,
             ops: Vec::new(),
             index: HashMap::new(),
             region_of: Vec::new(),

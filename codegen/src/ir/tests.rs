@@ -2,10 +2,19 @@
 //! value against plain f64 arithmetic), matrices, LDLᵀ, Jacobians.
 
 use super::eval::{Point, evaluate};
-use super::graph::{Bin, Field, Graph, Id, Op, Pass, Test, Un};
+use super::graph::{Bin, Field, Graph, Id, Op, Pass, Settings, Test, Un};
 use super::{Ldl, Mat, diff, trace, with};
 use flexloop_runtime::SolverError;
 use nalgebra::{DMatrix, DVector};
+
+const SPECIALIZED: Settings = Settings {
+    specialize: true,
+    compact: false,
+};
+const ABLATION: Settings = Settings {
+    specialize: false,
+    compact: false,
+};
 
 /// Values of the inputs q[0..] used by the tests.
 const Q: [f64; 6] = [0.7, -1.3, 2.25, 0.4, -0.9, 1.1];
@@ -29,7 +38,7 @@ fn value(g: &Graph, id: Id) -> f64 {
 
 #[test]
 fn additive_rules() {
-    let (g, ()) = trace(true, || {
+    let (g, ()) = trace(SPECIALIZED, || {
         with(|g| {
             let (x, y) = (q(g, 0), q(g, 1));
             let nx = g.neg(x);
@@ -64,7 +73,7 @@ fn additive_rules() {
 
 #[test]
 fn multiplicative_rules() {
-    trace(true, || {
+    trace(SPECIALIZED, || {
         with(|g| {
             let (x, y) = (q(g, 0), q(g, 1));
             let (nx, ny) = (g.neg(x), g.neg(y));
@@ -99,7 +108,7 @@ fn multiplicative_rules() {
 
 #[test]
 fn constants_fold_with_the_arithmetic_of_the_generated_code() {
-    trace(true, || {
+    trace(SPECIALIZED, || {
         with(|g| {
             let (a, b) = (g.number(0.1), g.number(0.2));
             let s = g.add(a, b);
@@ -118,7 +127,7 @@ fn constants_fold_with_the_arithmetic_of_the_generated_code() {
 
 #[test]
 fn opaque_constants_block_every_rule() {
-    trace(false, || {
+    trace(ABLATION, || {
         with(|g| {
             let x = q(g, 0);
             let (zero, one) = (g.konst(0.0), g.konst(1.0));
@@ -183,7 +192,7 @@ fn simplified_expressions_evaluate_to_the_bits_of_plain_arithmetic() {
         ),
     ];
     for (k, (f, want)) in cases.iter().enumerate() {
-        let (g, id) = trace(true, || {
+        let (g, id) = trace(SPECIALIZED, || {
             with(|g| {
                 let (a, b, c) = (q(g, 0), q(g, 1), q(g, 2));
                 f(g, a, b, c)
@@ -196,7 +205,7 @@ fn simplified_expressions_evaluate_to_the_bits_of_plain_arithmetic() {
 
 #[test]
 fn guards_report_failures_and_constant_passes_need_none() {
-    let (g, (d, c)) = trace(true, || {
+    let (g, (d, c)) = trace(SPECIALIZED, || {
         with(|g| {
             let x = q(g, 1); // −1.3
             let d = g.guard(x, Test::Above(0.0), SolverError::SingularMassMatrix);
@@ -220,7 +229,7 @@ fn q_mat(rows: usize, cols: usize) -> Mat {
 fn matrix_products_skip_zeros_and_match_nalgebra() {
     let a = DMatrix::from_row_slice(2, 3, &[0.7, -1.3, 2.25, 0.4, -0.9, 1.1]);
     let k = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, -2.0, 0.5, 0.0]);
-    let (g, (prod, sym)) = trace(true, || {
+    let (g, (prod, sym)) = trace(SPECIALIZED, || {
         let m = q_mat(2, 3);
         let prod = &m * &Mat::konst(&k);
         let p = Mat::konst(&DMatrix::from_row_slice(
@@ -257,7 +266,7 @@ fn ldl_solves_and_inverse_congruences_match_dense_linear_algebra() {
     let b = DMatrix::from_row_slice(3, 2, &Q);
     let a = &b * b.transpose() + DMatrix::identity(3, 3);
     let rhs = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, -1.0, 0.5, 3.0, 0.0]);
-    let (g, (x, c)) = trace(true, || {
+    let (g, (x, c)) = trace(SPECIALIZED, || {
         let bm = q_mat(3, 2);
         let am = bm.congruence(&Mat::identity(2)) + Mat::identity(3);
         let f = Ldl::new(&am, SolverError::SingularMassMatrix);
@@ -283,7 +292,7 @@ fn ldl_solves_and_inverse_congruences_match_dense_linear_algebra() {
 
 #[test]
 fn ldl_of_an_indefinite_matrix_fails_at_run_time() {
-    let (g, _) = trace(true, || {
+    let (g, _) = trace(SPECIALIZED, || {
         let x = Mat::input(Field::Q, 1, 1); // −1.3
         let a = Mat::grid(&[vec![&Mat::number(1.0), &x], vec![&x, &Mat::number(1.0)]]);
         Ldl::new(&a, SolverError::SingularMassMatrix)
@@ -297,7 +306,7 @@ fn ldl_of_an_indefinite_matrix_fails_at_run_time() {
 #[test]
 fn jacobians_of_nonlinear_and_linear_maps() {
     // f = (x·y + sin-free terms) with a division and a square root.
-    let (g, (f, jac, lin, wmat)) = trace(true, || {
+    let (g, (f, jac, lin, wmat)) = trace(SPECIALIZED, || {
         let x = Mat::input(Field::Q, 0, 3);
         let u = Mat::input(Field::U, 0, 2);
         let (a, b, c) = (x.el(0), x.el(1), x.el(2));
@@ -357,7 +366,7 @@ fn dense_kernels_match_dense_linear_algebra_and_differentiate_linearly() {
     let b = DMatrix::from_fn(4, 3, |i, j| Q[(i * 3 + j) % 6] * (1.0 + 0.1 * i as f64));
     let a = &b * b.transpose() + DMatrix::identity(4, 4);
     let y0 = DMatrix::from_fn(4, 2, |i, j| 0.3 * i as f64 - 0.2 * j as f64 + 0.1);
-    let (g, (x, jac, prod)) = trace(true, || {
+    let (g, (x, jac, prod)) = trace(SPECIALIZED, || {
         let bm = Mat::build(4, 3, |g, i, j| {
             let q = g.input(Field::Q, (i * 3 + j) % 6);
             let s = g.number(1.0 + 0.1 * i as f64);

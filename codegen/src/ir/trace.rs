@@ -1,7 +1,7 @@
 //! The tracing context: the algorithm runs against [`super::Mat`] values,
 //! whose operators add nodes to the graph being traced on this thread.
 
-use super::graph::{Graph, Pass};
+use super::graph::{Graph, Pass, Settings};
 use std::cell::RefCell;
 
 thread_local! {
@@ -20,9 +20,9 @@ pub fn with<T>(f: impl FnOnce(&mut Graph) -> T) -> T {
 }
 
 /// Traces `f`: every value it makes becomes part of the returned graph.
-pub fn trace<R>(specialize: bool, f: impl FnOnce() -> R) -> (Graph, R) {
+pub fn trace<R>(settings: Settings, f: impl FnOnce() -> R) -> (Graph, R) {
     CURRENT.with(|c| {
-        let previous = c.replace(Some(Graph::new(specialize)));
+        let previous = c.replace(Some(Graph::new(settings)));
         assert!(previous.is_none(), "ir::trace does not nest");
     });
     // Leave the thread clean even if `f` panics (tests catch panics).

@@ -22,11 +22,29 @@ pub struct Options {
     /// joints, modes, loops). Off only for the ablation build, which
     /// computes the same numbers with every constant opaque.
     pub specialize: bool,
+    /// Eliminate the modes of bodies with several flexible children by
+    /// dense loop kernels (`runtime::linalg::dense`) instead of unrolled
+    /// scalar code: the source compiles faster (multiloop_12: 12 s instead
+    /// of 17 s, release) and runs slower (30 µs instead of 17 µs per
+    /// `derivatives` call). Off by default.
+    pub compact: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { specialize: true }
+        Options {
+            specialize: true,
+            compact: false,
+        }
+    }
+}
+
+impl Options {
+    fn settings(&self) -> crate::ir::Settings {
+        crate::ir::Settings {
+            specialize: self.specialize,
+            compact: self.compact,
+        }
     }
 }
 
@@ -94,7 +112,7 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
         message,
     };
     let plan = Plan::new(model);
-    let traced = trace(model, &plan, options.specialize).map_err(|e| internal(e.to_string()))?;
+    let traced = trace(model, &plan, options.settings()).map_err(|e| internal(e.to_string()))?;
     let methods = methods(&traced.outputs)
         .into_iter()
         .map(|m| analyse(&traced.graph, &m).map(|a| (m, a)))

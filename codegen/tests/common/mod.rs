@@ -2,6 +2,7 @@
 //! random states.
 
 use flexloop_codegen::eval::{Evaluator, Point};
+use flexloop_codegen::ir::Settings;
 use flexloop_model::{JointKind, Model, Plan};
 use flexloop_reference::{Reference, State};
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
@@ -76,10 +77,25 @@ pub const CONDITIONING: f64 = 1e-3;
 /// Compares the algorithm's evaluation with the reference's at `states`
 /// random states; `name` labels failures.
 pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
+    compare_build(
+        model,
+        name,
+        states,
+        seed,
+        Settings {
+            specialize: true,
+            compact: false,
+        },
+    );
+}
+
+/// [`compare`] for a build of other settings.
+pub fn compare_build(model: &Model, name: &str, states: usize, seed: u64, settings: Settings) {
     let model = model.clone();
     let plan = Plan::new(&model);
     let reference = Reference::new(model.clone());
-    let evaluator = Evaluator::new(&model, &plan).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let evaluator =
+        Evaluator::with_settings(&model, &plan, settings).unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut rng = Rng(seed);
     let mut worst = [0.0f64; 4];
     let (mut i, mut skipped) = (0, 0);
