@@ -9,12 +9,15 @@
 //! information of tens of thousands of nested `let`s in one scope
 //! overflows rustc's stack (and takes minutes); each function stays small
 //! enough to read against the paper, and identical bodies share theirs.
-//! Every step function is `#[inline(always)]`: measured on the peer
-//! benchmark's chains (`benches/peers`), calls that marshal each step's
-//! ~130 inputs and outputs through memory cost twice the arithmetic
-//! (985 ns against 463 ns a `derivatives` call at 8 links, 9.9 µs against
-//! 5.9 µs at 64), more than the instruction-cache pressure of the inlined
-//! code (58 ns per link at 8 links, 92 at 32 and 64).
+//! Step functions of up to [`INLINE_LIMIT`] nodes are `#[inline(always)]`:
+//! measured on the peer benchmark's chains (`benches/peers`), calls that
+//! marshal each step's ~130 inputs and outputs through memory cost twice
+//! the arithmetic (985 ns against 463 ns a `derivatives` call at 8 links,
+//! 9.9 µs against 5.9 µs at 64), more than the instruction-cache pressure
+//! of the inlined code (58 ns per link at 8 links, 92 at 32 and 64).
+//! Larger steps (the modal eliminations of multi-mode bodies) are left to
+//! the optimizer: forcing them inline too made multiloop_12's release build
+//! 22 s instead of 17 s for no measurable gain.
 
 pub mod body;
 pub mod names;
@@ -213,9 +216,10 @@ pub fn lower(
         };
         let _ = writeln!(
             text,
-            "/// {}: {}. For {what}.\n#[inline(always)]\nfn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
+            "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
             r.pass.name(),
             r.doc,
+            inline_attribute(&f.step),
             f.name,
             body.text
         );
@@ -306,6 +310,22 @@ pub fn lower(
         function_count: functions.len(),
         shared_steps,
         unnamed_exports,
+    }
+}
+
+/// Steps of at most this many nodes are `#[inline(always)]` (see the
+/// module doc for the measurements behind the number).
+const INLINE_LIMIT: usize = 500;
+
+/// `#[inline(always)]` for steps small enough that passing their values
+/// through memory would cost more than their arithmetic; larger ones are
+/// left to the optimizer (forcing them inline multiplies the code of a
+/// step shared by many bodies and the optimizer's time on it).
+fn inline_attribute(step: &Step) -> &'static str {
+    if step.nodes.len() <= INLINE_LIMIT {
+        "#[inline(always)]\n"
+    } else {
+        ""
     }
 }
 
