@@ -73,15 +73,9 @@ pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report)) -> String 
             passes.join(", ")
         ),
     );
-    let methods: Vec<String> = fast
-        .methods
-        .iter()
-        .skip(1)
-        .map(|(m, f)| format!("{m} {f}"))
-        .collect();
     line(
         "methods",
-        format!("flops of the other solver methods: {}", methods.join(", ")),
+        format!("flops of the other solver methods: {}", fast.other_methods()),
     );
     if plan.joint_mobility(model) < 0 {
         writeln!(

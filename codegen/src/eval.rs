@@ -23,17 +23,7 @@ impl Point {
     /// The model's initial state with zero inputs.
     pub fn initial(model: &Model, plan: &Plan) -> Self {
         let l = &plan.layout;
-        let (mut q, mut u) = (DVector::zeros(l.coordinates), DVector::zeros(l.speeds));
-        for (b, s) in model.bodies.iter().zip(&l.bodies) {
-            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
-                .copy_from(&b.joint.initial_coordinates);
-            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
-                .copy_from(&b.initial_modal);
-            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
-                .copy_from(&b.joint.initial_speeds);
-            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
-                .copy_from(&b.initial_modal_speeds);
-        }
+        let (q, u) = plan.initial_state(model);
         Point {
             q,
             u,

@@ -93,6 +93,27 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The initial coordinates and speeds written in the mechanism file
+    /// (loops not yet closed), in this plan's layout.
+    pub fn initial_state(&self, model: &Model) -> (nalgebra::DVector<f64>, nalgebra::DVector<f64>) {
+        let l = &self.layout;
+        let (mut q, mut u) = (
+            nalgebra::DVector::zeros(l.coordinates),
+            nalgebra::DVector::zeros(l.speeds),
+        );
+        for (b, s) in model.bodies.iter().zip(&l.bodies) {
+            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
+                .copy_from(&b.joint.initial_coordinates);
+            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
+                .copy_from(&b.initial_modal);
+            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
+                .copy_from(&b.joint.initial_speeds);
+            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
+                .copy_from(&b.initial_modal_speeds);
+        }
+        (q, u)
+    }
+
     /// Plans a validated model (whose joints form a tree rooted at ground).
     pub fn new(model: &Model) -> Plan {
         let n = model.bodies.len();

@@ -110,18 +110,7 @@ impl Reference {
 
     /// The initial state written in the mechanism file (loops not yet closed).
     pub fn initial_state(&self) -> State {
-        let l = &self.plan.layout;
-        let (mut q, mut u) = (DVector::zeros(l.coordinates), DVector::zeros(l.speeds));
-        for (b, s) in self.model.bodies.iter().zip(&l.bodies) {
-            q.rows_mut(s.joint_coordinates.start, s.joint_coordinates.len())
-                .copy_from(&b.joint.initial_coordinates);
-            q.rows_mut(s.modal_coordinates.start, s.modal_coordinates.len())
-                .copy_from(&b.initial_modal);
-            u.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
-                .copy_from(&b.joint.initial_speeds);
-            u.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
-                .copy_from(&b.initial_modal_speeds);
-        }
+        let (q, u) = self.plan.initial_state(&self.model);
         State { q, u }
     }
 

@@ -89,13 +89,7 @@ pub fn header(model: &Model, report: &Report, options: &Options) -> String {
         report.derivative_flops,
         passes.join(", ")
     ));
-    let methods: Vec<String> = report
-        .methods
-        .iter()
-        .skip(1)
-        .map(|(n, f)| format!("{n} {f}"))
-        .collect();
-    h.push_str(&format!("// Other methods: {}.\n", methods.join(", ")));
+    h.push_str(&format!("// Other methods: {}.\n", report.other_methods()));
     if !options.specialize {
         h.push_str("// Ablation build: constants opaque, zero entries not skipped.\n");
     }

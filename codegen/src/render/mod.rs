@@ -71,6 +71,19 @@ pub struct Report {
     pub initial_failure: Option<SolverError>,
 }
 
+impl Report {
+    /// `name flops` of every method but `derivatives`, comma-separated.
+    pub fn other_methods(&self) -> String {
+        let methods: Vec<String> = self
+            .methods
+            .iter()
+            .skip(1)
+            .map(|(n, f)| format!("{n} {f}"))
+            .collect();
+        methods.join(", ")
+    }
+}
+
 /// A generated solver: its source and report.
 #[derive(Debug, Clone)]
 pub struct Generated {
