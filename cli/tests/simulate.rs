@@ -232,6 +232,21 @@ fn the_solar_sail_slews_ninety_degrees_under_its_bang_bang_profile() {
     assert!(rows.last().unwrap()[e] < 1e-3 * peak);
 }
 
+#[test]
+fn a_renamed_copy_of_a_bundled_file_runs_on_its_compiled_solver() {
+    // The solver's digest ignores the file's name and folder.
+    let copy = temp("my_four_bar.toml");
+    std::fs::copy(common::root().join("mechanisms/four_bar.toml"), &copy).unwrap();
+    let (a, b) = (temp("renamed.csv"), temp("original.csv"));
+    let args = ["--end", "0.5", "--no-plot"];
+    simulate(copy.to_str().unwrap(), "generated", &a, &args);
+    simulate("mechanisms/four_bar.toml", "generated", &b, &args);
+    assert_eq!(
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap()
+    );
+}
+
 /// Runs a simulation expected to fail; returns its message and the CSV.
 fn failing(args: &[&str], csv_path: &Path) -> (String, Vec<Vec<f64>>) {
     let mut all = vec!["simulate"];

@@ -62,3 +62,14 @@ fn an_edited_file_finds_none() {
     let model = flexloop_model::load_str(&edited, path.as_path()).expect("loads");
     assert!(find(digest(&model), Name).is_err());
 }
+
+#[test]
+fn a_renamed_copy_finds_the_bundled_solver() {
+    // The same text under another name and folder: the file name is in the
+    // generated header, but it does not determine the solver.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/four_bar.toml");
+    let text = std::fs::read_to_string(&path).expect("reads");
+    let copy = Path::new("/somewhere/else/my_four_bar.toml");
+    let model = flexloop_model::load_str(&text, copy).expect("loads");
+    assert_eq!(find(digest(&model), Name).ok(), Some("four_bar"));
+}

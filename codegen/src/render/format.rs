@@ -45,10 +45,13 @@ fn comments(source: &str) -> String {
 }
 
 /// The source with its `DIGEST` constant set to the FNV-1a hash of the
-/// text as emitted (the constant zero), and that hash.
+/// text as emitted (the constant zero) after its first line, and that
+/// hash. The first line names the mechanism file, which does not determine
+/// the solver: a renamed copy of a file has the same digest.
 pub fn stamp(source: String) -> (String, u64) {
     const PLACEHOLDER: &str = "pub const DIGEST: u64 = 0;";
-    let digest = source.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+    let solver = source.split_once('\n').map_or("", |(_, rest)| rest);
+    let digest = solver.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     });
     let stamped = source.replacen(

@@ -263,7 +263,7 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
     );
     let _ = writeln!(out, "pub mod {} {{", model.name);
     out.push_str("use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};\n");
-    out.push_str("use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};\n");
+    out.push_str("use ::flexloop_runtime::{Constraints, SolverError};\n");
     let used = |f: &dyn Fn(&Op) -> bool| {
         an.methods
             .iter()
@@ -303,6 +303,11 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
     if !helpers.is_empty() {
         let _ = writeln!(out, "use ::flexloop_runtime::{{{}}};", helpers.join(", "));
     }
+    out.push_str(
+        "/// A state (q, U) of this mechanism.\npub type State = ::flexloop_runtime::State<NQ, NU>;\n\
+         /// Inputs (loads, prescribed accelerations) of this mechanism.\npub type Inputs = ::flexloop_runtime::Inputs<NI, NP>;\n\
+         /// What `derivatives` returns for this mechanism.\npub type Derivatives = ::flexloop_runtime::Derivatives<NQ, NU, NC, NP>;\n",
+    );
     for (name, value, doc) in [
         ("NQ", l.coordinates, "Number of coordinates q."),
         ("NU", l.speeds, "Number of speeds U."),
@@ -325,9 +330,10 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         report.derivative_flops
     );
     out.push_str(
-        "/// Hash of this source (FNV-1a of the text with this value zero):\n\
-         /// equal to `flexloop_codegen::Generated::digest` of the mechanism\n\
-         /// file exactly when the file generates this solver.\n\
+        "/// Hash of this source after its first line (FNV-1a of the text\n\
+         /// with this value zero; the first line names the file): equal to\n\
+         /// `flexloop_codegen::Generated::digest` of a mechanism file exactly\n\
+         /// when the file generates this solver.\n\
          pub const DIGEST: u64 = 0;\n",
     );
     names_const(
@@ -362,7 +368,7 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
     let initial = Point::initial(model, &an.plan);
     let _ = writeln!(
         out,
-        "/// The initial state of the mechanism file (before loop assembly).\npub const INITIAL: State<NQ, NU> = State {{ q: {}, u: {} }};",
+        "/// The initial state of the mechanism file (before loop assembly).\npub const INITIAL: State = State {{ q: {}, u: {} }};",
         vector_literal(&initial.q),
         vector_literal(&initial.u)
     );

@@ -12,8 +12,14 @@
 )]
 pub mod double_pendulum {
     use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-    use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
+    use ::flexloop_runtime::{Constraints, SolverError};
     use ::flexloop_runtime::spatial;
+    /// A state (q, U) of this mechanism.
+    pub type State = ::flexloop_runtime::State<NQ, NU>;
+    /// Inputs (loads, prescribed accelerations) of this mechanism.
+    pub type Inputs = ::flexloop_runtime::Inputs<NI, NP>;
+    /// What `derivatives` returns for this mechanism.
+    pub type Derivatives = ::flexloop_runtime::Derivatives<NQ, NU, NC, NP>;
     /// Number of coordinates q.
     pub const NQ: usize = 2;
     /// Number of speeds U.
@@ -28,10 +34,11 @@ pub mod double_pendulum {
     pub const QUATERNIONS: [usize; 0] = [];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 56;
-    /// Hash of this source (FNV-1a of the text with this value zero):
-    /// equal to `flexloop_codegen::Generated::digest` of the mechanism
-    /// file exactly when the file generates this solver.
-    pub const DIGEST: u64 = 0xb69f14f74697b15c;
+    /// Hash of this source after its first line (FNV-1a of the text
+    /// with this value zero; the first line names the file): equal to
+    /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
+    /// when the file generates this solver.
+    pub const DIGEST: u64 = 0xdd4dfbf1a073c63b;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -43,7 +50,7 @@ pub mod double_pendulum {
     /// Names of the prescribed speeds.
     pub const PRESCRIBED: [&str; NP] = [];
     /// The initial state of the mechanism file (before loop assembly).
-    pub const INITIAL: State<NQ, NU> = State {
+    pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.5]])),
         u: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0]])),
     };
@@ -65,9 +72,9 @@ pub mod double_pendulum {
         }
         fn derivatives(
             &self,
-            state: &State<NQ, NU>,
-            inputs: &Inputs<NI, NP>,
-        ) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError> {
+            state: &State,
+            inputs: &Inputs,
+        ) -> Result<Derivatives, SolverError> {
             if !(state.is_finite() && finite(&inputs.loads)
                 && finite(&inputs.prescribed))
             {
@@ -195,7 +202,7 @@ pub mod double_pendulum {
             }
             checked(SMatrix::from_array_storage(ArrayStorage([[]])))
         }
-        fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {
+        fn energy(&self, state: &State) -> Result<f64, SolverError> {
             if !state.is_finite() {
                 return Err(SolverError::NonFiniteState);
             }

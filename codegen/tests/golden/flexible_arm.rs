@@ -12,7 +12,13 @@
 )]
 pub mod flexible_arm {
     use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-    use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
+    use ::flexloop_runtime::{Constraints, SolverError};
+    /// A state (q, U) of this mechanism.
+    pub type State = ::flexloop_runtime::State<NQ, NU>;
+    /// Inputs (loads, prescribed accelerations) of this mechanism.
+    pub type Inputs = ::flexloop_runtime::Inputs<NI, NP>;
+    /// What `derivatives` returns for this mechanism.
+    pub type Derivatives = ::flexloop_runtime::Derivatives<NQ, NU, NC, NP>;
     /// Number of coordinates q.
     pub const NQ: usize = 5;
     /// Number of speeds U.
@@ -27,10 +33,11 @@ pub mod flexible_arm {
     pub const QUATERNIONS: [usize; 0] = [];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 40;
-    /// Hash of this source (FNV-1a of the text with this value zero):
-    /// equal to `flexloop_codegen::Generated::digest` of the mechanism
-    /// file exactly when the file generates this solver.
-    pub const DIGEST: u64 = 0x57a4f67da74ed9a5;
+    /// Hash of this source after its first line (FNV-1a of the text
+    /// with this value zero; the first line names the file): equal to
+    /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
+    /// when the file generates this solver.
+    pub const DIGEST: u64 = 0x10114addb0a2af34;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -59,7 +66,7 @@ pub mod flexible_arm {
     /// Names of the prescribed speeds.
     pub const PRESCRIBED: [&str; NP] = [];
     /// The initial state of the mechanism file (before loop assembly).
-    pub const INITIAL: State<NQ, NU> = State {
+    pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0, 0.0, 0.0, 0.0]])),
         u: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0, 0.0, 0.0, 0.0]])),
     };
@@ -81,9 +88,9 @@ pub mod flexible_arm {
         }
         fn derivatives(
             &self,
-            state: &State<NQ, NU>,
-            inputs: &Inputs<NI, NP>,
-        ) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError> {
+            state: &State,
+            inputs: &Inputs,
+        ) -> Result<Derivatives, SolverError> {
             if !(state.is_finite() && finite(&inputs.loads)
                 && finite(&inputs.prescribed))
             {
@@ -239,7 +246,7 @@ pub mod flexible_arm {
             }
             checked(SMatrix::from_array_storage(ArrayStorage([[]])))
         }
-        fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {
+        fn energy(&self, state: &State) -> Result<f64, SolverError> {
             if !state.is_finite() {
                 return Err(SolverError::NonFiniteState);
             }

@@ -12,8 +12,14 @@
 )]
 pub mod four_bar {
     use ::flexloop_runtime::nalgebra::{ArrayStorage, SMatrix, SVector};
-    use ::flexloop_runtime::{Constraints, Derivatives, Inputs, SolverError, State};
+    use ::flexloop_runtime::{Constraints, SolverError};
     use ::flexloop_runtime::{linalg, spatial};
+    /// A state (q, U) of this mechanism.
+    pub type State = ::flexloop_runtime::State<NQ, NU>;
+    /// Inputs (loads, prescribed accelerations) of this mechanism.
+    pub type Inputs = ::flexloop_runtime::Inputs<NI, NP>;
+    /// What `derivatives` returns for this mechanism.
+    pub type Derivatives = ::flexloop_runtime::Derivatives<NQ, NU, NC, NP>;
     /// Number of coordinates q.
     pub const NQ: usize = 3;
     /// Number of speeds U.
@@ -28,10 +34,11 @@ pub mod four_bar {
     pub const QUATERNIONS: [usize; 0] = [];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 200;
-    /// Hash of this source (FNV-1a of the text with this value zero):
-    /// equal to `flexloop_codegen::Generated::digest` of the mechanism
-    /// file exactly when the file generates this solver.
-    pub const DIGEST: u64 = 0x5f02cc6585178417;
+    /// Hash of this source after its first line (FNV-1a of the text
+    /// with this value zero; the first line names the file): equal to
+    /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
+    /// when the file generates this solver.
+    pub const DIGEST: u64 = 0x97a4a284beedd210;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -50,7 +57,7 @@ pub mod four_bar {
     /// Names of the prescribed speeds.
     pub const PRESCRIBED: [&str; NP] = [];
     /// The initial state of the mechanism file (before loop assembly).
-    pub const INITIAL: State<NQ, NU> = State {
+    pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(
             ArrayStorage([[1.5707963267948966, -0.9634703342657338, 1.6127688890867264]]),
         ),
@@ -74,9 +81,9 @@ pub mod four_bar {
         }
         fn derivatives(
             &self,
-            state: &State<NQ, NU>,
-            inputs: &Inputs<NI, NP>,
-        ) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError> {
+            state: &State,
+            inputs: &Inputs,
+        ) -> Result<Derivatives, SolverError> {
             if !(state.is_finite() && finite(&inputs.loads)
                 && finite(&inputs.prescribed))
             {
@@ -566,7 +573,7 @@ pub mod four_bar {
                 )
                 .map(Some)
         }
-        fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {
+        fn energy(&self, state: &State) -> Result<f64, SolverError> {
             if !state.is_finite() {
                 return Err(SolverError::NonFiniteState);
             }
