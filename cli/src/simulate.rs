@@ -173,16 +173,12 @@ impl Visit for Job<'_> {
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
-        let columns = Columns {
-            coordinates: bundled.coordinates.iter().map(|s| s.to_string()).collect(),
-            speeds: bundled.speeds.iter().map(|s| s.to_string()).collect(),
-            constraints: bundled
-                .constraints
-                .iter()
-                .map(|s| format!("lambda:{s}"))
-                .collect(),
-            prescribed: bundled.prescribed.iter().map(|s| format!("load:{s}")).collect(),
-        };
+        let columns = Columns::named(
+            bundled.coordinates,
+            bundled.speeds,
+            bundled.constraints,
+            bundled.prescribed,
+        );
         let run = Run {
             args: self.args,
             options: &self.options,

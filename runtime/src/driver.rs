@@ -38,6 +38,24 @@ pub struct Projection {
     pub weighting: Weighting,
 }
 
+impl Default for Integrator {
+    /// Dormand–Prince at rtol 1e-8, atol 1e-10 (`flexloop simulate`'s default).
+    fn default() -> Self {
+        Integrator::DormandPrince(AdaptiveOptions::default())
+    }
+}
+
+impl Default for Projection {
+    /// After every step, to 1e-12 by Newton (10 iterations), Euclidean.
+    fn default() -> Self {
+        Projection {
+            every: 1,
+            newton: NewtonOptions::default(),
+            weighting: Weighting::Euclidean,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
     pub t_start: f64,
@@ -46,6 +64,20 @@ pub struct Options {
     pub output_interval: f64,
     pub integrator: Integrator,
     pub projection: Projection,
+}
+
+impl Default for Options {
+    /// 1 s from t = 0, a sample every 0.01 s, the default integrator and
+    /// projection (`flexloop simulate`'s defaults).
+    fn default() -> Self {
+        Options {
+            t_start: 0.0,
+            t_end: 1.0,
+            output_interval: 0.01,
+            integrator: Integrator::default(),
+            projection: Projection::default(),
+        }
+    }
 }
 
 /// Column names of the CSV file (a name per entry of each vector).
@@ -58,6 +90,20 @@ pub struct Columns {
 }
 
 impl Columns {
+    /// The columns of a generated module's slots, as `flexloop simulate`
+    /// writes them: `Columns::named(&m::COORDINATES, &m::SPEEDS,
+    /// &m::CONSTRAINTS, &m::PRESCRIBED)`; λ columns are `lambda:<slot>`,
+    /// prescribed-dof loads `load:<slot>`.
+    pub fn named(coordinates: &[&str], speeds: &[&str], constraints: &[&str], prescribed: &[&str]) -> Self {
+        let names = |p: &str, slots: &[&str]| slots.iter().map(|s| format!("{p}{s}")).collect();
+        Columns {
+            coordinates: names("", coordinates),
+            speeds: names("", speeds),
+            constraints: names("lambda:", constraints),
+            prescribed: names("load:", prescribed),
+        }
+    }
+
     /// `q0, q1, …`, `u0, …`, `lambda0, …`, `prescribed0, …`.
     pub fn numbered(nq: usize, nu: usize, nc: usize, np: usize) -> Self {
         let names = |p: &str, n: usize| (0..n).map(|i| format!("{p}{i}")).collect();
@@ -304,6 +350,9 @@ where
             let t_next = (o.t_start + k as f64 * o.output_interval).min(o.t_end);
             while t < t_next {
                 t = match &mut adaptive {
+                    Some(a) if steps >= a.options.max_steps => {
+                        return Err(fail(t, SimErrorKind::Step(StepError::TooManySteps { steps })));
+                    }
                     Some(a) => a
                         .step(solver, t, &mut y, t_next, &mut inputs)
                         .map_err(|e| fail(t, SimErrorKind::Step(e)))?,

@@ -22,6 +22,15 @@ impl From<SolverError> for StepError {
     }
 }
 
+impl core::error::Error for StepError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            StepError::Solver(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl core::fmt::Display for StepError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -42,7 +51,8 @@ pub struct Stats {
 
 /// The stages of one step from (t, y) with step h. `first`, when given,
 /// is f(t, y) (first same as last). Returns the new state, the error
-/// estimate (zero without an embedded formula) and the last stage.
+/// estimate (zero without an embedded formula), the last stage and the
+/// inputs it was evaluated with.
 #[allow(clippy::too_many_arguments)]
 fn rk_stages<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     solver: &S,
@@ -53,11 +63,12 @@ fn rk_stages<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usi
     first: Option<State<NQ, NU>>,
     inputs: &mut impl FnMut(f64, &State<NQ, NU>) -> Inputs<NI, NP>,
     stats: &mut Stats,
-) -> Result<(State<NQ, NU>, State<NQ, NU>, State<NQ, NU>), SolverError>
+) -> Result<Stages<NQ, NU, NI, NP>, SolverError>
 where
     S: Solver<NQ, NU, NC, NI, NP>,
 {
     let mut k = [State::<NQ, NU>::zeros(); MAX_STAGES];
+    let mut last_input = Inputs::zeros();
     for i in 0..tab.stages {
         if i == 0
             && let Some(f0) = first
@@ -76,6 +87,7 @@ where
         let input = inputs(ti, &yi);
         k[i] = solver.derivatives(&yi, &input)?.rate;
         stats.evaluations += 1;
+        last_input = input;
     }
     let (mut y_new, mut err) = (*y, State::zeros());
     for (i, ki) in k.iter().enumerate().take(tab.stages) {
@@ -86,8 +98,12 @@ where
             err = err.add_scaled(h * e[i], ki);
         }
     }
-    Ok((y_new, err, k[tab.stages - 1]))
+    Ok((y_new, err, k[tab.stages - 1], last_input))
 }
+
+/// What [`rk_stages`] returns.
+type Stages<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> =
+    (State<NQ, NU>, State<NQ, NU>, State<NQ, NU>, Inputs<NI, NP>);
 
 /// One fixed step of any tableau (RK4 for fixed-step simulation); unit
 /// quaternions are renormalized afterwards.
@@ -103,7 +119,7 @@ pub fn fixed_step<S, const NQ: usize, const NU: usize, const NC: usize, const NI
 where
     S: Solver<NQ, NU, NC, NI, NP>,
 {
-    let (y_new, _, _) = rk_stages(solver, tab, t, y, h, None, inputs, stats)?;
+    let (y_new, _, _, _) = rk_stages(solver, tab, t, y, h, None, inputs, stats)?;
     if !y_new.is_finite() {
         return Err(StepError::Solver(SolverError::NonFiniteResult));
     }
@@ -124,7 +140,7 @@ pub struct AdaptiveOptions {
     pub h_initial: f64,
     pub h_min: f64,
     pub h_max: f64,
-    /// Cap on accepted steps in one `integrate` call.
+    /// Cap on accepted steps in one `integrate` call or `driver::simulate` run.
     pub max_steps: u64,
     /// Safety factor on the optimal step.
     pub safety: f64,
@@ -169,17 +185,20 @@ impl Embedded {
 
 /// An adaptive integrator: an embedded tableau and its step-size state.
 #[derive(Debug, Clone, Copy)]
-pub struct Adaptive<const NQ: usize, const NU: usize> {
+pub struct Adaptive<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> {
     tab: Tableau,
     pub options: AdaptiveOptions,
     /// Step proposed for the next step.
     h: f64,
-    /// f at the current point, when the tableau is FSAL and it is known.
-    first: Option<(f64, State<NQ, NU>)>,
+    /// f at the current point, when the tableau is FSAL and it is known:
+    /// (t, the inputs it was evaluated with, f). It is reused only when the
+    /// inputs at (t, y) are still those (a controller may change a held
+    /// input between steps).
+    first: Option<(f64, Inputs<NI, NP>, State<NQ, NU>)>,
     pub stats: Stats,
 }
 
-impl<const NQ: usize, const NU: usize> Adaptive<NQ, NU> {
+impl<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> Adaptive<NQ, NU, NI, NP> {
     pub fn new(method: Embedded, options: AdaptiveOptions) -> Self {
         Adaptive {
             tab: method.tableau(),
@@ -205,7 +224,7 @@ impl<const NQ: usize, const NU: usize> Adaptive<NQ, NU> {
     /// new time. Rejected trials shrink the step; a solver failure at a
     /// trial point counts as a rejection (the trial may have overshot into
     /// a bad region).
-    pub fn step<S, const NC: usize, const NI: usize, const NP: usize>(
+    pub fn step<S, const NC: usize>(
         &mut self,
         solver: &S,
         t: f64,
@@ -225,9 +244,12 @@ impl<const NQ: usize, const NU: usize> Adaptive<NQ, NU> {
             if h < o.h_min && !limited {
                 return Err(StepError::StepSizeUnderflow { h });
             }
-            let first = self.first.filter(|(tf, _)| *tf == t).map(|(_, f)| f);
+            let first = self
+                .first
+                .filter(|(tf, used, _)| *tf == t && *used == inputs(t, y))
+                .map(|(_, _, f)| f);
             let trial = rk_stages(solver, &self.tab, t, y, h, first, inputs, &mut self.stats);
-            let (y_new, err, last) = match trial {
+            let (y_new, err, last, last_input) = match trial {
                 Ok(r) if r.0.is_finite() => r,
                 Ok(_) | Err(SolverError::NonFiniteResult | SolverError::SingularMassMatrix) => {
                     self.stats.rejected += 1;
@@ -250,7 +272,7 @@ impl<const NQ: usize, const NU: usize> Adaptive<NQ, NU> {
                 y.normalize_quaternions(solver.quaternions());
                 self.stats.accepted += 1;
                 let t_new = if limited { t_stop } else { t + h };
-                self.first = (self.tab.fsal && y.q == y_new.q).then_some((t_new, last));
+                self.first = (self.tab.fsal && y.q == y_new.q).then_some((t_new, last_input, last));
                 // A step cut short to hit t_stop says nothing about the step
                 // the error allows: keep the larger proposal.
                 self.h = if limited {
@@ -269,7 +291,7 @@ impl<const NQ: usize, const NU: usize> Adaptive<NQ, NU> {
     }
 
     /// Integrates from (t, y) to exactly `t_end`.
-    pub fn integrate<S, const NC: usize, const NI: usize, const NP: usize>(
+    pub fn integrate<S, const NC: usize>(
         &mut self,
         solver: &S,
         t: f64,

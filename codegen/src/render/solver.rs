@@ -84,7 +84,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          if finite(&m) {{ Ok(m) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {{\n\
          fn quaternions(&self) -> &[usize] {{ &QUATERNIONS }}\n\
-         fn derivatives(&self, state: &State<NQ, NU>, inputs: &Inputs<NI, NP>) -> Result<Derivatives<NQ, NU, NC, NP>, SolverError> {{\n\
+         fn derivatives(&self, state: &State, inputs: &Inputs) -> Result<Derivatives, SolverError> {{\n\
          if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n\
          {}\
          let d = Derivatives {{ rate: State {{ q: {}, u: {} }}, lambda: {}, prescribed_loads: {} }};\n\
@@ -102,7 +102,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          fn velocity_residual(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> Result<SVector<f64, NC>, SolverError> {{\n\
          if !finite(q) || !finite(u) {{ return Err(SolverError::NonFiniteState); }}\n{}checked({})\n}}\n\
          {}\
-         fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError> {{\n\
+         fn energy(&self, state: &State) -> Result<f64, SolverError> {{\n\
          if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}let e: f64 = {energy};\n\
          if e.is_finite() {{ Ok(e) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          }}\n",

@@ -1,0 +1,116 @@
+//! Inputs a controller changes between integrator steps, and the step cap
+//! of a whole run.
+
+mod common;
+
+use common::{Oscillator, no_inputs};
+use flexloop_runtime::driver::{Columns, Integrator, Options, Projection, SimErrorKind, simulate};
+use flexloop_runtime::{
+    Adaptive, AdaptiveOptions, Constraints, Derivatives, Embedded, Inputs, NewtonOptions, Solver,
+    SolverError, State, StepError, Weighting,
+};
+use nalgebra::{SMatrix, SVector, Vector1};
+
+/// A unit mass pushed by its one input: q̈ = F.
+struct PushedMass;
+
+impl Solver<1, 1, 0, 1, 0> for PushedMass {
+    fn quaternions(&self) -> &[usize] {
+        &[]
+    }
+    fn derivatives(&self, s: &State<1, 1>, i: &Inputs<1, 0>) -> Result<Derivatives<1, 1, 0, 0>, SolverError> {
+        Ok(Derivatives {
+            rate: State { q: s.u, u: i.loads },
+            lambda: SVector::zeros(),
+            prescribed_loads: SVector::zeros(),
+        })
+    }
+    fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
+        Ok(SMatrix::identity())
+    }
+    fn constraints(&self, _: &SVector<f64, 1>) -> Result<Constraints<0, 1>, SolverError> {
+        Ok(Constraints {
+            residual: SVector::zeros(),
+            jacobian: SMatrix::zeros(),
+        })
+    }
+    fn energy(&self, s: &State<1, 1>) -> Result<f64, SolverError> {
+        Ok(0.5 * s.u[0] * s.u[0])
+    }
+}
+
+#[test]
+fn a_held_input_changed_between_steps_is_used_at_once() {
+    // F = +1 on [0, 1), then −1 on [1, 2), set by the caller between calls
+    // as a controller does. From rest: x(1) = 0.5, v(1) = 1, x(2) = 1,
+    // v(2) = 0. The motion is quadratic in t on each interval, which
+    // Dormand–Prince (order 5) integrates exactly: what remains is
+    // round-off, ~1e-16 per step. A first stage reused from before the
+    // change (first same as last) made it 1e-8 with 18 rejections.
+    let options = AdaptiveOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..AdaptiveOptions::default()
+    };
+    let mut a = Adaptive::new(Embedded::DormandPrince, options);
+    let mut y = State::<1, 1>::zeros();
+    let (mut t, mut force) = (0.0, 1.0);
+    for t_stop in [1.0, 2.0] {
+        while t < t_stop {
+            let mut inputs = |_: f64, _: &State<1, 1>| Inputs {
+                loads: Vector1::new(force),
+                prescribed: SVector::zeros(),
+            };
+            t = a.step(&PushedMass, t, &mut y, t_stop, &mut inputs).unwrap();
+        }
+        force = -1.0;
+    }
+    assert!((y.q[0] - 1.0).abs() < 1e-13, "x(2) = {}", y.q[0]);
+    assert!(y.u[0].abs() < 1e-13, "v(2) = {}", y.u[0]);
+    assert_eq!(a.stats.rejected, 0);
+}
+
+#[test]
+fn a_run_stops_at_its_step_cap_with_a_typed_error() {
+    // An oscillator at ω = 2 over 10 s takes hundreds of steps at rtol
+    // 1e-10; a cap of 20 must stop it.
+    let options = Options {
+        t_start: 0.0,
+        t_end: 10.0,
+        output_interval: 1.0,
+        integrator: Integrator::DormandPrince(AdaptiveOptions {
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_steps: 20,
+            ..AdaptiveOptions::default()
+        }),
+        projection: Projection {
+            every: 0,
+            newton: NewtonOptions::default(),
+            weighting: Weighting::Euclidean,
+        },
+    };
+    let y0 = State {
+        q: Vector1::new(1.0),
+        u: Vector1::new(0.0),
+    };
+    let mut out = Vec::new();
+    let err = simulate(
+        &Oscillator { omega: 2.0 },
+        y0,
+        no_inputs(),
+        &options,
+        &Columns::numbered(1, 1, 0, 0),
+        &mut out,
+        |_| {},
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err.kind,
+            SimErrorKind::Step(StepError::TooManySteps { steps: 20 })
+        ),
+        "{err}"
+    );
+    assert!(err.time < 10.0);
+}
