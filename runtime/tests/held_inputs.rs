@@ -3,41 +3,12 @@
 
 mod common;
 
-use common::{Oscillator, no_inputs};
+use common::{Oscillator, PushedMass, no_inputs};
 use flexloop_runtime::driver::{Columns, Integrator, Options, Projection, SimErrorKind, simulate};
 use flexloop_runtime::{
-    Adaptive, AdaptiveOptions, Constraints, Derivatives, Embedded, Inputs, NewtonOptions, Solver,
-    SolverError, State, StepError, Weighting,
+    Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, State, StepError, Weighting,
 };
-use nalgebra::{SMatrix, SVector, Vector1};
-
-/// A unit mass pushed by its one input: q̈ = F.
-struct PushedMass;
-
-impl Solver<1, 1, 0, 1, 0> for PushedMass {
-    fn quaternions(&self) -> &[usize] {
-        &[]
-    }
-    fn derivatives(&self, s: &State<1, 1>, i: &Inputs<1, 0>) -> Result<Derivatives<1, 1, 0, 0>, SolverError> {
-        Ok(Derivatives {
-            rate: State { q: s.u, u: i.loads },
-            lambda: SVector::zeros(),
-            prescribed_loads: SVector::zeros(),
-        })
-    }
-    fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
-        Ok(SMatrix::identity())
-    }
-    fn constraints(&self, _: &SVector<f64, 1>) -> Result<Constraints<0, 1>, SolverError> {
-        Ok(Constraints {
-            residual: SVector::zeros(),
-            jacobian: SMatrix::zeros(),
-        })
-    }
-    fn energy(&self, s: &State<1, 1>) -> Result<f64, SolverError> {
-        Ok(0.5 * s.u[0] * s.u[0])
-    }
-}
+use nalgebra::{SVector, Vector1};
 
 #[test]
 fn a_held_input_changed_between_steps_is_used_at_once() {

@@ -38,6 +38,34 @@ impl Solver<1, 1, 0, 0, 0> for Oscillator {
     }
 }
 
+/// A unit mass pushed by its one input: q̈ = F.
+pub struct PushedMass;
+
+impl Solver<1, 1, 0, 1, 0> for PushedMass {
+    fn quaternions(&self) -> &[usize] {
+        &[]
+    }
+    fn derivatives(&self, s: &State<1, 1>, i: &Inputs<1, 0>) -> Result<Derivatives<1, 1, 0, 0>, SolverError> {
+        Ok(Derivatives {
+            rate: State { q: s.u, u: i.loads },
+            lambda: SVector::zeros(),
+            prescribed_loads: SVector::zeros(),
+        })
+    }
+    fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
+        Ok(SMatrix::identity())
+    }
+    fn constraints(&self, _: &SVector<f64, 1>) -> Result<Constraints<0, 1>, SolverError> {
+        Ok(Constraints {
+            residual: SVector::zeros(),
+            jacobian: SMatrix::zeros(),
+        })
+    }
+    fn energy(&self, s: &State<1, 1>) -> Result<f64, SolverError> {
+        Ok(0.5 * s.u[0] * s.u[0])
+    }
+}
+
 /// Kepler's problem, q̈ = −q/|q|³, on the circular orbit from (1, 0) with
 /// speed (0, 1): q = (cos t, sin t), a nonlinear problem with a closed form.
 pub struct Kepler;
