@@ -1,8 +1,13 @@
-//! The single-body terms of Kane's equations (paper Sec. II) in the body's
-//! own speeds w = (ω, v^O, σ): inertia forces −M_b ẇ − g(w) and gravity.
+//! The single-body terms of Kane's equations (paper Sec. II): inertia
+//! forces −M_b ẇ − g(w) and gravity, in the body's efficient speeds
+//! w = (ω, v^O, σ) for the paper's kinematics (Eq. 5), and in its
+//! customary speeds w' = (ω, v^O, q̇) for the exact ones (Eq. 1,
+//! [`Deformed`]). The generated solver writes the exact kinematics in
+//! efficient speeds instead: the two meet only in the results.
 
+use crate::scalar::{Scalar, c};
 use flexloop_model::Body;
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, Vector3};
 
 /// g(w) = ∫ Bᵀ (ω × v^P) dm with v^P = B w = v^O + ω × r + φσ, the
 /// velocity-product part of the inertia force of Eq. 9 (the particle
@@ -49,4 +54,128 @@ pub fn gravity(body: &Body, g: &Vector3<f64>) -> DVector<f64> {
     out.rows_mut(3, 3).copy_from(&(g * body.mass.mass));
     out.rows_mut(6, n).copy_from(&(body.modal.phi.transpose() * g));
     out
+}
+
+/// The body mass matrix at modal coordinates `q`: M'(q) in w' on exact
+/// kinematics, the constant one of Eqs. 12–13 (`constant`) in w otherwise.
+pub fn mass_matrix<T: Scalar>(body: &Body, prepared: &crate::prepared::PBody<T>, q: &[T]) -> DMatrix<T> {
+    match Deformed::new(body, q) {
+        Some(d) => d.mass_matrix(body),
+        None => prepared.mass_matrix.clone(),
+    }
+}
+
+/// A body in exact floating-frame kinematics (Eq. 1), in its customary
+/// speeds w' = (ω, v^O, q̇): v^P = v^O + ω × s + φq̇ with s = r + φq, the
+/// deformed position. Everything depends on q through the deformed
+/// moments, computed here from the modal integrals.
+pub struct Deformed<T: Scalar> {
+    /// S(q) = S + Φq.
+    pub first_moment: Vector3<T>,
+    /// I(q) = ∫s̃ᵀs̃ dm about O.
+    pub inertia: Matrix3<T>,
+    /// F_k = ∫φ_k sᵀ dm = ∫φ_k rᵀ dm + Σ_i q_i ∫φ_k φ_iᵀ dm.
+    pub f: Vec<Matrix3<T>>,
+    /// Column i: ∫s̃φ_i dm = ∫r̃φ_i dm + Σ_k q_k ∫φ_k × φ_i dm.
+    pub coupling: Matrix3xX<T>,
+    /// ∫φ_k × φ_i dm at [k][i].
+    cross: Vec<Vec<Vector3<T>>>,
+}
+
+impl<T: Scalar> Deformed<T> {
+    /// At modal coordinates `q`; `None` for bodies on the paper's efficient
+    /// kinematics (no second moments ∫φφᵀ dm).
+    pub fn new(body: &Body, q: &[T]) -> Option<Self> {
+        let d = &body.modal;
+        let pp = d.phi_phi.as_ref()?;
+        let n = d.modes();
+        let m3 = |m: &Matrix3<f64>| m.map(c::<T>);
+        let mut first_moment = body.mass.first_moment().map(c::<T>);
+        let mut coupling = d.r_cross_phi.map(c::<T>);
+        let cross: Vec<Vec<Vector3<T>>> = (0..n)
+            .map(|k| (0..n).map(|i| d.phi_cross_phi(k, i).map(c::<T>)).collect())
+            .collect();
+        let mut f: Vec<Matrix3<T>> = d.phi_r.iter().map(m3).collect();
+        // D = J(q) − J(0) of J = ∫ssᵀ dm: Σ q_k (F⁰_k + F⁰_kᵀ) + Σ q_k q_i C_ki.
+        let mut dj = Matrix3::zeros();
+        for k in 0..n {
+            first_moment += d.phi.column(k).map(c::<T>) * q[k];
+            dj += (f[k] + f[k].transpose()) * q[k];
+            for i in 0..n {
+                let cki = m3(&pp[k * n + i]);
+                dj += cki * (q[k] * q[i]);
+                f[k] += cki * q[i];
+                let mut col = coupling.column_mut(i);
+                col += cross[k][i] * q[k];
+            }
+        }
+        let inertia = body.mass.inertia_origin.map(c::<T>) + Matrix3::identity() * dj.trace() - dj;
+        Some(Deformed {
+            first_moment,
+            inertia,
+            f,
+            coupling,
+            cross,
+        })
+    }
+
+    /// M'(q) = [[I(q), S̃(q), ∫s̃φ], [S̃ᵀ, m1, Φ], [·ᵀ, ·ᵀ, E]] in w'.
+    pub fn mass_matrix(&self, body: &Body) -> DMatrix<T> {
+        let n = body.modal.modes();
+        let mut mb = flexloop_model::modal::body_mass_matrix(&body.mass, &body.modal).map(c::<T>);
+        let s = self.first_moment.cross_matrix();
+        mb.view_mut((0, 0), (3, 3)).copy_from(&self.inertia);
+        mb.view_mut((0, 3), (3, 3)).copy_from(&s);
+        mb.view_mut((3, 0), (3, 3)).copy_from(&s.transpose());
+        mb.view_mut((0, 6), (3, n)).copy_from(&self.coupling);
+        mb.view_mut((6, 0), (n, 3)).copy_from(&self.coupling.transpose());
+        mb
+    }
+
+    /// g'(w') = ∫B'ᵀ(ω × v + ω × (ω × s) + 2ω × φq̇) dm, the velocity-product
+    /// part of Eq. 9 (d/dt s = φq̇ in the body adds one ω × φq̇):
+    /// - rotation: S × (ω × v) + ω × Iω + 2Σν_k [ω tr F_k − F_k ω]
+    /// - translation: ω × (m v + ω × S + 2Φν)
+    /// - mode k: Φ_k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i ν_i ∫φ_i × φ_k dm
+    pub fn gyroscopic(&self, body: &Body, w: &DVector<T>) -> DVector<T> {
+        let d = &body.modal;
+        let n = d.modes();
+        let (om, v) = (
+            w.fixed_rows::<3>(0).into_owned(),
+            w.fixed_rows::<3>(3).into_owned(),
+        );
+        let nu = w.rows(6, n);
+        let two = c::<T>(2.0);
+        let s = self.first_moment;
+        let mut rot = s.cross(&om.cross(&v)) + om.cross(&(self.inertia * om));
+        for k in 0..n {
+            rot += (om * self.f[k].trace() - self.f[k] * om) * (nu[k] * two);
+        }
+        let phi = d.phi.map(c::<T>);
+        let trans = om.cross(&(v * c::<T>(body.mass.mass) + om.cross(&s) + &phi * nu * two));
+        let mut out = DVector::zeros(6 + n);
+        out.rows_mut(0, 3).copy_from(&rot);
+        out.rows_mut(3, 3).copy_from(&trans);
+        let wv = om.cross(&v);
+        for k in 0..n {
+            let mut e =
+                phi.column(k).dot(&wv) + om.dot(&(self.f[k] * om)) - om.norm_squared() * self.f[k].trace();
+            for i in 0..n {
+                e += om.dot(&self.cross[i][k]) * nu[i] * two;
+            }
+            out[6 + k] = e;
+        }
+        out
+    }
+
+    /// Generalized gravity force in w': (S(q) × g, m g, Φᵀ g), body axes.
+    pub fn gravity(&self, body: &Body, g: &Vector3<T>) -> DVector<T> {
+        let n = body.modal.modes();
+        let mut out = DVector::zeros(6 + n);
+        out.rows_mut(0, 3).copy_from(&self.first_moment.cross(g));
+        out.rows_mut(3, 3).copy_from(&(g * c::<T>(body.mass.mass)));
+        out.rows_mut(6, n)
+            .copy_from(&(body.modal.phi.map(c::<T>).transpose() * g));
+        out
+    }
 }

@@ -9,7 +9,7 @@ use nalgebra::DVector;
 /// The parts of the mechanism's energy (J).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Energy<T> {
-    /// ½ Uᵀ M U, from the velocity field of Eq. 5.
+    /// ½ Uᵀ M U, from the velocity field of Eq. 1 (Eq. 5 on the paper's kinematics).
     pub kinetic: T,
     /// ½ qᵀ K q of every flexible body.
     pub elastic: T,
@@ -50,8 +50,9 @@ pub fn energy<T: Scalar>(
         .zip(&plan.layout.bodies)
     {
         let w = k.jacobian(slots.modal_speeds.clone()) * u;
-        e.kinetic += w.dot(&(&pb.mass_matrix * &w)) * half;
         let qm = q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len());
+        let mb = crate::body::mass_matrix(body, pb, qm.as_slice());
+        e.kinetic += w.dot(&(mb * &w)) * half;
         e.elastic += qm.dot(&(&pb.stiffness * qm)) * half;
         let com = pb.first_moment + &pb.phi_dm * qm;
         e.gravity -= prep.gravity.dot(&(k.origin * pb.mass + k.rotation * com));

@@ -30,18 +30,25 @@ pub struct BodyKin<T: Scalar> {
     /// child-axis relative angular velocity for spherical joints; ω, v^O for
     /// free joints): actuator and prescribed-dof loads do work τ·ρ.
     pub relative_rate: DMatrix<T>,
+    /// Exact floating-frame kinematics (Eq. 1) rather than Eq. 5.
+    pub exact: bool,
 }
 
 impl<T: Scalar> BodyKin<T> {
-    /// J with w = (ω, v^O, σ) = J U: the body's own speeds as functions of
-    /// all speeds; `modal_speeds` is where σ sits in U.
+    /// J with w = J U: the body's own speeds as functions of all speeds;
+    /// `modal_speeds` is where σ sits in U. w = (ω, v^O, σ) on the paper's
+    /// kinematics, w' = (ω, v^O, q̇) on the exact ones.
     pub fn jacobian(&self, modal_speeds: std::ops::Range<usize>) -> DMatrix<T> {
         let (n, modes) = (self.omega.ncols(), modal_speeds.len());
         let mut j = DMatrix::zeros(6 + modes, n);
         j.rows_mut(0, 3).copy_from(&self.omega);
         j.rows_mut(3, 3).copy_from(&self.velocity);
-        for i in 0..modes {
-            j[(6 + i, modal_speeds.start + i)] = T::one();
+        if self.exact {
+            j.rows_mut(6, modes).copy_from(&self.modal_rate);
+        } else {
+            for i in 0..modes {
+                j[(6 + i, modal_speeds.start + i)] = T::one();
+            }
         }
         j
     }
@@ -237,6 +244,7 @@ impl<T: Scalar> Kinematics<T> {
                 modal_rate,
                 joint_rate,
                 relative_rate,
+                exact: body.modal.exact_kinematics(),
             });
         }
         Ok(Kinematics {
@@ -325,13 +333,20 @@ fn local_node<T: Scalar>(
     let nd = &prep.bodies[body].nodes[node];
     let modes = model.bodies[body].modal.modes();
     let qj = q.rows(slots.modal_coordinates.start, modes);
-    // ω^Q = ω + ψ_Q q̇ (Eq. 22); v^Q = v^O + ω × r_Q + φ_Q σ (Eq. 5 at Q).
+    // ω^Q = ω + ψ_Q q̇ (Eq. 22); v^Q = v^O + ω × (r_Q + φ_Q q) + φ_Q q̇
+    // (Eq. 1 at Q), or v^O + ω × r_Q + φ_Q σ on the paper's Eq. 5.
     let omega = &k.omega + &nd.psi * &k.modal_rate;
-    let mut velocity = &k.velocity - nd.r.cross_matrix() * &k.omega;
-    let mut cols = velocity.columns_mut(slots.modal_speeds.start, modes);
-    cols += &nd.phi;
+    let position = nd.r + &nd.phi * qj;
+    let velocity = if k.exact {
+        &k.velocity - position.cross_matrix() * &k.omega + &nd.phi * &k.modal_rate
+    } else {
+        let mut velocity = &k.velocity - nd.r.cross_matrix() * &k.omega;
+        let mut cols = velocity.columns_mut(slots.modal_speeds.start, modes);
+        cols += &nd.phi;
+        velocity
+    };
     LocalNode {
-        position: nd.r + &nd.phi * qj,
+        position,
         rotation: exp_rotation(&(&nd.psi * qj)),
         omega,
         velocity,

@@ -225,15 +225,28 @@ impl Reference {
 
     /// M(q) = Σ Jᵀ M_b J, the dense mass matrix of Eq. 117.
     pub fn mass_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
-        Ok(self.assemble_mass_matrix(&self.kinematics(q)?))
+        Ok(self.assemble_mass_matrix(&self.kinematics(q)?, q))
     }
 
-    fn assemble_mass_matrix(&self, kin: &Kinematics<f64>) -> DMatrix<f64> {
+    fn assemble_mass_matrix(&self, kin: &Kinematics<f64>, q: &DVector<f64>) -> DMatrix<f64> {
         let l = &self.plan.layout;
         let mut m = DMatrix::zeros(l.speeds, l.speeds);
-        for ((k, pb), slots) in kin.bodies.iter().zip(&self.real.bodies).zip(&l.bodies) {
+        for (((body, k), pb), slots) in self
+            .model
+            .bodies
+            .iter()
+            .zip(&kin.bodies)
+            .zip(&self.real.bodies)
+            .zip(&l.bodies)
+        {
             let j = k.jacobian(slots.modal_speeds.clone());
-            m += j.transpose() * (&pb.mass_matrix * &j);
+            let mb = body::mass_matrix(
+                body,
+                pb,
+                q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len())
+                    .as_slice(),
+            );
+            m += j.transpose() * (mb * &j);
         }
         m
     }
@@ -259,7 +272,7 @@ impl Reference {
         let qd = q.zip_map(&qdot, scalar::dual);
         let kin_d = Kinematics::new(model, plan, &self.dual, &qd)?;
 
-        let m = self.assemble_mass_matrix(&kin);
+        let m = self.assemble_mass_matrix(&kin, q);
         let applied = forces::applied(model, plan, &self.real, &kin, q, u, &qdot, inputs)?;
         let mut f = applied.force;
         for (((body, k), kd), (pb, slots)) in model
@@ -273,8 +286,12 @@ impl Reference {
             let jdot_u = kd.jacobian(slots.modal_speeds.clone()).map(|x| x.eps) * u;
             let w = &j * u;
             let g = k.rotation.transpose() * self.real.gravity;
-            f += j.transpose()
-                * (body::gravity(body, &g) - &pb.mass_matrix * jdot_u - body::gyroscopic(body, &w));
+            let qm = q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len());
+            let own = match body::Deformed::new(body, qm.as_slice()) {
+                Some(d) => d.gravity(body, &g) - d.mass_matrix(body) * jdot_u - d.gyroscopic(body, &w),
+                None => body::gravity(body, &g) - &pb.mass_matrix * jdot_u - body::gyroscopic(body, &w),
+            };
+            f += j.transpose() * own;
         }
 
         let (a_d, p_d) = constraints::loop_constraints(model, plan, &self.dual, &kin_d, &qd);

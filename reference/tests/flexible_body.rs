@@ -1,6 +1,7 @@
 //! The single flexible body's inertia terms (mass matrix of Eqs. 12–13 and
-//! the velocity-product terms of Eq. 9) against a direct integration over
-//! particles of the body's discrete mass model.
+//! the velocity-product terms of Eq. 9, exact floating-frame kinematics of
+//! Eq. 1) against a direct integration over particles of the body's
+//! discrete mass model.
 
 use flexloop_model::load_str;
 use flexloop_model::modal::{BeamSpec, Direction, MassModelKind, Section};
@@ -44,30 +45,96 @@ fn free_flexible_body_inertia_matches_particle_integration() {
         }
     }
     let r = Reference::new(load_str(BEAM, "boom.toml").unwrap());
-    // At q = 0 (no elastic force, G_q = 0) with no damping and no gravity,
-    // the free joint's speeds are the body's own (ω, v^O, σ): M_b U̇ = −g(w).
-    let mut state = r.initial_state();
-    state.u = DVector::from_vec(vec![0.7, -1.1, 0.4, 0.3, 0.2, -0.5, 0.02, -0.01, 0.03, 0.015]);
-    let out = r.evaluate(&state, &[], &[]).unwrap();
-    let w = &state.u;
+    let body = &r.model().bodies[0];
+    let slots = &r.plan().layout.bodies[0];
+    // No damping and no gravity; the free joint's speeds are the body's own
+    // (ω, v^O, σ). At q = 0 and at a deflected q (4 cm at the tip).
+    for qm in [[0.0; 4], [0.03, -0.02, 0.015, -0.01]] {
+        let mut state = r.initial_state();
+        state
+            .q
+            .rows_mut(slots.modal_coordinates.start, 4)
+            .copy_from_slice(&qm);
+        state.u = DVector::from_vec(vec![0.7, -1.1, 0.4, 0.3, 0.2, -0.5, 0.02, -0.01, 0.03, 0.015]);
+        let out = r.evaluate(&state, &[], &[]).unwrap();
+        let expect = particle_accelerations(
+            &particles,
+            &DVector::from_row_slice(&qm),
+            &state.u,
+            &body.modal.stiffness,
+        );
+        // Particle sums and modal integrals add O(10³) terms in different orders.
+        let err = (&out.udot - &expect).norm() / expect.norm();
+        assert!(err < 1e-10, "q {qm:?}: U̇ {} vs {expect} ({err:e})", out.udot);
+    }
+}
+
+/// Mass, undeformed position and mode shapes of one particle.
+type Particle = (f64, Vector3<f64>, Vec<Vector3<f64>>);
+
+/// U̇ of the free body from the exact velocity field of paper Eq. 1 summed
+/// over particles (m, undeformed position p, mode shapes), in w = (ω, v, σ):
+/// v^P = B_P w with B_P = [−s̃ − φ_P E⁻¹G_q, I, φ_P], s = p + φ_P q, q̇ =
+/// σ − E⁻¹G_q ω (Eq. 7), and a^P = B_P ẇ + Ḃ_P w + ω × v^P with
+/// Ḃ_P w = ω × φ_P q̇ − φ_P E⁻¹G(q̇)ω: Σ m B_Pᵀ a^P = (G_qᵀE⁻¹Kq, 0, −Kq),
+/// the elastic force −Wᵀ K q of Eq. 16. E and G_q are particle sums too.
+fn particle_accelerations(
+    particles: &[Particle],
+    q: &DVector<f64>,
+    w: &DVector<f64>,
+    stiffness: &DMatrix<f64>,
+) -> DVector<f64> {
+    let n = q.len();
     let om = Vector3::new(w[0], w[1], w[2]);
-    // B_P = [−r̃, I, φ]: v^P = B_P w; M_b = Σ m B_Pᵀ B_P; g = Σ m B_Pᵀ (ω × v^P).
-    let mut mb = DMatrix::zeros(10, 10);
-    let mut g = DVector::zeros(10);
-    for (m, p, shapes) in &particles {
-        let mut b = DMatrix::zeros(3, 10);
-        b.view_mut((0, 0), (3, 3)).copy_from(&(-p.cross_matrix()));
+    let sigma = w.rows(6, n);
+    let shape = |shapes: &[Vector3<f64>]| DMatrix::from_fn(3, n, |i, k| shapes[k][i]);
+    let mut e = DMatrix::zeros(n, n);
+    // G(x), Eq. 8 at coordinates x: row i is (Σ_k x_k ∫φ_k × φ_i dm)ᵀ.
+    let g_of = |x: &DVector<f64>| {
+        let mut g = DMatrix::zeros(n, 3);
+        for (m, _, shapes) in particles {
+            let dx: Vector3<f64> = (0..n).map(|k| shapes[k] * x[k]).sum();
+            for i in 0..n {
+                let c = dx.cross(&shapes[i]) * *m;
+                for a in 0..3 {
+                    g[(i, a)] += c[a];
+                }
+            }
+        }
+        g
+    };
+    for (m, _, shapes) in particles {
+        let ph = shape(shapes);
+        e += ph.transpose() * &ph * *m;
+    }
+    let e_inv = e.clone().try_inverse().unwrap();
+    let gq = g_of(q);
+    let qdot = sigma - &e_inv * &gq * om;
+    let g_rate = g_of(&qdot) * om;
+    let (mut mb, mut rhs) = (DMatrix::zeros(6 + n, 6 + n), DVector::zeros(6 + n));
+    for (m, p, shapes) in particles {
+        let ph = shape(shapes);
+        let s = p + &ph * q;
+        let mut b = DMatrix::zeros(3, 6 + n);
+        b.view_mut((0, 0), (3, 3))
+            .copy_from(&(-s.cross_matrix() - &ph * &e_inv * &gq));
         b.view_mut((0, 3), (3, 3))
             .copy_from(&nalgebra::Matrix3::identity());
-        for (k, phi) in shapes.iter().enumerate() {
-            b.view_mut((0, 6 + k), (3, 1)).copy_from(phi);
-        }
+        b.view_mut((0, 6), (3, n)).copy_from(&ph);
         let vp = &b * w;
+        let vp = Vector3::new(vp[0], vp[1], vp[2]);
+        let phq = &ph * &qdot;
+        let rem = om.cross(&Vector3::new(phq[0], phq[1], phq[2])) - &ph * &e_inv * &g_rate + om.cross(&vp);
         mb += b.transpose() * &b * *m;
-        g += b.transpose() * om.cross(&Vector3::new(vp[0], vp[1], vp[2])) * *m;
+        rhs -= b.transpose() * rem * *m;
     }
-    let expect = -mb.lu().solve(&g).unwrap();
-    // Particle sums and modal integrals add O(10³) terms in different orders.
-    let err = (&out.udot - &expect).norm() / expect.norm();
-    assert!(err < 1e-10, "U̇ {} vs {expect} ({err:e})", out.udot);
+    let kq = stiffness * q;
+    let ek = &e_inv * &kq;
+    for a in 0..3 {
+        rhs[a] += gq.column(a).dot(&ek);
+    }
+    for i in 0..n {
+        rhs[6 + i] -= kq[i];
+    }
+    mb.lu().solve(&rhs).unwrap()
 }

@@ -36,17 +36,23 @@ fn test_data(name: &str) -> Model {
 }
 
 /// Power of gravity and of the point springs' elastic force computed on
-/// the velocity field of Eq. 5, which is what the equations of motion use.
+/// the velocity field of Eq. 5, which is what the equations of motion use
+/// on the paper's kinematics.
 fn model_power(r: &Reference, s: &flexloop_reference::State) -> f64 {
     let (model, plan) = (r.model(), r.plan());
     let kin = r.kinematics(&s.q).unwrap();
     let mut p = 0.0;
     for ((b, k), slots) in model.bodies.iter().zip(&kin.bodies).zip(&plan.layout.bodies) {
-        // ∫ v^P dm = m v + ω × S + Φσ (body axes).
+        // ∫ v^P dm = m v + ω × S + Φσ (body axes), on exact kinematics
+        // m v + ω × (S + Φq) + Φq̇ (w holds q̇ there).
         let w = k.jacobian(slots.modal_speeds.clone()) * &s.u;
         let (om, v) = (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]));
-        let flux =
-            v * b.mass.mass + om.cross(&b.mass.first_moment()) + &b.modal.phi * w.rows(6, b.modal.modes());
+        let n = b.modal.modes();
+        let mut first = b.mass.first_moment();
+        if k.exact {
+            first += &b.modal.phi * s.q.rows(slots.modal_coordinates.start, n);
+        }
+        let flux = v * b.mass.mass + om.cross(&first) + &b.modal.phi * w.rows(6, n);
         p += (k.rotation.transpose() * model.gravity).dot(&flux);
     }
     for sp in &model.springs {
@@ -64,15 +70,15 @@ fn model_power(r: &Reference, s: &flexloop_reference::State) -> f64 {
 enum Balance {
     /// dE/dt = P_in − D with every energy term.
     Exact,
-    /// Gravity or point springs act on flexible bodies: their potentials use
-    /// deformed positions, but the efficient-variable velocity field of Eq. 5
-    /// replaces ω × φq + φq̇ by φσ, which differs from the rate of the
-    /// deformed position by the part of ω × φq outside the span of the modes
-    /// (Eq. 4 holds only as the projection Eq. 6). So the power these forces
-    /// do in the equations is not minus the rate of their potentials; the
-    /// difference is O(|ω||q|). What holds exactly is the balance of kinetic,
-    /// elastic and joint-spring energy with the power of every force taken
-    /// on that velocity field.
+    /// Gravity or point springs act on flexible bodies whose velocity field
+    /// is not the rate of the positions their potentials use: on the
+    /// paper's kinematics, Eq. 5 replaces ω × φq + φq̇ by φσ, which differs
+    /// by the part of ω × φq outside the span of the modes (Eq. 4 holds only
+    /// as the projection Eq. 6), O(|ω||q|); on the exact ones, a body below
+    /// a flexible node turns with the modelled node rate ψq̇ (Eq. 22), the
+    /// rate of exp((ψq)~) to first order. What holds exactly is the balance
+    /// of kinetic, elastic and joint-spring energy with the power of every
+    /// force taken on that velocity field.
     ModelVelocityField,
 }
 
@@ -176,9 +182,51 @@ fn every_loop_kind_rigid_and_flexible() {
 }
 
 #[test]
-fn flexible_bodies_under_gravity_balance_on_the_model_velocity_field() {
-    // The documented example: a flexible boom under gravity, with a point
-    // spring at a flexible node, a prescribed dof and a loop.
+fn flexible_bodies_under_gravity_with_exact_kinematics() {
+    // On the exact floating-frame kinematics (Eq. 1) gravity does exactly
+    // minus the rate of its potential, for bodies whose frames do not hang
+    // from a rotating flexible node: every mode's node slope ψ zeroed.
+    let mut zoo = test_data("zoo_flexible.toml");
+    zoo.gravity = Vector3::new(1.0, -2.0, -9.81);
+    let mut no_slopes = zoo.clone();
+    for n in no_slopes.bodies.iter_mut().flat_map(|b| b.nodes.iter_mut()) {
+        n.psi.fill(0.0);
+    }
+    check(
+        "zoo_flexible with gravity, no node slopes",
+        no_slopes,
+        601,
+        Balance::Exact,
+    );
+    // Below a node with slopes ψ, the child's frame turns with the node
+    // frame exp((ψq)~), whose true rate differs from the modelled ψq̇ of
+    // Eq. 22 at second order (½ ψq × ψq̇): the balance holds on the
+    // model's velocity field (the documented example: a flexible boom
+    // under gravity with a payload below its tip, a point spring at a
+    // flexible node, a prescribed dof and a loop).
+    check(
+        "zoo_flexible with gravity",
+        zoo.clone(),
+        604,
+        Balance::ModelVelocityField,
+    );
+    check("luffing_crane", crane(), 600, Balance::ModelVelocityField);
+    check(
+        "zoo_flexible with gravity, paper kinematics",
+        efficient(zoo),
+        602,
+        Balance::ModelVelocityField,
+    );
+    check(
+        "luffing_crane, paper kinematics",
+        efficient(crane()),
+        603,
+        Balance::ModelVelocityField,
+    );
+}
+
+/// The documented example of mechanisms/README.md.
+fn crane() -> Model {
     let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/README.md"))
         .unwrap();
     let example = doc
@@ -188,24 +236,25 @@ fn flexible_bodies_under_gravity_balance_on_the_model_velocity_field() {
         .split("```")
         .next()
         .unwrap();
-    check(
-        "luffing_crane",
-        load_str(example, "crane.toml").unwrap(),
-        600,
-        Balance::ModelVelocityField,
-    );
-    let mut zoo = test_data("zoo_flexible.toml");
-    zoo.gravity = Vector3::new(1.0, -2.0, -9.81);
-    check("zoo_flexible with gravity", zoo, 601, Balance::ModelVelocityField);
+    load_str(example, "crane.toml").unwrap()
+}
+
+/// The model on the paper's efficient kinematics (Eq. 5): the modal data
+/// of a file without `phi_phi_dm`.
+fn efficient(mut model: Model) -> Model {
+    for b in &mut model.bodies {
+        b.modal.phi_phi = None;
+    }
+    model
 }
 
 #[test]
-fn with_gravity_the_plain_energy_balance_of_a_flexible_body_is_off_by_the_projection_error() {
+fn with_gravity_the_plain_energy_balance_of_the_paper_kinematics_is_off_by_the_projection_error() {
     // The counterpart of the test above: the same states, plain balance.
     // The mismatch is real (not round-off) and vanishes with the motion.
     let mut zoo = test_data("zoo_flexible.toml");
     zoo.gravity = Vector3::new(0.0, 0.0, -9.81);
-    let r = Reference::new(zoo);
+    let r = Reference::new(efficient(zoo));
     let mut rng = Rng(602);
     let mut s = random_state(&r, &mut rng, 0.02, 1.0);
     satisfy_velocity_constraints(&r, &mut s);

@@ -245,7 +245,7 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
             p,
             "articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9)",
         );
-        let mut m = Mat::konst(&flexloop_model::modal::body_mass_matrix(&body.mass, &body.modal));
+        let mut m = super::floating::mass_matrix(ctx, kin, j);
         let mut b = bias(ctx, kin, j, &loads);
         // Loop forces on this body (λ acts on end b, −λ on end a).
         let mut g: Vec<(usize, Mat)> = Vec::new();

@@ -1,4 +1,4 @@
-//! Total energy: kinetic ½ wᵀ M_b w per body, elastic ½ qᵀKq, joint
+//! Total energy: kinetic ½ wᵀ M_b(q) w per body (Eqs. 1, 12), elastic ½ qᵀKq, joint
 //! springs, gravity −g·(m p_O + C(S + Φq)) and point springs ½k(ℓ − ℓ₀)².
 
 use super::Ctx;
@@ -19,7 +19,7 @@ pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
             Some(m) => Mat::vstack(&[&k.omega, &k.velocity, &m.sigma]),
             None => Mat::vstack(&[&k.omega, &k.velocity]),
         };
-        let mb = Mat::konst(&flexloop_model::modal::body_mass_matrix(&b.mass, &b.modal));
+        let mb = super::floating::mass_matrix(ctx, kin, j);
         total += w.t().congruence(&mb) * 0.5;
         let mut com = Mat::konst(&b.mass.first_moment());
         if let Some(m) = &k.modal {

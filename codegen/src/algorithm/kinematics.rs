@@ -43,8 +43,10 @@ pub struct Modal {
 
 /// A node's frame and motion.
 pub struct NodeKin {
-    /// r_Q (body axes).
-    pub r: Mat,
+    /// X_Q of v^Q = v + X_Q ω + φ_Q σ (body axes): −s̃_Q − φ_Q E⁻¹ G_q with
+    /// s_Q = r_Q + φ_Q q on exact kinematics (Eq. 1 at Q with Eq. 7), −r̃_Q
+    /// on the paper's (Eq. 5); the translation block of Z_Q (Eq. 24) is X_Qᵀ.
+    pub lever: Mat,
     /// ψ_Q, φ_Q (3 × n) of flexible bodies.
     pub psi: Option<Mat>,
     pub phi: Option<Mat>,
@@ -56,8 +58,10 @@ pub struct NodeKin {
     /// ω^Q and v^Q in body axes (Eqs. 22 and 5).
     pub omega_b: Mat,
     pub velocity_b: Mat,
-    /// The part of ω̇^Q (body axes) free of speed derivatives: −ψ_Q E⁻¹ G_q(q̇) ω.
+    /// The parts of ω̇^Q and v̇^Q (body axes) free of speed derivatives and
+    /// of the body's rotation: Ṗ_Q ω = −ψ_Q E⁻¹ G_q(q̇) ω and Ẋ_Q ω.
     pub omega_dot0_b: Mat,
+    pub velocity_dot0_b: Mat,
     /// The true angular velocity of the node frame relative to its body
     /// (node axes) minus the modelled Nᵀ ψ q̇.
     pub frame_error: Mat,
@@ -103,7 +107,7 @@ fn dm(m: &nalgebra::Matrix3xX<f64>) -> DMatrix<f64> {
 fn ground_node(ctx: &Ctx, node: usize) -> NodeKin {
     let position = Mat::konst(&ctx.model.ground[node].position);
     NodeKin {
-        r: position.clone(),
+        lever: -position.skew(),
         psi: None,
         phi: None,
         local_frame: Mat::identity(3),
@@ -112,6 +116,7 @@ fn ground_node(ctx: &Ctx, node: usize) -> NodeKin {
         omega_b: Mat::zeros(3, 1),
         velocity_b: Mat::zeros(3, 1),
         omega_dot0_b: Mat::zeros(3, 1),
+        velocity_dot0_b: Mat::zeros(3, 1),
         frame_error: Mat::zeros(3, 1),
         position,
         frame: Mat::identity(3),
@@ -141,15 +146,28 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
     let (mut psi_v, mut phi_v) = (None, None);
     let (mut local_frame, mut local_frame_rate, mut p) =
         (Mat::identity(3), Mat::zeros(3, 3), Mat::identity(3));
+    let mut lever = -rq.skew();
     let mut omega_dot0_b = Mat::zeros(3, 1);
+    let mut velocity_dot0_b = Mat::zeros(3, 1);
     let mut frame_error = Mat::zeros(3, 1);
     if let Some(m) = &k.modal {
         let psi = Mat::konst(&dm(&nd.psi));
         let phi = Mat::konst(&dm(&nd.phi));
-        // ω^Q = ω + ψ q̇ (Eq. 22); v^Q = v + ω × r + φσ (Eq. 5 at Q).
+        // ω^Q = ω + ψ q̇ (Eq. 22).
         omega_b += &psi * &m.qdot;
-        velocity_b += &phi * &m.sigma;
-        position_b = &rq + &phi * &m.q;
+        position_b = (&rq + &phi * &m.q).name(owner, "position_b", "Eq. 1");
+        if body.modal.exact_kinematics() {
+            // v^Q = v + ω × s_Q + φ q̇ (Eq. 1 at Q): X_Q = −s̃_Q − (φE⁻¹) G_q,
+            // Ẋ_Q ω = ω × φq̇ − (φE⁻¹) G_q(q̇) ω.
+            let pe = Mat::konst(&(dm(&nd.phi) * e_inverse(ctx, b)));
+            let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
+            lever = (-position_b.skew() - &pe * &g).name(owner, "lever", "Eqs. 1, 7");
+            velocity_b = &k.velocity + k.omega.cross(&position_b) + &phi * &m.qdot;
+            velocity_dot0_b = k.omega.cross(&(&phi * &m.qdot)) - &pe * &m.g_rate;
+        } else {
+            // v^Q = v + ω × r + φσ (Eq. 5 at Q).
+            velocity_b += &phi * &m.sigma;
+        }
         if !psi.is_zero() {
             let theta = (&psi * &m.q).name(owner, "tilt", "Eq. 22");
             let theta_dot = &psi * &m.qdot;
@@ -167,13 +185,14 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
         phi_v = Some(phi);
     }
     let omega_b = omega_b.name(owner, "omega_b", "Eq. 22");
-    let velocity_b = velocity_b.name(owner, "velocity_b", "Eq. 5");
+    let velocity_b = velocity_b.name(owner, "velocity_b", "Eqs. 1, 5");
+    let velocity_dot0_b = velocity_dot0_b.name(owner, "velocity_dot0_b", "Eqs. 1, 7");
     let position = (&k.origin + &k.rotation * &position_b).name(owner, "position", "Eq. 22");
     let frame = (&k.rotation * &local_frame).name(owner, "frame_ground", "Eq. 22");
     let velocity = (&k.rotation * &velocity_b).name(owner, "velocity", "Eq. 5");
     let omega = (&k.rotation * &omega_b).name(owner, "omega", "Eq. 22");
     let nk = NodeKin {
-        r: rq,
+        lever,
         psi: psi_v,
         phi: phi_v,
         local_frame,
@@ -182,6 +201,7 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
         omega_b,
         velocity_b,
         omega_dot0_b,
+        velocity_dot0_b,
         frame_error,
         position,
         frame,
@@ -268,7 +288,7 @@ pub fn kinematics(ctx: &Ctx) -> Kinematics {
         let velocity_n = &nt * &parent.velocity_b;
         let ndt = parent.local_frame_rate.t();
         let omega_dot0 = &nt * &parent.omega_dot0_b + &ndt * &parent.omega_b;
-        let velocity_dot0 = &ndt * &parent.velocity_b;
+        let velocity_dot0 = &nt * &parent.velocity_dot0_b + &ndt * &parent.velocity_b;
         let (frame, position, local_frame) = (
             parent.frame.clone(),
             parent.position.clone(),

@@ -2,8 +2,8 @@
 //! the velocity-product inertia terms and the applied forces, and the map
 //! of a node load into them (Z_Q and Φ_Qᵀ of Eqs. 24–25).
 
-use super::Ctx;
 use super::kinematics::{Kinematics, NodeKin, e_inverse, gq_times};
+use super::{Ctx, floating};
 use crate::ir::{Field, Mat, Test};
 use flexloop_model::topology::InputSource;
 use flexloop_model::{BodyId, LoadFrame};
@@ -11,10 +11,11 @@ use flexloop_runtime::SolverError;
 use nalgebra::DMatrix;
 
 /// [Z_Q; Φ_Qᵀ]: a load (T, F) at node Q in body axes → generalized force,
-/// [P_Qᵀ T + r_Q × F; F; ψ_Qᵀ T + φ_Qᵀ F] (Eqs. 24–25), (6 + n) × 6.
+/// [P_Qᵀ T + X_Qᵀ F; F; ψ_Qᵀ T + φ_Qᵀ F] (Eqs. 24–25; X_Qᵀ = r̃_Q on the
+/// paper's kinematics), (6 + n) × 6.
 pub fn node_map(node: &NodeKin) -> Mat {
     let mut rows = vec![
-        vec![node.p.t(), node.r.skew()],
+        vec![node.p.t(), node.lever.t()],
         vec![Mat::zeros(3, 3), Mat::identity(3)],
     ];
     if let (Some(psi), Some(phi)) = (&node.psi, &node.phi) {
@@ -99,6 +100,24 @@ pub fn node_loads(ctx: &Ctx, kin: &Kinematics) -> Vec<NodeLoad> {
 /// elastic and damping forces (Eqs. 16–20) and node loads, as a column
 /// [rotation; translation; modes] in the body's speeds.
 pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, loads: &[NodeLoad]) -> Mat {
+    // Gravity in body axes, g_b = Cᵀ g.
+    let g = Mat::konst(&ctx.model.gravity);
+    let gb = (!g.is_zero()).then(|| kin.body(j).rotation.t() * &g);
+    let mut out =
+        floating::bias(ctx, kin, j, gb.as_ref()).unwrap_or_else(|| paper_bias(ctx, kin, j, gb.as_ref()));
+    for l in loads.iter().filter(|l| l.body == j) {
+        let map = node_map(kin.node(flexloop_model::NodeRef {
+            body: Some(j),
+            node: l.node,
+        }));
+        out -= map * Mat::vstack(&[&l.torque, &l.force]);
+    }
+    out
+}
+
+/// [`bias`] before node loads on the paper's velocity field (Eq. 5), which
+/// rigid bodies share.
+fn paper_bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gb: Option<&Mat>) -> Mat {
     let body = &ctx.model.bodies[j];
     let k = kin.body(j);
     let p = body.name.as_str();
@@ -143,26 +162,16 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, loads: &[NodeLoad]) -> Mat {
         modal = Some(e);
     }
     let mut lin = w.cross(&lin);
-    // Gravity: ∫Bᵀg dm = (S × g_b, m g_b, Φᵀ g_b), g_b = Cᵀ g.
-    let g = Mat::konst(&ctx.model.gravity);
-    if !g.is_zero() {
-        let gb = k.rotation.t() * &g;
-        rot -= s.cross(&gb);
-        lin -= &gb * &mass;
+    // Gravity: ∫Bᵀg dm = (S × g_b, m g_b, Φᵀ g_b).
+    if let Some(gb) = gb {
+        rot -= s.cross(gb);
+        lin -= gb * &mass;
         if let Some(e) = modal.take() {
-            modal = Some(e - Mat::konst(&body.modal.phi).t() * &gb);
+            modal = Some(e - Mat::konst(&body.modal.phi).t() * gb);
         }
     }
-    let mut out = match &modal {
+    match &modal {
         Some(e) => Mat::vstack(&[&rot, &lin, e]),
         None => Mat::vstack(&[&rot, &lin]),
-    };
-    for l in loads.iter().filter(|l| l.body == j) {
-        let map = node_map(kin.node(flexloop_model::NodeRef {
-            body: Some(j),
-            node: l.node,
-        }));
-        out -= map * Mat::vstack(&[&l.torque, &l.force]);
     }
-    out
 }

@@ -28,7 +28,7 @@ pub fn all_loops(ctx: &Ctx, rows: usize, g: &[(usize, Mat)]) -> Mat {
 
 /// A node's acceleration along directions gᵀ (ground axes) as an affine
 /// map of its body's ẇ: (gᵀ A, gᵀ κ) with a = A ẇ + κ. Translation:
-/// a = C([−r̃, 1, φ] ẇ + (ω + δ) × v^Q); rotation: α = C([P_Q, 0, ψ] ẇ +
+/// a = C([X_Q, 1, φ] ẇ + Ẋ_Q ω + (ω + δ) × v^Q); rotation: α = C([P_Q, 0, ψ] ẇ +
 /// ω̇^Q⁰ + (ω + δ) × ω^Q). The rate of C is C (ω + δ)~, the true one, as
 /// the rows differentiate it.
 fn node_accel(kin: &Kinematics, r: NodeRef, gt: &Mat, linear: bool) -> (Mat, Mat) {
@@ -37,7 +37,10 @@ fn node_accel(kin: &Kinematics, r: NodeRef, gt: &Mat, linear: bool) -> (Mat, Mat
     let gc = gt * &k.rotation;
     let w = true_omega(kin, b);
     let (mut row, rem) = if linear {
-        (vec![-node.r.skew(), Mat::identity(3)], w.cross(&node.velocity_b))
+        (
+            vec![node.lever.clone(), Mat::identity(3)],
+            &node.velocity_dot0_b + w.cross(&node.velocity_b),
+        )
     } else {
         (
             vec![node.p.clone(), Mat::zeros(3, 3)],

@@ -14,6 +14,7 @@
 pub mod accelerations;
 pub mod articulated;
 pub mod energy;
+pub mod floating;
 pub mod joint;
 pub mod kinematics;
 pub mod loads;

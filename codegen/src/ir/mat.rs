@@ -286,6 +286,20 @@ impl Mat {
         })
     }
 
+    /// The upper triangle mirrored below: a square matrix that is
+    /// symmetric in value made symmetric node for node.
+    pub fn upper_mirrored(&self) -> Mat {
+        assert_eq!(self.rows, self.cols, "a square matrix");
+        let n = self.rows;
+        Mat::from_ids(
+            n,
+            n,
+            (0..n * n)
+                .map(|x| self.id((x / n).min(x % n), (x / n).max(x % n)))
+                .collect(),
+        )
+    }
+
     /// Whether entry (i, j) is the node of entry (j, i) for every pair.
     pub fn is_symmetric(&self) -> bool {
         self.rows == self.cols && (0..self.rows).all(|i| (0..i).all(|j| self.id(i, j) == self.id(j, i)))

@@ -38,7 +38,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xdd4dfbf1a073c63b;
+    pub const DIGEST: u64 = 0x3acb16b57a0d70f9;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -96,11 +96,11 @@ pub mod double_pendulum {
             ]);
             // articulated `lower`
             let [lower_x_hat_1_neg, lower_x_hat_3, lower_z_1, lower_z_5] = articulated_lower([
+                lower_rotation_02_neg,
+                lower_rotation_00,
                 lower_velocity_0,
                 u_elbow_r,
                 lower_velocity_2,
-                lower_rotation_02_neg,
-                lower_rotation_00,
             ]);
             // articulated `upper`
             let [upper_x_hat_1, upper_nu_pivot_inv] = articulated_upper([
@@ -276,14 +276,14 @@ pub mod double_pendulum {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `lower` (derivatives).
     #[inline(always)]
     fn articulated_lower(x: [f64; 5]) -> [f64; 4] {
-        let [lower_velocity_0, u_elbow_r, lower_velocity_2, lower_rotation_02_neg,
-        lower_rotation_00] = x;
+        let [lower_rotation_02_neg, lower_rotation_00, lower_velocity_0, u_elbow_r,
+        lower_velocity_2] = x;
         let t1 = 9.81 * lower_rotation_00;
         // lower.x_hat (Eq. 56)
         let lower_x_hat_1_neg = u_elbow_r * (0.5 * lower_velocity_0) + 0.5 * t1;
         let lower_x_hat_3 = 9.81 * lower_rotation_02_neg
             - u_elbow_r * (lower_velocity_2 + 0.5 * u_elbow_r);
-        let lower_x_hat_5 = u_elbow_r * lower_velocity_0 + t1;
+        let lower_x_hat_5 = t1 + u_elbow_r * lower_velocity_0;
         let t2 = 2.9997780164267844 * lower_x_hat_1_neg;
         // lower.z (Eq. 60)
         let lower_z_1 = 0.333358 * t2 - lower_x_hat_1_neg;

@@ -38,7 +38,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x97a4a284beedd210;
+    pub const DIGEST: u64 = 0x6a8b9a6d33993fc4;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -137,11 +137,11 @@ pub mod four_bar {
             // articulated `coupler`
             let [coupler_x_hat_1_neg, coupler_x_hat_3, coupler_g_hat_30_neg,
             coupler_g_hat_11, coupler_z_1, coupler_z_5, coupler_b_11, coupler_b_51] = articulated_coupler([
+                coupler_rotation_02_neg,
+                coupler_rotation_00,
                 coupler_velocity_0,
                 u_crank_pin_r,
                 coupler_velocity_2,
-                coupler_rotation_02_neg,
-                coupler_rotation_00,
             ]);
             // articulated `crank`
             let [crank_g_hat_10, crank_nu_pivot_inv, crank_accel_free_1_neg_term,
@@ -663,14 +663,14 @@ pub mod four_bar {
     fn kinematics_nodes(x: [f64; 8]) -> [f64; 6] {
         let [u_crank_pin_r, coupler_velocity_2, coupler_velocity_0, coupler_rotation_00,
         coupler_rotation_02_neg, u_rocker_pivot_r, rocker_rel_02_neg, rocker_rel_00] = x;
-        // coupler_tip.velocity_b (Eq. 5)
+        // coupler_tip.velocity_b (Eqs. 1, 5)
         let coupler_tip_velocity_b_2 = coupler_velocity_2 + 3.5 * u_crank_pin_r;
         // coupler_tip.velocity (Eq. 5)
         let coupler_tip_velocity_0 = coupler_velocity_0 * coupler_rotation_00
             - coupler_rotation_02_neg * coupler_tip_velocity_b_2;
         let coupler_tip_velocity_2 = coupler_velocity_0 * coupler_rotation_02_neg
             + coupler_rotation_00 * coupler_tip_velocity_b_2;
-        // rocker_tip.velocity_b (Eq. 5)
+        // rocker_tip.velocity_b (Eqs. 1, 5)
         let rocker_tip_velocity_b_2 = 3.0 * u_rocker_pivot_r;
         // rocker_tip.velocity (Eq. 5)
         let rocker_tip_velocity_0_neg = rocker_rel_02_neg * rocker_tip_velocity_b_2;
@@ -711,8 +711,8 @@ pub mod four_bar {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `coupler` (derivatives).
     #[inline(always)]
     fn articulated_coupler(x: [f64; 5]) -> [f64; 8] {
-        let [coupler_velocity_0, u_crank_pin_r, coupler_velocity_2,
-        coupler_rotation_02_neg, coupler_rotation_00] = x;
+        let [coupler_rotation_02_neg, coupler_rotation_00, coupler_velocity_0,
+        u_crank_pin_r, coupler_velocity_2] = x;
         let t1 = 9.81 * coupler_rotation_00;
         // coupler.x_hat (Eq. 56)
         let coupler_x_hat_1_neg = u_crank_pin_r * (6.125 * coupler_velocity_0)
@@ -1013,14 +1013,14 @@ pub mod four_bar {
     fn kinematics_nodes_3(x: [f64; 8]) -> [f64; 4] {
         let [u_crank_pin_r, coupler_velocity_2, coupler_velocity_0, coupler_rotation_00,
         coupler_rotation_02_neg, u_rocker_pivot_r, rocker_rel_02_neg, rocker_rel_00] = x;
-        // coupler_tip.velocity_b (Eq. 5)
+        // coupler_tip.velocity_b (Eqs. 1, 5)
         let coupler_tip_velocity_b_2 = coupler_velocity_2 + 3.5 * u_crank_pin_r;
         // coupler_tip.velocity (Eq. 5)
         let coupler_tip_velocity_0 = coupler_velocity_0 * coupler_rotation_00
             - coupler_rotation_02_neg * coupler_tip_velocity_b_2;
         let coupler_tip_velocity_2 = coupler_velocity_0 * coupler_rotation_02_neg
             + coupler_rotation_00 * coupler_tip_velocity_b_2;
-        // rocker_tip.velocity_b (Eq. 5)
+        // rocker_tip.velocity_b (Eqs. 1, 5)
         let rocker_tip_velocity_b_2 = 3.0 * u_rocker_pivot_r;
         // rocker_tip.velocity (Eq. 5)
         let rocker_tip_velocity_0_neg = rocker_rel_02_neg * rocker_tip_velocity_b_2;

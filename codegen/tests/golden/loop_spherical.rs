@@ -38,7 +38,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x0e023b1fd0fea553;
+    pub const DIGEST: u64 = 0x9f66bf221301adff;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -219,18 +219,18 @@ pub mod loop_spherical {
             c_g_hat_20_neg, c_g_hat_21_neg, c_joint_bias_1, c_z_3, c_z_4, c_z_5,
             c_b_30_neg, c_b_31_neg, c_b_32_neg, c_b_40, c_b_41, c_b_42, c_b_50, c_b_51,
             c_b_52] = articulated_c([
-                c_velocity_0,
-                c_velocity_1,
-                u_jc_wx,
-                u_jc_wy,
-                u_jc_wz,
-                c_velocity_2,
                 c_rotation_10,
                 c_rotation_20,
                 c_rotation_11,
                 c_rotation_21,
                 c_rotation_12,
                 c_rotation_22,
+                c_velocity_0,
+                c_velocity_1,
+                u_jc_wx,
+                u_jc_wy,
+                u_jc_wz,
+                c_velocity_2,
                 c_rotation_00,
                 c_rotation_01,
                 c_rotation_02,
@@ -242,18 +242,18 @@ pub mod loop_spherical {
             b_joint_bias_2, b_joint_loop_20, b_joint_loop_21, b_joint_loop_22, b_p_33,
             b_p_34, b_p_35, b_p_44, b_p_45, b_p_55, b_z_3, b_z_4, b_z_5, b_b_30, b_b_31,
             b_b_32, b_b_40, b_b_41, b_b_42, b_b_50, b_b_51, b_b_52] = articulated_b([
-                b_velocity_0,
-                b_velocity_1,
-                u_jb_wx,
-                u_jb_wy,
-                u_jb_wz,
-                b_velocity_2,
                 b_rotation_10,
                 b_rotation_20,
                 b_rotation_11,
                 b_rotation_21,
                 b_rotation_12,
                 b_rotation_22,
+                b_velocity_0,
+                b_velocity_1,
+                u_jb_wx,
+                u_jb_wy,
+                u_jb_wz,
+                b_velocity_2,
                 c_rel_00,
                 c_rel_01,
                 c_rel_02,
@@ -283,15 +283,15 @@ pub mod loop_spherical {
             let [a_x_hat_0, a_g_hat_10_neg, a_g_hat_11_neg, a_g_hat_12_neg,
             a_nu_pivot_inv_1, a_nu_l_21_neg, a_nu_pivot_inv_2, a_joint_bias_1,
             a_joint_bias_2, a_joint_loop_20, a_joint_loop_21, a_joint_loop_22] = articulated_a([
-                u_ja_wx,
-                u_ja_wy,
-                u_ja_wz,
                 a_rel_10,
                 a_rel_20,
                 a_rel_11,
                 a_rel_21,
                 a_rel_12,
                 a_rel_22,
+                u_ja_wx,
+                u_ja_wy,
+                u_ja_wz,
                 b_rel_10,
                 b_p_33,
                 b_rel_11,
@@ -1714,7 +1714,7 @@ pub mod loop_spherical {
         let [u_ja_wz, u_ja_wy, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, u_ja_wx, u_jb_wx,
         u_jb_wy, u_jb_wz, a_rel_00, a_rel_01, a_rel_02, a_rel_10, a_rel_11, a_rel_12,
         a_rel_20, a_rel_21, a_rel_22] = x;
-        // a_tip.velocity_b (Eq. 5)
+        // a_tip.velocity_b (Eqs. 1, 5)
         let a_tip_velocity_b_1 = 0.7 * u_ja_wz;
         let a_tip_velocity_b_2_neg = 0.7 * u_ja_wy;
         let t1 = q_jb_qw * q_jb_qw;
@@ -1830,7 +1830,7 @@ pub mod loop_spherical {
         q_jc_qz, u_jb_wx, u_jc_wx, u_jc_wy, u_jc_wz, b_velocity_0, b_rotation_00,
         b_rotation_01, b_rotation_02, b_rotation_10, b_rotation_11, b_rotation_12,
         b_rotation_20, b_rotation_21, b_rotation_22] = x;
-        // b_tip.velocity_b (Eq. 5)
+        // b_tip.velocity_b (Eqs. 1, 5)
         let b_tip_velocity_b_1 = b_velocity_1 + 0.7 * u_jb_wz;
         let b_tip_velocity_b_2 = b_velocity_2 - 0.7 * u_jb_wy;
         let t1 = q_jc_qw * q_jc_qw;
@@ -1948,7 +1948,7 @@ pub mod loop_spherical {
         let [u_jc_wz, u_jc_wy, c_velocity_1, c_velocity_2, c_velocity_0, c_rotation_00,
         c_rotation_01, c_rotation_02, c_rotation_10, c_rotation_11, c_rotation_12,
         c_rotation_20, c_rotation_21, c_rotation_22] = x;
-        // c_tip.velocity_b (Eq. 5)
+        // c_tip.velocity_b (Eqs. 1, 5)
         let c_tip_velocity_b_1 = c_velocity_1 + 0.7 * u_jc_wz;
         let c_tip_velocity_b_2 = c_velocity_2 - 0.7 * u_jc_wy;
         // c_tip.velocity (Eq. 5)
@@ -1969,32 +1969,32 @@ pub mod loop_spherical {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `c` (derivatives).
     #[inline(always)]
     fn articulated_c(x: [f64; 15]) -> [f64; 28] {
-        let [c_velocity_0, c_velocity_1, u_jc_wx, u_jc_wy, u_jc_wz, c_velocity_2,
-        c_rotation_10, c_rotation_20, c_rotation_11, c_rotation_21, c_rotation_12,
-        c_rotation_22, c_rotation_00, c_rotation_01, c_rotation_02] = x;
-        let t1 = 0.15 * c_velocity_0 + 0.005 * c_velocity_1;
-        let t2 = 0.15 * u_jc_wx + 0.005 * u_jc_wy;
-        let t3 = 0.0010500000000000015 * u_jc_wx - 0.0015 * u_jc_wy;
-        let t4 = 0.065 * u_jc_wy - 0.0015 * u_jc_wx;
-        let t5 = 0.06605 * u_jc_wz;
-        let c_accel_free_2_term = u_jc_wz * t1 - c_velocity_2 * t2
-            + (u_jc_wx * t4 - u_jc_wy * t3);
-        let t6 = 0.5 * c_velocity_0 - 0.005 * u_jc_wz;
-        let t7 = 0.5 * c_velocity_1 + 0.15 * u_jc_wz;
-        let t8 = 0.5 * c_velocity_2 + (0.005 * u_jc_wx - 0.15 * u_jc_wy);
-        let t9 = 2.0 * c_rotation_10 + 9.81 * c_rotation_20;
-        let t10 = 2.0 * c_rotation_11 + 9.81 * c_rotation_21;
-        let t11 = 2.0 * c_rotation_12 + 9.81 * c_rotation_22;
-        let c_accel_free_2_term_2 = 0.005 * t9 - 0.15 * t10;
+        let [c_rotation_10, c_rotation_20, c_rotation_11, c_rotation_21, c_rotation_12,
+        c_rotation_22, c_velocity_0, c_velocity_1, u_jc_wx, u_jc_wy, u_jc_wz,
+        c_velocity_2, c_rotation_00, c_rotation_01, c_rotation_02] = x;
+        let t1 = 2.0 * c_rotation_10 + 9.81 * c_rotation_20;
+        let t2 = 2.0 * c_rotation_11 + 9.81 * c_rotation_21;
+        let t3 = 2.0 * c_rotation_12 + 9.81 * c_rotation_22;
+        let t4 = 0.15 * c_velocity_0 + 0.005 * c_velocity_1;
+        let t5 = 0.15 * u_jc_wx + 0.005 * u_jc_wy;
+        let t6 = 0.0010500000000000015 * u_jc_wx - 0.0015 * u_jc_wy;
+        let t7 = 0.065 * u_jc_wy - 0.0015 * u_jc_wx;
+        let t8 = 0.06605 * u_jc_wz;
+        let c_accel_free_2_term = u_jc_wz * t4 - c_velocity_2 * t5
+            + (u_jc_wx * t7 - u_jc_wy * t6);
+        let t9 = 0.5 * c_velocity_0 - 0.005 * u_jc_wz;
+        let t10 = 0.5 * c_velocity_1 + 0.15 * u_jc_wz;
+        let t11 = 0.5 * c_velocity_2 + (0.005 * u_jc_wx - 0.15 * u_jc_wy);
+        let c_accel_free_2_term_2 = 0.005 * t1 - 0.15 * t2;
         // c.x_hat (Eq. 56)
-        let c_x_hat_0 = u_jc_wx * t1 - c_velocity_0 * t2 + (u_jc_wy * t5 - u_jc_wz * t4)
-            + 0.005 * t11;
-        let c_x_hat_1 = u_jc_wy * t1 - c_velocity_1 * t2 + (u_jc_wz * t3 - u_jc_wx * t5)
-            - 0.15 * t11;
+        let c_x_hat_0 = u_jc_wx * t4 - c_velocity_0 * t5 + (u_jc_wy * t8 - u_jc_wz * t7)
+            + 0.005 * t3;
+        let c_x_hat_1 = u_jc_wy * t4 - c_velocity_1 * t5 + (u_jc_wz * t6 - u_jc_wx * t8)
+            - 0.15 * t3;
         let c_x_hat_2 = c_accel_free_2_term - c_accel_free_2_term_2;
-        let c_x_hat_3 = u_jc_wy * t8 - u_jc_wz * t7 + 0.5 * t9;
-        let c_x_hat_4 = u_jc_wz * t6 - u_jc_wx * t8 + 0.5 * t10;
-        let c_x_hat_5 = u_jc_wx * t7 - u_jc_wy * t6 + 0.5 * t11;
+        let c_x_hat_3 = u_jc_wy * t11 - u_jc_wz * t10 + 0.5 * t1;
+        let c_x_hat_4 = u_jc_wz * t9 - u_jc_wx * t11 + 0.5 * t2;
+        let c_x_hat_5 = u_jc_wx * t10 - u_jc_wy * t9 + 0.5 * t3;
         // c.g_hat (Eq. A8)
         let c_g_hat_30_neg = c_rotation_00 * c_rotation_00
             + c_rotation_10 * c_rotation_10 + c_rotation_20 * c_rotation_20;
@@ -2072,26 +2072,26 @@ pub mod loop_spherical {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `b` (derivatives).
     #[inline(always)]
     fn articulated_b(x: [f64; 36]) -> Result<[f64; 36], SolverError> {
-        let [b_velocity_0, b_velocity_1, u_jb_wx, u_jb_wy, u_jb_wz, b_velocity_2,
-        b_rotation_10, b_rotation_20, b_rotation_11, b_rotation_21, b_rotation_12,
-        b_rotation_22, c_rel_00, c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12,
+        let [b_rotation_10, b_rotation_20, b_rotation_11, b_rotation_21, b_rotation_12,
+        b_rotation_22, b_velocity_0, b_velocity_1, u_jb_wx, u_jb_wy, u_jb_wz,
+        b_velocity_2, c_rel_00, c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12,
         c_rel_20, c_rel_21, c_rel_22, c_zeta_3, c_zeta_4, c_zeta_5, c_z_3, c_z_4, c_z_5,
         c_b_30_neg, c_b_40, c_b_50, c_b_31_neg, c_b_41, c_b_51, c_b_32_neg, c_b_42,
         c_b_52] = x;
-        let t1 = 0.15 * b_velocity_0 + 0.005 * b_velocity_1;
-        let t2 = 0.15 * u_jb_wx + 0.005 * u_jb_wy;
-        let t3 = 0.0010500000000000015 * u_jb_wx - 0.0015 * u_jb_wy;
-        let t4 = 0.065 * u_jb_wy - 0.0015 * u_jb_wx;
-        let t5 = 0.06605 * u_jb_wz;
-        let t6 = 0.5 * b_velocity_0 - 0.005 * u_jb_wz;
-        let t7 = 0.5 * b_velocity_1 + 0.15 * u_jb_wz;
-        let t8 = 0.5 * b_velocity_2 + (0.005 * u_jb_wx - 0.15 * u_jb_wy);
-        let t9 = 2.0 * b_rotation_10 + 9.81 * b_rotation_20;
-        let t10 = 2.0 * b_rotation_11 + 9.81 * b_rotation_21;
-        let t11 = 2.0 * b_rotation_12 + 9.81 * b_rotation_22;
+        let t1 = 2.0 * b_rotation_10 + 9.81 * b_rotation_20;
+        let t2 = 2.0 * b_rotation_11 + 9.81 * b_rotation_21;
+        let t3 = 2.0 * b_rotation_12 + 9.81 * b_rotation_22;
+        let t4 = 0.15 * b_velocity_0 + 0.005 * b_velocity_1;
+        let t5 = 0.15 * u_jb_wx + 0.005 * u_jb_wy;
+        let t6 = 0.0010500000000000015 * u_jb_wx - 0.0015 * u_jb_wy;
+        let t7 = 0.065 * u_jb_wy - 0.0015 * u_jb_wx;
+        let t8 = 0.06605 * u_jb_wz;
+        let t9 = 0.5 * b_velocity_0 - 0.005 * u_jb_wz;
+        let t10 = 0.5 * b_velocity_1 + 0.15 * u_jb_wz;
+        let t11 = 0.5 * b_velocity_2 + (0.005 * u_jb_wx - 0.15 * u_jb_wy);
         // b.x_hat (Eq. 56)
-        let b_x_hat_0 = u_jb_wx * t1 - b_velocity_0 * t2 + (u_jb_wy * t5 - u_jb_wz * t4)
-            + 0.005 * t11;
+        let b_x_hat_0 = u_jb_wx * t4 - b_velocity_0 * t5 + (u_jb_wy * t8 - u_jb_wz * t7)
+            + 0.005 * t3;
         let t12 = 0.4996214988644966 * c_rel_00 + 0.011355034065102196 * c_rel_01;
         let t13 = 0.011355034065102196 * c_rel_00 + 0.1593489780469342 * c_rel_01;
         let t14 = 0.1515151515151516 * c_rel_02;
@@ -2128,14 +2128,14 @@ pub mod loop_spherical {
         let t24 = c_z_5 + 0.1515151515151516 * c_zeta_5;
         let t25 = c_rel_10 * t22 + c_rel_11 * t23 + c_rel_12 * t24;
         let t26 = c_rel_20 * t22 + c_rel_21 * t23 + c_rel_22 * t24;
-        let b_x_hat_1 = u_jb_wy * t1 - b_velocity_1 * t2 + (u_jb_wz * t3 - u_jb_wx * t5)
-            - 0.15 * t11 - 0.7 * t26;
-        let b_x_hat_2 = u_jb_wz * t1 - b_velocity_2 * t2 + (u_jb_wx * t4 - u_jb_wy * t3)
-            - (0.005 * t9 - 0.15 * t10) + 0.7 * t25;
-        let b_x_hat_3 = u_jb_wy * t8 - u_jb_wz * t7 + 0.5 * t9
+        let b_x_hat_1 = u_jb_wy * t4 - b_velocity_1 * t5 + (u_jb_wz * t6 - u_jb_wx * t8)
+            - 0.15 * t3 - 0.7 * t26;
+        let b_x_hat_2 = u_jb_wz * t4 - b_velocity_2 * t5 + (u_jb_wx * t7 - u_jb_wy * t6)
+            - (0.005 * t1 - 0.15 * t2) + 0.7 * t25;
+        let b_x_hat_3 = u_jb_wy * t11 - u_jb_wz * t10 + 0.5 * t1
             + (c_rel_00 * t22 + c_rel_01 * t23 + c_rel_02 * t24);
-        let b_x_hat_4 = u_jb_wz * t6 - u_jb_wx * t8 + 0.5 * t10 + t25;
-        let b_x_hat_5 = u_jb_wx * t7 - u_jb_wy * t6 + 0.5 * t11 + t26;
+        let b_x_hat_4 = u_jb_wz * t9 - u_jb_wx * t11 + 0.5 * t2 + t25;
+        let b_x_hat_5 = u_jb_wx * t10 - u_jb_wy * t9 + 0.5 * t3 + t26;
         // b.g_hat (Eq. A8)
         let b_g_hat_30 = c_rel_01 * c_b_40 - c_rel_00 * c_b_30_neg + c_rel_02 * c_b_50;
         let b_g_hat_31 = c_rel_01 * c_b_41 - c_rel_00 * c_b_31_neg + c_rel_02 * c_b_51;
@@ -2256,17 +2256,18 @@ pub mod loop_spherical {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `a` (derivatives).
     #[inline(always)]
     fn articulated_a(x: [f64; 36]) -> Result<[f64; 12], SolverError> {
-        let [u_ja_wx, u_ja_wy, u_ja_wz, a_rel_10, a_rel_20, a_rel_11, a_rel_21, a_rel_12,
-        a_rel_22, b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44, b_p_45,
-        b_p_55, b_rel_20, b_rel_21, b_rel_22, b_zeta_3, b_zeta_4, b_zeta_5, b_z_3, b_z_4,
-        b_z_5, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41, b_b_51, b_b_32, b_b_42, b_b_52] = x;
-        let t1 = 0.0010500000000000015 * u_ja_wx - 0.0015 * u_ja_wy;
-        let t2 = 0.065 * u_ja_wy - 0.0015 * u_ja_wx;
-        let t3 = 0.06605 * u_ja_wz;
-        let t4 = 2.0 * a_rel_12 + 9.81 * a_rel_22;
+        let [a_rel_10, a_rel_20, a_rel_11, a_rel_21, a_rel_12, a_rel_22, u_ja_wx,
+        u_ja_wy, u_ja_wz, b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44,
+        b_p_45, b_p_55, b_rel_20, b_rel_21, b_rel_22, b_zeta_3, b_zeta_4, b_zeta_5,
+        b_z_3, b_z_4, b_z_5, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41, b_b_51, b_b_32,
+        b_b_42, b_b_52] = x;
+        let t1 = 2.0 * a_rel_12 + 9.81 * a_rel_22;
+        let t2 = 0.0010500000000000015 * u_ja_wx - 0.0015 * u_ja_wy;
+        let t3 = 0.065 * u_ja_wy - 0.0015 * u_ja_wx;
+        let t4 = 0.06605 * u_ja_wz;
         // a.x_hat (Eq. 56)
-        let a_x_hat_0 = u_ja_wy * t3 - u_ja_wz * t2 + 0.005 * t4;
-        let t5 = u_ja_wx * t2 - u_ja_wy * t1
+        let a_x_hat_0 = u_ja_wy * t4 - u_ja_wz * t3 + 0.005 * t1;
+        let t5 = u_ja_wx * t3 - u_ja_wy * t2
             - (0.005 * (2.0 * a_rel_10 + 9.81 * a_rel_20)
                 - 0.15 * (2.0 * a_rel_11 + 9.81 * a_rel_21));
         let t6 = b_rel_10 * b_p_33 + b_rel_11 * b_p_34 + b_rel_12 * b_p_35;
@@ -2290,7 +2291,7 @@ pub mod loop_spherical {
         let t10 = b_z_3 + (b_zeta_3 * b_p_33 + b_zeta_4 * b_p_34 + b_zeta_5 * b_p_35);
         let t11 = b_z_4 + (b_zeta_3 * b_p_34 + b_zeta_4 * b_p_44 + b_zeta_5 * b_p_45);
         let t12 = b_z_5 + (b_zeta_3 * b_p_35 + b_zeta_4 * b_p_45 + b_zeta_5 * b_p_55);
-        let a_x_hat_1 = u_ja_wz * t1 - u_ja_wx * t3 - 0.15 * t4
+        let a_x_hat_1 = u_ja_wz * t2 - u_ja_wx * t4 - 0.15 * t1
             - 0.7 * (b_rel_20 * t10 + b_rel_21 * t11 + b_rel_22 * t12);
         let a_x_hat_2 = t5 + 0.7 * (b_rel_10 * t10 + b_rel_11 * t11 + b_rel_12 * t12);
         // a.g_hat (Eq. A8)
@@ -3089,7 +3090,7 @@ pub mod loop_spherical {
     fn kinematics_b_3(x: [f64; 15]) -> Result<[f64; 12], SolverError> {
         let [u_ja_wz, u_ja_wy, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, a_rel_00, a_rel_01,
         a_rel_02, a_rel_10, a_rel_11, a_rel_12, a_rel_20, a_rel_21, a_rel_22] = x;
-        // a_tip.velocity_b (Eq. 5)
+        // a_tip.velocity_b (Eqs. 1, 5)
         let a_tip_velocity_b_1 = 0.7 * u_ja_wz;
         let a_tip_velocity_b_2_neg = 0.7 * u_ja_wy;
         let t1 = q_jb_qw * q_jb_qw;
@@ -3167,7 +3168,7 @@ pub mod loop_spherical {
         q_jc_qz, b_velocity_0, b_rotation_00, b_rotation_01, b_rotation_02,
         b_rotation_10, b_rotation_11, b_rotation_12, b_rotation_20, b_rotation_21,
         b_rotation_22] = x;
-        // b_tip.velocity_b (Eq. 5)
+        // b_tip.velocity_b (Eqs. 1, 5)
         let b_tip_velocity_b_1 = b_velocity_1 + 0.7 * u_jb_wz;
         let b_tip_velocity_b_2 = b_velocity_2 - 0.7 * u_jb_wy;
         let t1 = q_jc_qw * q_jc_qw;
@@ -3244,7 +3245,7 @@ pub mod loop_spherical {
         let [u_jc_wz, u_jc_wy, c_velocity_1, c_velocity_2, c_velocity_0, c_rotation_00,
         c_rotation_01, c_rotation_02, c_rotation_10, c_rotation_11, c_rotation_12,
         c_rotation_20, c_rotation_21, c_rotation_22] = x;
-        // c_tip.velocity_b (Eq. 5)
+        // c_tip.velocity_b (Eqs. 1, 5)
         let c_tip_velocity_b_1 = c_velocity_1 + 0.7 * u_jc_wz;
         let c_tip_velocity_b_2 = c_velocity_2 - 0.7 * u_jc_wy;
         // c_tip.velocity (Eq. 5)
@@ -3686,7 +3687,7 @@ pub mod loop_spherical {
     fn kinematics_b_5(x: [f64; 12]) -> Result<[f64; 11], SolverError> {
         let [u_ja_wz, u_ja_wy, a_rel_10, a_rel_20, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz,
         a_rel_11, a_rel_12, a_rel_21, a_rel_22] = x;
-        // a_tip.velocity_b (Eq. 5)
+        // a_tip.velocity_b (Eqs. 1, 5)
         let a_tip_velocity_b_1 = 0.7 * u_ja_wz;
         let a_tip_velocity_b_2_neg = 0.7 * u_ja_wy;
         // a_tip.position (Eq. 22)
@@ -3759,7 +3760,7 @@ pub mod loop_spherical {
         let [u_jb_wz, u_jb_wy, b_velocity_1, b_velocity_2, b_rotation_10, b_rotation_20,
         a_tip_position_1, a_tip_position_2, q_jc_qw, q_jc_qx, q_jc_qy, q_jc_qz,
         b_velocity_0, b_rotation_11, b_rotation_12, b_rotation_21, b_rotation_22] = x;
-        // b_tip.velocity_b (Eq. 5)
+        // b_tip.velocity_b (Eqs. 1, 5)
         let b_tip_velocity_b_1 = b_velocity_1 + 0.7 * u_jb_wz;
         let b_tip_velocity_b_2 = b_velocity_2 - 0.7 * u_jb_wy;
         // b_tip.position (Eq. 22)

@@ -11,7 +11,7 @@
 //!
 //! - E, K and C are symmetrized, (A + Aᵀ)/2;
 //! - every entry whose magnitude is below [`RELATIVE_ZERO`] times the
-//!   largest entry of its matrix (for ∫φ×φ and ∫φrᵀ: of all their
+//!   largest entry of its matrix (for ∫φ×φ, ∫φrᵀ and ∫φφᵀ: of all their
 //!   components; for node shapes: of that node's φ_Q, resp. ψ_Q) is set to
 //!   exact zero.
 //!
@@ -57,6 +57,9 @@ pub fn clean(mut modal: ModalData, mut nodes: Vec<Node>) -> (ModalData, Vec<Node
     let [a, b, c] = &mut modal.phi_cross_phi;
     zero_small(&mut [a, b, c]);
     zero_small(&mut modal.phi_r.iter_mut().collect::<Vec<_>>());
+    if let Some(pp) = &mut modal.phi_phi {
+        zero_small(&mut pp.iter_mut().collect::<Vec<_>>());
+    }
     for n in &mut nodes {
         zero_small(&mut [&mut n.phi]);
         zero_small(&mut [&mut n.psi]);

@@ -93,6 +93,23 @@ pub fn to_toml(header: &str, mass: &MassProperties, modal: &ModalData, nodes: &[
         writeln!(w, "  [{}],", r.join(", ")).unwrap();
     }
     writeln!(w, "]").unwrap();
+    if let Some(pp) = &modal.phi_phi {
+        writeln!(w, "# [k][i] = ∫φ_k φ_iᵀ dm (exact floating-frame kinematics)").unwrap();
+        writeln!(w, "phi_phi_dm = [").unwrap();
+        for k in 0..n {
+            let row: Vec<String> = (0..n)
+                .map(|i| {
+                    let r: Vec<String> = pp[k * n + i]
+                        .row_iter()
+                        .map(|r| list(r.iter().copied()))
+                        .collect();
+                    format!("[{}]", r.join(", "))
+                })
+                .collect();
+            writeln!(w, "  [{}],", row.join(", ")).unwrap();
+        }
+        writeln!(w, "]").unwrap();
+    }
     if !modal.labels.is_empty() {
         let labels: Vec<String> = modal.labels.iter().map(|l| format!("{l:?}")).collect();
         writeln!(w, "labels = [{}]", labels.join(", ")).unwrap();

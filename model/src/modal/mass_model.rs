@@ -55,7 +55,8 @@ impl MassModel {
     ///
     /// Per slice (mass m, center c, inertia J, second moment K = ∫ρρᵀ dm):
     /// E_ik = m u_i·u_k + θ_iᵀJθ_k; ∫φ_k dm = m u_k; ∫r̃φ_k dm = m c×u_k + Jθ_k;
-    /// ∫φ_k×φ_i dm = m u_k×u_i + K(θ_k×θ_i); ∫φ_k rᵀ dm = m u_k cᵀ + θ̃_k K.
+    /// ∫φ_k×φ_i dm = m u_k×u_i + K(θ_k×θ_i); ∫φ_k rᵀ dm = m u_k cᵀ + θ̃_k K;
+    /// ∫φ_k φ_iᵀ dm = m u_k u_iᵀ + θ̃_k K θ̃_iᵀ.
     pub fn modal_data(
         &self,
         stiffness: DMatrix<f64>,
@@ -68,6 +69,7 @@ impl MassModel {
         let mut r_cross_phi = Matrix3xX::zeros(n);
         let mut cross = [DMatrix::zeros(n, n), DMatrix::zeros(n, n), DMatrix::zeros(n, n)];
         let mut phi_r = vec![Matrix3::zeros(); n];
+        let mut phi_phi = vec![Matrix3::zeros(); n * n];
         for s in &self.slices {
             let k_rho = s.second_moment();
             let jt = s.inertia * &s.rotation;
@@ -80,6 +82,8 @@ impl MassModel {
                 for i in 0..n {
                     let (ui, ti) = (s.translation.column(i), s.rotation.column(i));
                     e[(i, k)] += s.mass * ui.dot(&uk) + ti.dot(&jt.column(k));
+                    phi_phi[k * n + i] += uk * ui.transpose() * s.mass
+                        + tk.cross_matrix() * k_rho * ti.cross_matrix().transpose();
                     let c = uk.cross(&ui) * s.mass + k_rho * tk.cross(&ti);
                     for (axis, m) in cross.iter_mut().enumerate() {
                         m[(k, i)] += c[axis];
@@ -95,6 +99,7 @@ impl MassModel {
             r_cross_phi,
             phi_cross_phi: cross,
             phi_r,
+            phi_phi: Some(phi_phi),
             labels,
         }
     }

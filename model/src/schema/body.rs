@@ -20,7 +20,18 @@ pub struct RawBody {
     pub beams: Option<Spanned<Vec<Spanned<RawBeam>>>>,
     pub modal: Option<Spanned<RawModal>>,
     pub modal_file: Option<Spanned<String>>,
+    /// Velocity field of a flexible body: `exact` (paper Eq. 1; the default
+    /// when the modal data carry ∫φφᵀ dm) or `paper` (Eq. 5).
+    pub kinematics: Option<Spanned<RawKinematics>>,
     pub initial: Option<Spanned<RawBodyInitial>>,
+}
+
+/// `kinematics = "exact" | "paper"`.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum RawKinematics {
+    Exact,
+    Paper,
 }
 
 /// `[body.initial]`: modal coordinates and modal speeds σ at t = 0.

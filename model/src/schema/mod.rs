@@ -13,11 +13,11 @@ mod joint;
 mod loop_joint;
 mod modal;
 
-pub use body::{RawBeam, RawBody, RawBodyInitial, RawSection, SectionShape};
+pub use body::{RawBeam, RawBody, RawBodyInitial, RawKinematics, RawSection, SectionShape};
 pub use force::{RawLoad, RawSpring};
 pub use joint::{JointKindName, RawJoint, RawJointInitial, RawJointSpring, ScalarOrList};
 pub use loop_joint::{LoopKindName, RawLoop};
-pub use modal::{RawModal, RawModalNode};
+pub use modal::{MatrixGrid, RawModal, RawModalNode};
 
 use serde::Deserialize;
 use std::collections::BTreeMap;

@@ -2,6 +2,9 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
 
+/// `[k][i]` → a 3×3 matrix (array of rows).
+pub type MatrixGrid = Vec<Vec<[[f64; 3]; 3]>>;
+
 /// Modal data of one flexible body, inline (`[body.modal]`) or in a file
 /// (`modal_file = "..."`); `flexloop modal beam` writes this format.
 ///
@@ -34,6 +37,9 @@ pub struct RawModal {
     pub phi_cross_phi_dm: Spanned<Vec<Vec<[f64; 3]>>>,
     /// `[k]` = ∫ φ_k rᵀ dm, n×3×3.
     pub phi_r_dm: Spanned<Vec<[[f64; 3]; 3]>>,
+    /// `[k][i]` = ∫ φ_k φ_iᵀ dm, n×n×3×3; without it the body runs the
+    /// paper's efficient kinematics (Eq. 5) instead of the exact ones.
+    pub phi_phi_dm: Option<Spanned<MatrixGrid>>,
     /// Optional description of each mode.
     #[serde(default)]
     pub labels: Vec<String>,

@@ -6,7 +6,7 @@ use super::names::check_name;
 use crate::diagnostic::Source;
 use crate::mechanism::{BodySource, MassProperties, Node, ORIGIN_NODE};
 use crate::modal::{BeamBody, BeamSpec, Direction, MassModelKind, ModalData, Section};
-use crate::schema::{RawBeam, RawBody, RawNodes, RawSection, SectionShape};
+use crate::schema::{RawBeam, RawBody, RawKinematics, RawNodes, RawSection, SectionShape};
 use nalgebra::{DVector, Matrix3, Matrix3xX, Vector3};
 use std::ops::Range;
 use std::path::Path;
@@ -79,8 +79,22 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         })?;
         (mass, ModalData::rigid(), nodes, BodySource::Rigid)
     };
-    let (modal, nodes) = crate::modal::clean(modal, nodes);
+    let (mut modal, nodes) = crate::modal::clean(modal, nodes);
     let n = modal.modes();
+    if let Some(k) = &raw.kinematics {
+        match k.get_ref() {
+            RawKinematics::Paper => modal.phi_phi = None,
+            RawKinematics::Exact if !modal.exact_kinematics() => {
+                ck.error(
+                    k.span(),
+                    "exact kinematics need the second moments ∫φ_k φ_iᵀ dm, which this body's modal data lack",
+                    "add `phi_phi_dm` to the modal data (`flexloop modal beam` writes it), or set kinematics = \"paper\"",
+                );
+                return None;
+            }
+            RawKinematics::Exact => {}
+        }
+    }
     let initial = raw.initial.as_ref().map(|i| i.get_ref());
     let list = |ck: &mut Checker, v: Option<&Spanned<Vec<f64>>>, what| match v {
         Some(v) => ck.list(v, what, n),

@@ -43,6 +43,13 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
     let rphi = ck.rows(&raw.r_cross_phi_dm, "r_cross_phi_dm", 3, n).map(to3xn);
     let cross = cross_integrals(ck, raw, n);
     let phi_r = phi_r(ck, raw, n);
+    let phi_phi = match &raw.phi_phi_dm {
+        Some(f) => match (&e, &cross) {
+            (Some(e), Some(cross)) => second_moments(ck, f, n, e, cross).map(Some),
+            _ => None,
+        },
+        None => Some(None),
+    };
     if !raw.labels.is_empty() && raw.labels.len() != n {
         ck.error(
             raw.modes.span(),
@@ -59,6 +66,7 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
         r_cross_phi: rphi?,
         phi_cross_phi: cross?,
         phi_r: phi_r?,
+        phi_phi: phi_phi?,
         labels: raw.labels.clone(),
     };
     let props = props?;
@@ -240,6 +248,76 @@ fn phi_r(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Matrix3<f64>>
         return None;
     }
     Some(out)
+}
+
+/// `phi_phi_dm`: n×n matrices C_ki = ∫φ_k φ_iᵀ dm with C_ik = C_kiᵀ, whose
+/// traces are E and whose antisymmetric parts are `phi_cross_phi_dm`
+/// ((φ_k × φ_i)_x = (φ_k φ_iᵀ)_yz − (φ_k φ_iᵀ)_zy): one mass model.
+fn second_moments(
+    ck: &mut Checker,
+    f: &Spanned<crate::schema::MatrixGrid>,
+    n: usize,
+    e: &DMatrix<f64>,
+    cross: &[DMatrix<f64>; 3],
+) -> Option<Vec<Matrix3<f64>>> {
+    let a = f.get_ref();
+    if a.len() != n || a.iter().any(|row| row.len() != n) {
+        ck.error(
+            f.span(),
+            format!("phi_phi_dm must be {n}×{n} matrices 3×3 (modes = {n})"),
+            format!("give {n} rows of {n} entries, each a matrix [[..], [..], [..]]"),
+        );
+        return None;
+    }
+    let c: Vec<Matrix3<f64>> = a
+        .iter()
+        .flatten()
+        .map(|m| Matrix3::from_fn(|i, j| m[i][j]))
+        .collect();
+    let scale = c.iter().map(|m| m.amax()).fold(0.0_f64, f64::max);
+    if !scale.is_finite() {
+        ck.error(
+            f.span(),
+            "phi_phi_dm must contain finite numbers",
+            "write finite numbers",
+        );
+        return None;
+    }
+    // Rounding of FE sums is ~1e-15 relative; 1e-9 flags only integrals
+    // from another mass model (or a transposed layout).
+    let tol = 1e-9 * scale;
+    for k in 0..n {
+        for i in 0..n {
+            let m = &c[k * n + i];
+            let skew = nalgebra::Vector3::new(
+                m[(1, 2)] - m[(2, 1)],
+                m[(2, 0)] - m[(0, 2)],
+                m[(0, 1)] - m[(1, 0)],
+            );
+            let given = nalgebra::Vector3::new(cross[0][(k, i)], cross[1][(k, i)], cross[2][(k, i)]);
+            let (what, fix) = if (m - c[i * n + k].transpose()).amax() > tol {
+                (
+                    "entries [k][i] and [i][k] are not transposes",
+                    "∫φ_k φ_iᵀ dm = (∫φ_i φ_kᵀ dm)ᵀ",
+                )
+            } else if (m.trace() - e[(k, i)]).abs() > tol {
+                (
+                    "the trace of [k][i] is not modal_mass[k][i]",
+                    "tr ∫φ_k φ_iᵀ dm = ∫φ_k·φ_i dm: take both from one mass model",
+                )
+            } else if (skew - given).amax() > tol {
+                (
+                    "the antisymmetric part of [k][i] is not phi_cross_phi_dm[k][i]",
+                    "take both from one mass model",
+                )
+            } else {
+                continue;
+            };
+            ck.error(f.span(), format!("phi_phi_dm: {what} (k = {k}, i = {i})"), fix);
+            return None;
+        }
+    }
+    Some(c)
 }
 
 fn nodes(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Node>> {

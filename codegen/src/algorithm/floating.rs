@@ -1,0 +1,159 @@
+//! Exact floating-frame kinematics (paper Eq. 1) of a flexible body, in
+//! the efficient speeds w = (ω, v^O, σ) of Eq. 7.
+//!
+//! The paper's Eq. 5 takes the velocity field v^O + ω × r + φσ, which
+//! equals Eq. 1 only when ω × φq lies in the span of the modes. Written
+//! exactly, v^P = v^O + ω × s + φq̇ with s = r + φq and q̇ = σ − E⁻¹G_q ω,
+//! i.e. w' = (ω, v^O, q̇) = T w. In the customary speeds w' the body's
+//! mass matrix M'(q) and velocity products g'(w') are those of any
+//! floating-frame model; in w they are M = TᵀM'T and Tᵀ(M'Ṫw + g'). The
+//! σ rows and columns of M stay the constant ones of Eqs. 12–13
+//! (∫s̃φ − G_qᵀ = ∫r̃φ: the projection of Eq. 6 is mass-orthogonal to the
+//! modes); only the rotation–rotation and rotation–translation blocks
+//! depend on q, through the deformed moments S(q) = S + Φq and
+//! I(q) = I_O + tr(D) 1 − D, D = ∫ssᵀ dm − ∫rrᵀ dm = Σ_k q_k(F⁰_kᵀ + F_k),
+//! F_k = ∫φ_k sᵀ dm = ∫φ_k rᵀ dm + Σ_i q_i ∫φ_k φ_iᵀ dm.
+
+use super::Ctx;
+use super::kinematics::{Kinematics, Modal, e_inverse, gq_times};
+use crate::ir::Mat;
+use flexloop_model::BodyId;
+use flexloop_model::modal::body_mass_matrix;
+use nalgebra::Matrix3;
+
+/// The q-dependent moments of one body on exact kinematics.
+pub struct Deformed {
+    /// S(q) = S + Φq.
+    pub first_moment: Mat,
+    /// F_k = ∫φ_k sᵀ dm.
+    pub f: Vec<Mat>,
+    /// I(q), about O.
+    pub inertia: Mat,
+    /// G_q (n × 3) and E⁻¹G_q.
+    pub g: Mat,
+    pub eg: Mat,
+}
+
+/// The deformed moments of body `j`, `None` on the paper's kinematics.
+pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
+    let b = &ctx.model.bodies[j];
+    let d = &b.modal;
+    let pp = d.phi_phi.as_ref()?;
+    let n = d.modes();
+    let p = b.name.as_str();
+    let first_moment =
+        (Mat::konst(&b.mass.first_moment()) + Mat::konst(&d.phi) * &m.q).name(p, "first_moment", "Eq. 1");
+    let mut dm = Mat::zeros(3, 3);
+    let mut f = Vec::with_capacity(n);
+    for k in 0..n {
+        let f0 = Mat::konst(&d.phi_r[k]);
+        let mut fk = f0.clone();
+        for (i, c) in pp[k * n..(k + 1) * n].iter().enumerate() {
+            if *c != Matrix3::zeros() {
+                fk += Mat::konst(c) * &m.q.el(i);
+            }
+        }
+        let fk = fk.name(p, &format!("f{k}"), "Eq. 1");
+        dm += (f0.t() + &fk) * &m.q.el(k);
+        f.push(fk);
+    }
+    let dm = dm.upper_mirrored();
+    let trace = dm.entry(0, 0) + dm.entry(1, 1) + dm.entry(2, 2);
+    let inertia = (Mat::konst(&b.mass.inertia_origin) + Mat::identity(3) * &trace - dm)
+        .upper_mirrored()
+        .name(p, "inertia", "Eq. 1");
+    let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
+    let eg = (Mat::konst(&e_inverse(ctx, j)) * &g).name(p, "eg", "Eq. 7");
+    Some(Deformed {
+        first_moment,
+        f,
+        inertia,
+        g,
+        eg,
+    })
+}
+
+/// The body mass matrix in w: constant (Eqs. 12–13) on the paper's
+/// kinematics; on exact ones M_ωω = I(q) − AE⁻¹G_q − (AE⁻¹G_q)ᵀ −
+/// G_qᵀE⁻¹G_q and M_ωv = S̃(q) − G_qᵀE⁻¹Φᵀ, A = ∫r̃φ dm.
+pub fn mass_matrix(ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Mat {
+    let b = &ctx.model.bodies[j];
+    let mut mb = Mat::konst(&body_mass_matrix(&b.mass, &b.modal));
+    let Some(x) = kin.body(j).modal.as_ref().and_then(|m| deformed(ctx, j, m)) else {
+        return mb;
+    };
+    let p = b.name.as_str();
+    let a = Mat::konst(&b.modal.r_cross_phi);
+    let aeg = &a * &x.eg;
+    let rot = (&x.inertia - &aeg - aeg.t() - x.g.t() * &x.eg)
+        .upper_mirrored()
+        .name(p, "m_rot", "Eqs. 1, 12");
+    let rv = (x.first_moment.skew() - x.eg.t() * Mat::konst(&b.modal.phi).t()).name(p, "m_rv", "Eqs. 1, 12");
+    mb.set_block(0, 0, &rot);
+    mb.set_block(0, 3, &rv);
+    mb.set_block(3, 0, &rv.t());
+    mb
+}
+
+/// g_w − f_w of an exact body, the bias of the articulated pass before node
+/// loads: Tᵀ(M'Ṫw + g'(w') − f'), with f' = (S(q) × g_b, m g_b, Φᵀg_b − y)
+/// gravity, elasticity and damping (y = Kq + Cq̇, Eq. 16) and
+/// - g'_rot = S × (ω × v) + ω × Iω + 2Σ_k q̇_k [ω tr F_k − F_k ω],
+/// - g'_lin = ω × (m v + ω × S + 2Φq̇),
+/// - g'_k = Φ_k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i q̇_i ∫φ_i × φ_k dm,
+///
+/// (d/dt of s = r + φq in the body adds one ω × φq̇ to the acceleration),
+/// M'Ṫw = ((A + G_qᵀ)δ, Φδ, −G_q(q̇)ω) with δ = −E⁻¹G_q(q̇)ω, and
+/// Tᵀ(x_r, x_l, x_σ) = (x_r − G_qᵀE⁻¹x_σ, x_l, x_σ).
+pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Option<Mat> {
+    let b = &ctx.model.bodies[j];
+    let k = kin.body(j);
+    let m = k.modal.as_ref()?;
+    let x = deformed(ctx, j, m)?;
+    let d = &b.modal;
+    let n = d.modes();
+    let p = b.name.as_str();
+    let (w, v) = (&k.omega, &k.velocity);
+    let nu = &m.qdot;
+    let two = Mat::scalar(2.0);
+    let s = &x.first_moment;
+    let phi = Mat::konst(&d.phi);
+    let mass = Mat::scalar(b.mass.mass);
+    let ei = Mat::konst(&e_inverse(ctx, j));
+    let delta = -(&ei * &m.g_rate);
+    let wv = w.cross(v);
+    let traces: Vec<Mat> =
+        x.f.iter()
+            .map(|f| f.entry(0, 0) + f.entry(1, 1) + f.entry(2, 2))
+            .collect();
+    let mut swirl = Mat::zeros(3, 1);
+    let mut quad = Vec::with_capacity(n);
+    let w2 = w.dot(w);
+    for (c, f) in x.f.iter().enumerate() {
+        let fw = f * w;
+        swirl += (w * &traces[c] - &fw) * &nu.el(c);
+        quad.push(w.dot(&fw) - &w2 * &traces[c]);
+    }
+    let mut rot = s.cross(&wv)
+        + w.cross(&(&x.inertia * w))
+        + swirl * &two
+        + (Mat::konst(&d.r_cross_phi) + x.g.t()) * &delta;
+    let mut lin = w.cross(&(v * &mass + w.cross(s) + &phi * nu * &two)) + &phi * &delta;
+    let xs: Vec<Mat> = (0..3)
+        .map(|c| Mat::konst(&d.phi_cross_phi[c].transpose()) * nu)
+        .collect();
+    let y = (Mat::konst(&d.stiffness) * &m.q + Mat::konst(&d.damping) * nu).name(p, "elastic", "Eq. 16");
+    let mut modal = phi.t() * &wv + Mat::vstack(&quad.iter().collect::<Vec<_>>()) + gq_times(&xs, w) * &two
+        - &m.g_rate
+        + &y;
+    if let Some(gb) = gravity {
+        rot -= s.cross(gb);
+        lin -= gb * &mass;
+        modal -= phi.t() * gb;
+    }
+    let modal = modal.name(p, "bias_modes", "Eqs. 1, 9");
+    let em = &ei * &modal;
+    let gt: Vec<Mat> = m.gq.iter().map(|g| g.dot(&em)).collect();
+    rot -= Mat::vstack(&gt.iter().collect::<Vec<_>>());
+    Some(Mat::vstack(&[&rot, &lin, &modal]))
+}
