@@ -198,6 +198,10 @@ pub fn run(args: &BeamArgs) -> Result<(), String> {
             position: *position,
             phi,
             psi,
+            shortening: Some(flexloop_model::modal::NodeShortening {
+                axis: modes.axis(),
+                slopes: modes.slopes_to(position),
+            }),
         });
     }
     let command: Vec<String> = std::iter::once("flexloop".to_string())

@@ -68,3 +68,29 @@ fn compact_builds() {
         );
     }
 }
+
+/// Every flexible body of the bundled flexible mechanisms on exact
+/// kinematics (Eq. 1), and with geometric stiffness where the state stays
+/// within the second-order theory at the test's deflections (see
+/// flexloop_testkit::MODAL): the same comparison.
+#[test]
+fn exact_kinematics_on_bundled_mechanisms() {
+    use flexloop_model::Kinematics;
+    let cases = [
+        ("flexible_arm", Kinematics::ExactWithShortening),
+        ("satellite_boom", Kinematics::ExactWithShortening),
+        ("whirling_chain_4", Kinematics::ExactWithShortening),
+        ("multiloop_4", Kinematics::ExactWithShortening),
+        ("solar_sail", Kinematics::ExactWithShortening),
+        ("antenna_spacecraft", Kinematics::Exact),
+        ("whirling_chain_12", Kinematics::Exact),
+    ];
+    for (f, kinematics) in cases {
+        let path = root().join(format!("mechanisms/{f}.toml"));
+        let mut model = load(&path).unwrap();
+        for b in model.bodies.iter_mut().filter(|b| b.is_flexible()) {
+            b.kinematics = kinematics;
+        }
+        compare(&model, &format!("{} ({kinematics:?})", path.display()), 10, 3);
+    }
+}

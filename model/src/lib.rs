@@ -65,8 +65,8 @@ mod validate;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Location, Source};
 pub use mechanism::{
-    Body, BodyId, BodySource, GroundNode, Joint, JointKind, JointSpring, LoadFrame, LoopJoint, LoopKind,
-    MassProperties, Model, Node, NodeLoad, NodeRef, PointSpring,
+    Body, BodyId, BodySource, GroundNode, Joint, JointKind, JointSpring, Kinematics, LoadFrame, LoopJoint,
+    LoopKind, MassProperties, Model, Node, NodeLoad, NodeRef, PointSpring,
 };
 pub use slots::SlotNames;
 pub use topology::Plan;

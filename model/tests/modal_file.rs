@@ -30,12 +30,17 @@ fn written_modal_data_reads_back_to_round_off() {
             position: Vector3::zeros(),
             phi: phi.clone() * 0.0,
             psi: psi.clone() * 0.0,
+            shortening: None,
         },
         flexloop_model::Node {
             name: "tip".into(),
             position: tip,
             phi,
             psi,
+            shortening: Some(flexloop_model::modal::NodeShortening {
+                axis: modes.axis(),
+                slopes: modes.slopes_to(&tip),
+            }),
         },
     ];
     let (mass, data) = (modes.mass_properties(), modes.modal_data());
@@ -69,6 +74,8 @@ fn written_modal_data_reads_back_to_round_off() {
     assert_eq!(b.modal.phi_cross_phi, data.phi_cross_phi);
     assert_eq!(b.modal.phi_r, data.phi_r);
     assert_eq!(b.modal.labels, data.labels);
+    assert_eq!(b.modal.phi_phi, data.phi_phi);
+    assert_eq!(b.modal.shortening, data.shortening);
     for k in 0..5 {
         assert!(rel(b.modal.stiffness[(k, k)], data.stiffness[(k, k)]) < 1e-14);
         assert!(rel(b.modal.damping[(k, k)], data.damping[(k, k)]) < 1e-14);

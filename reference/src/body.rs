@@ -78,6 +78,10 @@ pub struct Deformed<T: Scalar> {
     pub f: Vec<Matrix3<T>>,
     /// Column i: ∫s̃φ_i dm = ∫r̃φ_i dm + Σ_k q_k ∫φ_k × φ_i dm.
     pub coupling: Matrix3xX<T>,
+    /// ∂S/∂q = Φ − Σ_b e_b (U_b q)ᵀ, the rate map of ∫s dm (3 × n).
+    pub phi_eff: Matrix3xX<T>,
+    /// U_b and e_b of each beam's shortening.
+    shortening: Vec<(Vector3<T>, DMatrix<T>)>,
     /// ∫φ_k × φ_i dm at [k][i].
     cross: Vec<Vec<Vector3<T>>>,
 }
@@ -87,7 +91,7 @@ impl<T: Scalar> Deformed<T> {
     /// kinematics (no second moments ∫φφᵀ dm).
     pub fn new(body: &Body, q: &[T]) -> Option<Self> {
         let d = &body.modal;
-        let pp = d.phi_phi.as_ref()?;
+        let pp = d.phi_phi.as_ref().filter(|_| body.exact_kinematics())?;
         let n = d.modes();
         let m3 = |m: &Matrix3<f64>| m.map(c::<T>);
         let mut first_moment = body.mass.first_moment().map(c::<T>);
@@ -109,17 +113,37 @@ impl<T: Scalar> Deformed<T> {
                 col += cross[k][i] * q[k];
             }
         }
+        // The beams' shortening (model::modal::Shortening): S += −½ qᵀUq e,
+        // ∫ssᵀ dm += −qᵀLq eeᵀ, F_k += −(Lq)_k eeᵀ, ∂S/∂q −= e (Uq)ᵀ.
+        let qv = DVector::from_column_slice(q);
+        let mut phi_eff = d.phi.map(c::<T>);
+        let mut shortening = Vec::new();
+        for sh in d.shortening.iter().filter(|_| body.shortening()) {
+            let e = sh.axis.map(c::<T>);
+            let (u, l) = (sh.uniform.map(c::<T>), sh.linear.map(c::<T>));
+            let (uq, lq) = (&u * &qv, &l * &qv);
+            let eet = e * e.transpose();
+            first_moment -= e * (qv.dot(&uq) * c::<T>(0.5));
+            dj -= eet * qv.dot(&lq);
+            for k in 0..n {
+                f[k] -= eet * lq[k];
+            }
+            phi_eff -= e * uq.transpose();
+            shortening.push((e, u));
+        }
         let inertia = body.mass.inertia_origin.map(c::<T>) + Matrix3::identity() * dj.trace() - dj;
         Some(Deformed {
             first_moment,
             inertia,
             f,
             coupling,
+            phi_eff,
+            shortening,
             cross,
         })
     }
 
-    /// M'(q) = [[I(q), S̃(q), ∫s̃φ], [S̃ᵀ, m1, Φ], [·ᵀ, ·ᵀ, E]] in w'.
+    /// M'(q) = [[I(q), S̃(q), ∫s̃φ], [S̃ᵀ, m1, ∂S/∂q], [·ᵀ, ·ᵀ, E]] in w'.
     pub fn mass_matrix(&self, body: &Body) -> DMatrix<T> {
         let n = body.modal.modes();
         let mut mb = flexloop_model::modal::body_mass_matrix(&body.mass, &body.modal).map(c::<T>);
@@ -129,14 +153,21 @@ impl<T: Scalar> Deformed<T> {
         mb.view_mut((3, 0), (3, 3)).copy_from(&s.transpose());
         mb.view_mut((0, 6), (3, n)).copy_from(&self.coupling);
         mb.view_mut((6, 0), (n, 3)).copy_from(&self.coupling.transpose());
+        mb.view_mut((3, 6), (3, n)).copy_from(&self.phi_eff);
+        mb.view_mut((6, 3), (n, 3)).copy_from(&self.phi_eff.transpose());
         mb
     }
 
-    /// g'(w') = ∫B'ᵀ(ω × v + ω × (ω × s) + 2ω × φq̇) dm, the velocity-product
-    /// part of Eq. 9 (d/dt s = φq̇ in the body adds one ω × φq̇):
+    /// g'(w') = ∫B'ᵀ(ω × v + ω × (ω × s) + 2ω × ṡ + s̈|_{ν̇=0}) dm, the
+    /// velocity-product part of Eq. 9 (d/dt s = φq̇ in the body adds one
+    /// ω × ṡ; the shortening's rate map Φ_eff = ∂S/∂q changes at the rate
+    /// −Σ e_b (U_b ν)ᵀ), with ν = q̇:
     /// - rotation: S × (ω × v) + ω × Iω + 2Σν_k [ω tr F_k − F_k ω]
-    /// - translation: ω × (m v + ω × S + 2Φν)
-    /// - mode k: Φ_k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i ν_i ∫φ_i × φ_k dm
+    /// - translation: ω × (m v + ω × S + 2Φ_eff ν) − Σ_b e_b νᵀU_bν
+    /// - mode k: Φ_eff,k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i ν_i ∫φ_i × φ_k dm
+    ///
+    /// (the Boltzmann–Hamel equations of T = ½w'ᵀM'(q)w', to second order
+    /// in the shortening).
     pub fn gyroscopic(&self, body: &Body, w: &DVector<T>) -> DVector<T> {
         let d = &body.modal;
         let n = d.modes();
@@ -151,8 +182,11 @@ impl<T: Scalar> Deformed<T> {
         for k in 0..n {
             rot += (om * self.f[k].trace() - self.f[k] * om) * (nu[k] * two);
         }
-        let phi = d.phi.map(c::<T>);
-        let trans = om.cross(&(v * c::<T>(body.mass.mass) + om.cross(&s) + &phi * nu * two));
+        let phi = &self.phi_eff;
+        let mut trans = om.cross(&(v * c::<T>(body.mass.mass) + om.cross(&s) + phi * nu * two));
+        for (e, u) in &self.shortening {
+            trans -= e * (u * nu).dot(&nu);
+        }
         let mut out = DVector::zeros(6 + n);
         out.rows_mut(0, 3).copy_from(&rot);
         out.rows_mut(3, 3).copy_from(&trans);
@@ -168,14 +202,13 @@ impl<T: Scalar> Deformed<T> {
         out
     }
 
-    /// Generalized gravity force in w': (S(q) × g, m g, Φᵀ g), body axes.
+    /// Generalized gravity force in w': (S(q) × g, m g, Φ_effᵀ g), body axes.
     pub fn gravity(&self, body: &Body, g: &Vector3<T>) -> DVector<T> {
         let n = body.modal.modes();
         let mut out = DVector::zeros(6 + n);
         out.rows_mut(0, 3).copy_from(&self.first_moment.cross(g));
         out.rows_mut(3, 3).copy_from(&(g * c::<T>(body.mass.mass)));
-        out.rows_mut(6, n)
-            .copy_from(&(body.modal.phi.map(c::<T>).transpose() * g));
+        out.rows_mut(6, n).copy_from(&(self.phi_eff.transpose() * g));
         out
     }
 }

@@ -54,7 +54,12 @@ pub fn energy<T: Scalar>(
         let mb = crate::body::mass_matrix(body, pb, qm.as_slice());
         e.kinetic += w.dot(&(mb * &w)) * half;
         e.elastic += qm.dot(&(&pb.stiffness * qm)) * half;
-        let com = pb.first_moment + &pb.phi_dm * qm;
+        // S(q): the deformed first moment (with the beams' shortening on
+        // exact kinematics).
+        let com = match crate::body::Deformed::new(body, qm.as_slice()) {
+            Some(d) => d.first_moment,
+            None => pb.first_moment + &pb.phi_dm * qm,
+        };
         e.gravity -= prep.gravity.dot(&(k.origin * pb.mass + k.rotation * com));
         if let Some(s) = &body.joint.spring {
             for i in 0..s.stiffness.len() {

@@ -32,6 +32,8 @@ pub struct BodyKin<T: Scalar> {
     pub relative_rate: DMatrix<T>,
     /// Exact floating-frame kinematics (Eq. 1) rather than Eq. 5.
     pub exact: bool,
+    /// With the beams' axial shortening (geometric stiffness).
+    pub shortening: bool,
 }
 
 impl<T: Scalar> BodyKin<T> {
@@ -244,7 +246,8 @@ impl<T: Scalar> Kinematics<T> {
                 modal_rate,
                 joint_rate,
                 relative_rate,
-                exact: body.modal.exact_kinematics(),
+                exact: body.exact_kinematics(),
+                shortening: body.shortening(),
             });
         }
         Ok(Kinematics {
@@ -335,10 +338,18 @@ fn local_node<T: Scalar>(
     let qj = q.rows(slots.modal_coordinates.start, modes);
     // ω^Q = ω + ψ_Q q̇ (Eq. 22); v^Q = v^O + ω × (r_Q + φ_Q q) + φ_Q q̇
     // (Eq. 1 at Q), or v^O + ω × r_Q + φ_Q σ on the paper's Eq. 5.
+    // On a beam, exact kinematics shorten the beam axially by −½ qᵀP_Q q e
+    // (model::modal::Shortening): rate map φ_Q − e (P_Q q)ᵀ.
     let omega = &k.omega + &nd.psi * &k.modal_rate;
-    let position = nd.r + &nd.phi * qj;
+    let mut position = nd.r + &nd.phi * qj;
+    let mut phi = nd.phi.clone();
+    if let (true, Some((e, p))) = (k.shortening, &nd.shortening) {
+        let pq = p * qj;
+        position -= e * (pq.dot(&qj) * crate::scalar::c::<T>(0.5));
+        phi -= e * pq.transpose();
+    }
     let velocity = if k.exact {
-        &k.velocity - position.cross_matrix() * &k.omega + &nd.phi * &k.modal_rate
+        &k.velocity - position.cross_matrix() * &k.omega + &phi * &k.modal_rate
     } else {
         let mut velocity = &k.velocity - nd.r.cross_matrix() * &k.omega;
         let mut cols = velocity.columns_mut(slots.modal_speeds.start, modes);

@@ -9,6 +9,8 @@ pub struct PNode<T: Scalar> {
     pub r: Vector3<T>,
     pub phi: Matrix3xX<T>,
     pub psi: Matrix3xX<T>,
+    /// The shortening's axis e and P_Q: the node moves by −½ qᵀP_Q q e.
+    pub shortening: Option<(Vector3<T>, DMatrix<T>)>,
 }
 
 /// One body's constants.
@@ -82,6 +84,7 @@ impl<T: Scalar> Prepared<T> {
                             r: v3(&nd.position),
                             phi: nd.phi.map(c),
                             psi: nd.psi.map(c),
+                            shortening: nd.shortening.as_ref().map(|s| (v3(&s.axis), s.slopes.map(c))),
                         })
                         .collect(),
                     e_inv: e_inv.map(c),

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, random_state};
+use common::{MODAL, Rng, random_state};
 use flexloop_model::load;
 use flexloop_reference::Reference;
 use std::path::Path;
@@ -29,7 +29,7 @@ fn every_loop_kind_holds_at_acceleration_level() {
         let l = &r.plan().layout;
         let mut rng = Rng(900 + i as u64);
         for k in 0..50 {
-            let s = random_state(&r, &mut rng, 0.02, 1.0);
+            let s = random_state(&r, &mut rng, MODAL, 1.0);
             let out = r
                 .evaluate(&s, &vec![0.0; l.inputs.len()], &vec![0.0; l.prescribed.len()])
                 .unwrap();

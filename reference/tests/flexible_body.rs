@@ -44,7 +44,11 @@ fn free_flexible_body_inertia_matches_particle_integration() {
             }
         }
     }
-    let r = Reference::new(load_str(BEAM, "boom.toml").unwrap());
+    // The beam's axial shortening (second order, model::modal::Shortening)
+    // is left out here: the particles move with the linear field φq.
+    let mut model = load_str(BEAM, "boom.toml").unwrap();
+    model.bodies[0].kinematics = flexloop_model::Kinematics::Exact;
+    let r = Reference::new(model);
     let body = &r.model().bodies[0];
     let slots = &r.plan().layout.bodies[0];
     // No damping and no gravity; the free joint's speeds are the body's own

@@ -5,8 +5,8 @@
 
 mod common;
 
-use common::{Rng, random_state, satisfy_velocity_constraints};
-use flexloop_model::{Model, load, load_str};
+use common::{MODAL, Rng, random_state, satisfy_velocity_constraints};
+use flexloop_model::{Kinematics, Model, load, load_str};
 use flexloop_reference::Reference;
 use nalgebra::{DVector, Vector3};
 use std::path::Path;
@@ -44,15 +44,22 @@ fn model_power(r: &Reference, s: &flexloop_reference::State) -> f64 {
     let mut p = 0.0;
     for ((b, k), slots) in model.bodies.iter().zip(&kin.bodies).zip(&plan.layout.bodies) {
         // ∫ v^P dm = m v + ω × S + Φσ (body axes), on exact kinematics
-        // m v + ω × (S + Φq) + Φq̇ (w holds q̇ there).
+        // m v + ω × S(q) + Φ_eff q̇ (w holds q̇ there).
         let w = k.jacobian(slots.modal_speeds.clone()) * &s.u;
         let (om, v) = (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]));
         let n = b.modal.modes();
-        let mut first = b.mass.first_moment();
+        let q = s.q.rows(slots.modal_coordinates.start, n);
+        let (mut first, mut phi) = (b.mass.first_moment(), b.modal.phi.clone());
         if k.exact {
-            first += &b.modal.phi * s.q.rows(slots.modal_coordinates.start, n);
+            // S(q) = S + Φq − ½Σ qᵀUq e, Φ_eff = Φ − Σ e (Uq)ᵀ.
+            first += &b.modal.phi * q;
+            for sh in b.modal.shortening.iter().filter(|_| k.shortening) {
+                let uq = &sh.uniform * q;
+                first -= sh.axis * (0.5 * uq.dot(&q));
+                phi -= sh.axis * uq.transpose();
+            }
         }
-        let flux = v * b.mass.mass + om.cross(&first) + &b.modal.phi * w.rows(6, n);
+        let flux = v * b.mass.mass + om.cross(&first) + phi * w.rows(6, n);
         p += (k.rotation.transpose() * model.gravity).dot(&flux);
     }
     for sp in &model.springs {
@@ -88,7 +95,7 @@ fn check(name: &str, model: Model, seed: u64, balance: Balance) {
     let l = &r.plan().layout;
     let mut worst: f64 = 0.0;
     for i in 0..STATES {
-        let mut s = random_state(&r, &mut rng, 0.02, 1.0);
+        let mut s = random_state(&r, &mut rng, MODAL, 1.0);
         satisfy_velocity_constraints(&r, &mut s);
         let inputs: Vec<f64> = (0..l.inputs.len()).map(|_| rng.uniform(-5.0, 5.0)).collect();
         let accel: Vec<f64> = (0..l.prescribed.len()).map(|_| rng.uniform(-2.0, 2.0)).collect();
@@ -183,10 +190,11 @@ fn every_loop_kind_rigid_and_flexible() {
 
 #[test]
 fn flexible_bodies_under_gravity_with_exact_kinematics() {
-    // On the exact floating-frame kinematics (Eq. 1) gravity does exactly
-    // minus the rate of its potential, for bodies whose frames do not hang
-    // from a rotating flexible node: every mode's node slope ψ zeroed.
-    let mut zoo = test_data("zoo_flexible.toml");
+    // On the exact floating-frame kinematics (Eq. 1), with the beams'
+    // shortening, gravity does exactly minus the rate of its potential, for
+    // bodies whose frames do not hang from a rotating flexible node: every
+    // mode's node slope ψ zeroed.
+    let mut zoo = with_kinematics(test_data("zoo_flexible.toml"), Kinematics::ExactWithShortening);
     zoo.gravity = Vector3::new(1.0, -2.0, -9.81);
     let mut no_slopes = zoo.clone();
     for n in no_slopes.bodies.iter_mut().flat_map(|b| b.nodes.iter_mut()) {
@@ -210,16 +218,25 @@ fn flexible_bodies_under_gravity_with_exact_kinematics() {
         604,
         Balance::ModelVelocityField,
     );
-    check("luffing_crane", crane(), 600, Balance::ModelVelocityField);
+    let exact_crane = with_kinematics(crane(), Kinematics::ExactWithShortening);
+    check("luffing_crane", exact_crane, 600, Balance::ModelVelocityField);
+    let exact = with_kinematics(zoo.clone(), Kinematics::Exact);
+    check(
+        "zoo_flexible with gravity, exact kinematics",
+        exact,
+        605,
+        Balance::ModelVelocityField,
+    );
+    let paper = with_kinematics(zoo, Kinematics::Paper);
     check(
         "zoo_flexible with gravity, paper kinematics",
-        efficient(zoo),
+        paper,
         602,
         Balance::ModelVelocityField,
     );
     check(
         "luffing_crane, paper kinematics",
-        efficient(crane()),
+        crane(),
         603,
         Balance::ModelVelocityField,
     );
@@ -239,11 +256,15 @@ fn crane() -> Model {
     load_str(example, "crane.toml").unwrap()
 }
 
-/// The model on the paper's efficient kinematics (Eq. 5): the modal data
-/// of a file without `phi_phi_dm`.
-fn efficient(mut model: Model) -> Model {
-    for b in &mut model.bodies {
-        b.modal.phi_phi = None;
+/// Every flexible body on `kinematics` where its data allow it (given
+/// modal data without ∫φφᵀ dm stay on the paper's; without shortening
+/// integrals, on exact kinematics).
+fn with_kinematics(mut model: Model, kinematics: Kinematics) -> Model {
+    for b in model.bodies.iter_mut().filter(|b| b.modal.has_second_moments()) {
+        b.kinematics = match kinematics {
+            Kinematics::ExactWithShortening if b.modal.shortening.is_empty() => Kinematics::Exact,
+            k => k,
+        };
     }
     model
 }
@@ -254,9 +275,9 @@ fn with_gravity_the_plain_energy_balance_of_the_paper_kinematics_is_off_by_the_p
     // The mismatch is real (not round-off) and vanishes with the motion.
     let mut zoo = test_data("zoo_flexible.toml");
     zoo.gravity = Vector3::new(0.0, 0.0, -9.81);
-    let r = Reference::new(efficient(zoo));
+    let r = Reference::new(with_kinematics(zoo, Kinematics::Paper));
     let mut rng = Rng(602);
-    let mut s = random_state(&r, &mut rng, 0.02, 1.0);
+    let mut s = random_state(&r, &mut rng, MODAL, 1.0);
     satisfy_velocity_constraints(&r, &mut s);
     let zeros = |n| vec![0.0; n];
     let l = &r.plan().layout;

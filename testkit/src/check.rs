@@ -2,7 +2,7 @@
 //! random states laid out by a generated solver's name tables, and the
 //! comparison every compiled-solver test makes.
 
-use crate::Rng;
+use crate::{MODAL, Rng};
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::{Inputs, Solver, State};
 use nalgebra::SMatrix;
@@ -61,7 +61,7 @@ pub fn random_state<const NQ: usize, const NU: usize, const NI: usize, const NP:
     let mut s = State::<NQ, NU>::zeros();
     for (i, name) in coordinates.iter().enumerate() {
         s.q[i] = if name.contains(".mode") {
-            rng.uniform(-0.02, 0.02)
+            rng.uniform(-MODAL, MODAL)
         } else {
             rng.uniform(-2.0, 2.0)
         };

@@ -17,3 +17,10 @@ mod text;
 
 pub use generate::random_mechanism;
 pub use rng::Rng;
+
+/// Half-range of random modal coordinates (mass-normalized modes): small
+/// deflections, slopes of a few hundredths of a radian. The beams' axial
+/// shortening (geometric stiffness) is a second-order theory whose mass
+/// matrix loses definiteness near slopes of 0.3 rad, which 0.02 reached in
+/// the higher modes of a light beam.
+pub const MODAL: f64 = 0.005;

@@ -24,7 +24,10 @@ pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
         let mut com = Mat::konst(&b.mass.first_moment());
         if let Some(m) = &k.modal {
             total += m.q.t().congruence(&Mat::konst(&b.modal.stiffness)) * 0.5;
-            com += Mat::konst(&b.modal.phi) * &m.q;
+            com = match super::floating::deformed(ctx, j, m) {
+                Some(x) => x.first_moment,
+                None => com + Mat::konst(&b.modal.phi) * &m.q,
+            };
         }
         if !g.is_zero() {
             total -= g.dot(&(&k.origin * &Mat::scalar(b.mass.mass) + &k.rotation * &com));

@@ -13,6 +13,13 @@
 //! depend on q, through the deformed moments S(q) = S + Φq and
 //! I(q) = I_O + tr(D) 1 − D, D = ∫ssᵀ dm − ∫rrᵀ dm = Σ_k q_k(F⁰_kᵀ + F_k),
 //! F_k = ∫φ_k sᵀ dm = ∫φ_k rᵀ dm + Σ_i q_i ∫φ_k φ_iᵀ dm.
+//!
+//! On beams the deformed position also carries the axial shortening
+//! −½ qᵀP(x)q e of bending (model::modal::Shortening), to second order in
+//! the kinetic and potential energy: S(q) += −½ Σ_b qᵀU_b q e_b, F_k +=
+//! −Σ_b (L_b q)_k e_b e_bᵀ, and the rate map ∂S/∂q = Φ_eff = Φ − Σ_b e_b
+//! (U_b q)ᵀ takes Φ's place in the v–σ blocks: the geometric stiffness of
+//! centrifugal, gravity and base-acceleration loads along the beams.
 
 use super::Ctx;
 use super::kinematics::{Kinematics, Modal, e_inverse, gq_times};
@@ -23,8 +30,12 @@ use nalgebra::Matrix3;
 
 /// The q-dependent moments of one body on exact kinematics.
 pub struct Deformed {
-    /// S(q) = S + Φq.
+    /// S(q) = S + Φq (− ½ Σ_b qᵀU_b q e_b).
     pub first_moment: Mat,
+    /// Φ_eff = ∂S/∂q (3 × n).
+    pub phi_eff: Mat,
+    /// −Σ_b e_b q̇ᵀU_b q̇: the rate of Φ_eff applied to q̇.
+    pub phi_rate: Mat,
     /// F_k = ∫φ_k sᵀ dm.
     pub f: Vec<Mat>,
     /// I(q), about O.
@@ -38,11 +49,26 @@ pub struct Deformed {
 pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
     let b = &ctx.model.bodies[j];
     let d = &b.modal;
-    let pp = d.phi_phi.as_ref()?;
+    let pp = d.phi_phi.as_ref().filter(|_| b.exact_kinematics())?;
     let n = d.modes();
     let p = b.name.as_str();
-    let first_moment =
-        (Mat::konst(&b.mass.first_moment()) + Mat::konst(&d.phi) * &m.q).name(p, "first_moment", "Eq. 1");
+    let mut first_moment = Mat::konst(&b.mass.first_moment()) + Mat::konst(&d.phi) * &m.q;
+    let mut phi_eff = Mat::konst(&d.phi);
+    let mut phi_rate = Mat::zeros(3, 1);
+    let mut lq = Vec::new();
+    for sh in d.shortening.iter().filter(|_| b.shortening()) {
+        let e = Mat::konst(&sh.axis);
+        let uq = Mat::konst(&sh.uniform) * &m.q;
+        first_moment -= &e * &(uq.dot(&m.q) * 0.5);
+        phi_eff -= &e * uq.t();
+        phi_rate -= &e * &(Mat::konst(&sh.uniform) * &m.qdot).dot(&m.qdot);
+        lq.push((
+            Mat::konst(&(sh.axis * sh.axis.transpose())),
+            Mat::konst(&sh.linear) * &m.q,
+        ));
+    }
+    let first_moment = first_moment.name(p, "first_moment", "Eq. 1");
+    let phi_eff = phi_eff.name(p, "phi_eff", "shortening");
     let mut dm = Mat::zeros(3, 3);
     let mut f = Vec::with_capacity(n);
     for k in 0..n {
@@ -52,6 +78,9 @@ pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
             if *c != Matrix3::zeros() {
                 fk += Mat::konst(c) * &m.q.el(i);
             }
+        }
+        for (eet, l) in &lq {
+            fk -= eet * &l.el(k);
         }
         let fk = fk.name(p, &format!("f{k}"), "Eq. 1");
         dm += (f0.t() + &fk) * &m.q.el(k);
@@ -66,6 +95,8 @@ pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
     let eg = (Mat::konst(&e_inverse(ctx, j)) * &g).name(p, "eg", "Eq. 7");
     Some(Deformed {
         first_moment,
+        phi_eff,
+        phi_rate,
         f,
         inertia,
         g,
@@ -75,7 +106,7 @@ pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
 
 /// The body mass matrix in w: constant (Eqs. 12–13) on the paper's
 /// kinematics; on exact ones M_ωω = I(q) − AE⁻¹G_q − (AE⁻¹G_q)ᵀ −
-/// G_qᵀE⁻¹G_q and M_ωv = S̃(q) − G_qᵀE⁻¹Φᵀ, A = ∫r̃φ dm.
+/// G_qᵀE⁻¹G_q, M_ωv = S̃(q) − G_qᵀE⁻¹Φ_effᵀ and M_vσ = Φ_eff, A = ∫r̃φ dm.
 pub fn mass_matrix(ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Mat {
     let b = &ctx.model.bodies[j];
     let mut mb = Mat::konst(&body_mass_matrix(&b.mass, &b.modal));
@@ -88,22 +119,24 @@ pub fn mass_matrix(ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Mat {
     let rot = (&x.inertia - &aeg - aeg.t() - x.g.t() * &x.eg)
         .upper_mirrored()
         .name(p, "m_rot", "Eqs. 1, 12");
-    let rv = (x.first_moment.skew() - x.eg.t() * Mat::konst(&b.modal.phi).t()).name(p, "m_rv", "Eqs. 1, 12");
+    let rv = (x.first_moment.skew() - x.eg.t() * x.phi_eff.t()).name(p, "m_rv", "Eqs. 1, 12");
     mb.set_block(0, 0, &rot);
     mb.set_block(0, 3, &rv);
     mb.set_block(3, 0, &rv.t());
+    mb.set_block(3, 6, &x.phi_eff);
+    mb.set_block(6, 3, &x.phi_eff.t());
     mb
 }
 
 /// g_w − f_w of an exact body, the bias of the articulated pass before node
-/// loads: Tᵀ(M'Ṫw + g'(w') − f'), with f' = (S(q) × g_b, m g_b, Φᵀg_b − y)
+/// loads: Tᵀ(M'Ṫw + g'(w') − f'), with f' = (S(q) × g_b, m g_b, Φ_effᵀg_b − y)
 /// gravity, elasticity and damping (y = Kq + Cq̇, Eq. 16) and
 /// - g'_rot = S × (ω × v) + ω × Iω + 2Σ_k q̇_k [ω tr F_k − F_k ω],
-/// - g'_lin = ω × (m v + ω × S + 2Φq̇),
-/// - g'_k = Φ_k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i q̇_i ∫φ_i × φ_k dm,
+/// - g'_lin = ω × (m v + ω × S + 2Φ_eff q̇) − Σ_b e_b q̇ᵀU_b q̇,
+/// - g'_k = Φ_eff,k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i q̇_i ∫φ_i × φ_k dm,
 ///
-/// (d/dt of s = r + φq in the body adds one ω × φq̇ to the acceleration),
-/// M'Ṫw = ((A + G_qᵀ)δ, Φδ, −G_q(q̇)ω) with δ = −E⁻¹G_q(q̇)ω, and
+/// (d/dt of s in the body adds one ω × ṡ to the acceleration),
+/// M'Ṫw = ((A + G_qᵀ)δ, Φ_eff δ, −G_q(q̇)ω) with δ = −E⁻¹G_q(q̇)ω, and
 /// Tᵀ(x_r, x_l, x_σ) = (x_r − G_qᵀE⁻¹x_σ, x_l, x_σ).
 pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Option<Mat> {
     let b = &ctx.model.bodies[j];
@@ -117,7 +150,7 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Op
     let nu = &m.qdot;
     let two = Mat::scalar(2.0);
     let s = &x.first_moment;
-    let phi = Mat::konst(&d.phi);
+    let phi = &x.phi_eff;
     let mass = Mat::scalar(b.mass.mass);
     let ei = Mat::konst(&e_inverse(ctx, j));
     let delta = -(&ei * &m.g_rate);
@@ -138,7 +171,7 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Op
         + w.cross(&(&x.inertia * w))
         + swirl * &two
         + (Mat::konst(&d.r_cross_phi) + x.g.t()) * &delta;
-    let mut lin = w.cross(&(v * &mass + w.cross(s) + &phi * nu * &two)) + &phi * &delta;
+    let mut lin = w.cross(&(v * &mass + w.cross(s) + phi * nu * &two)) + phi * &delta + &x.phi_rate;
     let xs: Vec<Mat> = (0..3)
         .map(|c| Mat::konst(&d.phi_cross_phi[c].transpose()) * nu)
         .collect();

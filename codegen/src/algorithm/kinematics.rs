@@ -152,18 +152,32 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
     let mut frame_error = Mat::zeros(3, 1);
     if let Some(m) = &k.modal {
         let psi = Mat::konst(&dm(&nd.psi));
-        let phi = Mat::konst(&dm(&nd.phi));
+        let mut phi = Mat::konst(&dm(&nd.phi));
         // ω^Q = ω + ψ q̇ (Eq. 22).
         omega_b += &psi * &m.qdot;
-        position_b = (&rq + &phi * &m.q).name(owner, "position_b", "Eq. 1");
-        if body.modal.exact_kinematics() {
+        position_b = &rq + &phi * &m.q;
+        let exact = body.exact_kinematics();
+        // On a beam, the axial shortening −½ qᵀP_Q q e (model::modal::
+        // Shortening): rate map φ_Q − e (P_Q q)ᵀ, which changes at the rate
+        // −e (P_Q q̇)ᵀ.
+        let mut shortening_rate = Mat::zeros(3, 1);
+        if let (true, Some(sh)) = (body.shortening(), &nd.shortening) {
+            let e = Mat::konst(&sh.axis);
+            let pm = Mat::konst(&sh.slopes);
+            let pq = (&pm * &m.q).name(owner, "slopes", "shortening");
+            position_b -= &e * &(pq.dot(&m.q) * 0.5);
+            phi = (phi - &e * pq.t()).name(owner, "phi", "shortening");
+            shortening_rate = -(&e * &(&pm * &m.qdot).dot(&m.qdot));
+        }
+        position_b = position_b.name(owner, "position_b", "Eq. 1");
+        if exact {
             // v^Q = v + ω × s_Q + φ q̇ (Eq. 1 at Q): X_Q = −s̃_Q − (φE⁻¹) G_q,
-            // Ẋ_Q ω = ω × φq̇ − (φE⁻¹) G_q(q̇) ω.
-            let pe = Mat::konst(&(dm(&nd.phi) * e_inverse(ctx, b)));
+            // Ẋ_Q ω + φ̇σ = ω × φq̇ − (φE⁻¹) G_q(q̇) ω + φ̇ q̇.
+            let pe = &phi * &Mat::konst(&e_inverse(ctx, b));
             let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
             lever = (-position_b.skew() - &pe * &g).name(owner, "lever", "Eqs. 1, 7");
             velocity_b = &k.velocity + k.omega.cross(&position_b) + &phi * &m.qdot;
-            velocity_dot0_b = k.omega.cross(&(&phi * &m.qdot)) - &pe * &m.g_rate;
+            velocity_dot0_b = k.omega.cross(&(&phi * &m.qdot)) - &pe * &m.g_rate + shortening_rate;
         } else {
             // v^Q = v + ω × r + φσ (Eq. 5 at Q).
             velocity_b += &phi * &m.sigma;

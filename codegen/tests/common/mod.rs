@@ -41,7 +41,7 @@ fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
             }
         }
         for i in s.modal_coordinates.clone() {
-            p.q[i] = rng.uniform(-0.02, 0.02);
+            p.q[i] = rng.uniform(-flexloop_testkit::MODAL, flexloop_testkit::MODAL);
         }
     }
     for x in p.u.iter_mut() {

@@ -49,6 +49,9 @@ pub struct Node {
     pub phi: Matrix3xX<f64>,
     /// Rotational mode shapes ψ_Q, 3×n.
     pub psi: Matrix3xX<f64>,
+    /// The axial shortening of the beam the node sits on (beam bodies on
+    /// exact kinematics).
+    pub shortening: Option<crate::modal::NodeShortening>,
 }
 
 impl Node {
@@ -59,6 +62,7 @@ impl Node {
             position: Vector3::zeros(),
             phi: Matrix3xX::zeros(modes),
             psi: Matrix3xX::zeros(modes),
+            shortening: None,
         }
     }
 }
@@ -91,9 +95,37 @@ pub struct Body {
     /// Modal speeds σ (Eq. 4) at t = 0.
     pub initial_modal_speeds: DVector<f64>,
     pub source: BodySource,
+    /// The velocity field of a flexible body (rigid bodies: any).
+    pub kinematics: Kinematics,
+}
+
+/// Which velocity field a flexible body runs (`kinematics` and
+/// `geometric_stiffness` in the mechanism file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kinematics {
+    /// The paper's Eq. 5, v^P = v^O + ω × r + φσ: constant mass matrix,
+    /// exact only where ω × φ lies in the span of the modes.
+    #[default]
+    Paper,
+    /// Eq. 1 exactly, v^P = v^O + ω × (r + φq) + φq̇, in the speeds of
+    /// Eq. 7 (needs ∫φ_k φ_iᵀ dm, `ModalData::phi_phi`).
+    Exact,
+    /// Eq. 1 with the beams' axial shortening to second order
+    /// (`modal::Shortening`): the geometric stiffness of axial loads.
+    ExactWithShortening,
 }
 
 impl Body {
+    /// Exact floating-frame kinematics (Eq. 1).
+    pub fn exact_kinematics(&self) -> bool {
+        self.kinematics != Kinematics::Paper
+    }
+
+    /// The beams' shortening (geometric stiffness) is modelled.
+    pub fn shortening(&self) -> bool {
+        self.kinematics == Kinematics::ExactWithShortening
+    }
+
     pub fn is_flexible(&self) -> bool {
         self.modal.modes() > 0
     }

@@ -10,7 +10,7 @@ mod joint;
 mod loop_joint;
 
 pub(crate) use body::steiner;
-pub use body::{Body, BodySource, MassProperties, Node};
+pub use body::{Body, BodySource, Kinematics, MassProperties, Node};
 pub use force::{LoadFrame, NodeLoad, PointSpring};
 pub use joint::{Joint, JointKind, JointSpring};
 pub use loop_joint::{LoopJoint, LoopKind, normal_pair};

@@ -339,6 +339,58 @@ impl BeamModes {
         Ok((r * phi, r * theta))
     }
 
+    /// The beam axis e, body axes.
+    pub fn axis(&self) -> Vector3<f64> {
+        self.spec.direction.rotation() * Vector3::x()
+    }
+
+    /// φ'ᵀφ' at `station`: the products of the transverse slopes, which
+    /// for Euler–Bernoulli elements are the section rotations across the
+    /// axis (w'_y = θ_z, w'_z = −θ_y), n×n.
+    fn slope_products(&self, station: f64) -> DMatrix<f64> {
+        let (_, t) = self.section_motion(station);
+        let (ty, tz) = (t.row(1), t.row(2));
+        ty.transpose() * ty + tz.transpose() * tz
+    }
+
+    /// ∫ f(x) φ'ᵀφ' dx over [0, end] by the Gauss rule per element: exact
+    /// for the degree-4 slope products times f of degree ≤ 3.
+    fn integrate_slopes(&self, end: f64, f: impl Fn(f64) -> f64) -> DMatrix<f64> {
+        let h = self.spec.h();
+        let n = self.spec.modes;
+        let mut out = DMatrix::zeros(n, n);
+        for el in 0..self.spec.elements {
+            let a = el as f64 * h;
+            let b = (a + h).min(end);
+            if b <= a {
+                break;
+            }
+            for &(xi, w) in &GAUSS {
+                let x = a + xi * (b - a);
+                out += self.slope_products(x) * (w * (b - a) * f(x));
+            }
+        }
+        out
+    }
+
+    /// The shortening integrals (U, L) of [`Shortening`](super::Shortening):
+    /// U = ∫ N_u φ'ᵀφ' dx with N_u = ρA(L − x), L = ∫ N_l φ'ᵀφ' dx with
+    /// N_l = ρA(L² − x²)/2.
+    pub fn shortening(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (len, rho_a) = (self.spec.length, self.spec.density * self.spec.section.area);
+        (
+            self.integrate_slopes(len, |x| rho_a * (len - x)),
+            self.integrate_slopes(len, |x| 0.5 * rho_a * (len * len - x * x)),
+        )
+    }
+
+    /// P(x) = ∫₀ˣ φ'ᵀφ' dξ at the station of `position` (body axes; zero
+    /// behind the root).
+    pub fn slopes_to(&self, position: &Vector3<f64>) -> DMatrix<f64> {
+        let station = (self.spec.direction.rotation().transpose() * position).x;
+        self.integrate_slopes(station.min(self.spec.length), |_| 1.0)
+    }
+
     /// Translation and rotation (local axes) of the section at `station`, 3×n each.
     fn section_motion(&self, station: f64) -> (Matrix3xX<f64>, Matrix3xX<f64>) {
         let h = self.spec.h();

@@ -8,7 +8,7 @@
 //! (Eqs. 12–13), including the inertial coupling of modes of different
 //! beams through the rigid motion, follows from that one mass model.
 
-use super::{BeamModes, BeyondTip, MassModel, ModalData, Slice};
+use super::{BeamModes, BeyondTip, MassModel, ModalData, NodeShortening, Shortening, Slice};
 use crate::mechanism::MassProperties;
 use nalgebra::{DMatrix, DVector, Matrix3xX, Vector3};
 
@@ -73,7 +73,46 @@ impl BeamBody {
             }
         }
         let diag = |v: Vec<f64>| DMatrix::from_diagonal(&DVector::from_vec(v));
-        self.mass_model.modal_data(diag(k), diag(c), labels)
+        let mut data = self.mass_model.modal_data(diag(k), diag(c), labels);
+        let n = self.mass_model.modes;
+        data.shortening = self
+            .beams
+            .iter()
+            .zip(&self.offsets)
+            .map(|(b, &at)| {
+                let (u, l) = b.shortening();
+                Shortening {
+                    axis: b.axis(),
+                    uniform: widen_square(&u, at, n),
+                    linear: widen_square(&l, at, n),
+                }
+            })
+            .collect();
+        data
+    }
+
+    /// The shortening of a node: that of the beam [`BeamBody::node_shapes`]
+    /// puts it on (`None` on the hub).
+    pub fn node_shortening(&self, position: &Vector3<f64>) -> Option<NodeShortening> {
+        let n = self.mass_model.modes;
+        let (b, at) = self.beam_of(position)?;
+        Some(NodeShortening {
+            axis: b.axis(),
+            slopes: widen_square(&b.slopes_to(position), at, n),
+        })
+    }
+
+    /// The beam a point moves with and where its modes start.
+    fn beam_of(&self, position: &Vector3<f64>) -> Option<(&BeamModes, usize)> {
+        self.beams
+            .iter()
+            .zip(&self.offsets)
+            .filter_map(|(b, &at)| {
+                let local = b.spec().direction.rotation().transpose() * position;
+                (local.x > 0.0).then(|| (b, at, local.y.hypot(local.z)))
+            })
+            .min_by(|x, y| x.2.total_cmp(&y.2))
+            .map(|(b, at, _)| (b, at))
     }
 
     pub fn mass_properties(&self) -> MassProperties {
@@ -89,18 +128,9 @@ impl BeamBody {
         position: &Vector3<f64>,
     ) -> Result<(Matrix3xX<f64>, Matrix3xX<f64>), BeyondTip> {
         let n = self.mass_model.modes;
-        let nearest = self
-            .beams
-            .iter()
-            .zip(&self.offsets)
-            .filter_map(|(b, &at)| {
-                let local = b.spec().direction.rotation().transpose() * position;
-                (local.x > 0.0).then(|| (b, at, local.y.hypot(local.z)))
-            })
-            .min_by(|x, y| x.2.total_cmp(&y.2));
-        match nearest {
+        match self.beam_of(position) {
             None => Ok((Matrix3xX::zeros(n), Matrix3xX::zeros(n))),
-            Some((b, at, _)) => {
+            Some((b, at)) => {
                 let (phi, psi) = b.node_shapes(position)?;
                 Ok((widen(&phi, at, n), widen(&psi, at, n)))
             }
@@ -112,5 +142,12 @@ impl BeamBody {
 fn widen(m: &Matrix3xX<f64>, at: usize, n: usize) -> Matrix3xX<f64> {
     let mut out = Matrix3xX::zeros(n);
     out.columns_mut(at, m.ncols()).copy_from(m);
+    out
+}
+
+/// A beam's m×m block placed at `at..at + m` of an n×n zero matrix.
+fn widen_square(m: &DMatrix<f64>, at: usize, n: usize) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(n, n);
+    out.view_mut((at, at), m.shape()).copy_from(m);
     out
 }

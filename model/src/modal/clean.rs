@@ -9,7 +9,7 @@
 //! modal data is cleaned once, when the model is validated, and the
 //! reference and the generated solver see the same numbers:
 //!
-//! - E, K and C are symmetrized, (A + Aᵀ)/2;
+//! - E, K, C and the shortening integrals are symmetrized, (A + Aᵀ)/2;
 //! - every entry whose magnitude is below [`RELATIVE_ZERO`] times the
 //!   largest entry of its matrix (for ∫φ×φ, ∫φrᵀ and ∫φφᵀ: of all their
 //!   components; for node shapes: of that node's φ_Q, resp. ψ_Q) is set to
@@ -60,9 +60,19 @@ pub fn clean(mut modal: ModalData, mut nodes: Vec<Node>) -> (ModalData, Vec<Node
     if let Some(pp) = &mut modal.phi_phi {
         zero_small(&mut pp.iter_mut().collect::<Vec<_>>());
     }
+    for s in &mut modal.shortening {
+        for m in [&mut s.uniform, &mut s.linear] {
+            symmetrize(m);
+            zero_small(&mut [m]);
+        }
+    }
     for n in &mut nodes {
         zero_small(&mut [&mut n.phi]);
         zero_small(&mut [&mut n.psi]);
+        if let Some(s) = &mut n.shortening {
+            symmetrize(&mut s.slopes);
+            zero_small(&mut [&mut s.slopes]);
+        }
     }
     (modal, nodes)
 }

@@ -13,11 +13,10 @@ use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
 /// (E = I, K = diag ω², C = diag 2ζω); here K and C are general, which is
 /// what Eq. 16 gives for P = ½qᵀKq and D = ½q̇ᵀCq̇.
 ///
-/// With the second moments ∫φ_k φ_iᵀ dm (`phi_phi`) the body runs the
+/// With the second moments ∫φ_k φ_iᵀ dm (`phi_phi`) a body can run the
 /// exact floating-frame kinematics v^P = v^O + ω × (r + φq) + φq̇ (Eq. 1)
-/// in the efficient speeds of Eq. 7; without them, the paper's Eq. 5,
-/// which drops the part of ω × φq outside the modes' span (see
-/// [`ModalData::exact_kinematics`]).
+/// in the efficient speeds of Eq. 7, and with the beams' `shortening` their
+/// geometric stiffness (see [`ModalData::has_second_moments`]).
 ///
 /// The inertia-load-dependent geometric stiffness K_g of Eq. 17 is not
 /// modelled yet; it will join K here as a set of load-case matrices.
@@ -42,6 +41,9 @@ pub struct ModalData {
     /// shapes (its trace is E_ki, its antisymmetric part ∫φ_k × φ_i dm).
     /// `None` for modal files that do not carry it.
     pub phi_phi: Option<Vec<Matrix3<f64>>>,
+    /// The axial shortening of each beam (beam bodies and the modal files
+    /// `flexloop modal beam` writes).
+    pub shortening: Vec<super::Shortening>,
     /// Optional description of each mode (e.g. "bending-y 1").
     pub labels: Vec<String>,
 }
@@ -59,18 +61,19 @@ impl ModalData {
             phi_cross_phi: [empty(), empty(), empty()],
             phi_r: Vec::new(),
             phi_phi: Some(Vec::new()),
+            shortening: Vec::new(),
             labels: Vec::new(),
         }
     }
 
-    /// Whether the body runs the exact floating-frame kinematics (Eq. 1):
-    /// v^P = v^O + ω × (r + φq) + φq̇ with q̇ = σ − E⁻¹G_q ω (Eq. 7). The
-    /// paper's Eq. 5 takes v^P = v^O + ω × r + φσ instead, exact only when
-    /// ω × φ_k lies in the span of the modes; the difference, the part of
-    /// ω × φq orthogonal to the modes, is first order in q (the gravity
-    /// moment of the deflected mass, the centrifugal softening of modes).
-    /// Exact kinematics needs the second moments `phi_phi`.
-    pub fn exact_kinematics(&self) -> bool {
+    /// Whether the data allow the exact floating-frame kinematics (Eq. 1,
+    /// [`Kinematics::Exact`](crate::Kinematics)): v^P = v^O + ω × (r + φq) +
+    /// φq̇ with q̇ = σ − E⁻¹G_q ω (Eq. 7). The paper's Eq. 5 takes
+    /// v^P = v^O + ω × r + φσ instead, exact only when ω × φ_k lies in the
+    /// span of the modes; the difference, the part of ω × φq orthogonal to
+    /// the modes, is first order in q (the gravity moment of the deflected
+    /// mass, the centrifugal softening of modes). It needs `phi_phi`.
+    pub fn has_second_moments(&self) -> bool {
         self.phi_phi.is_some()
     }
 

@@ -114,12 +114,29 @@ pub fn to_toml(header: &str, mass: &MassProperties, modal: &ModalData, nodes: &[
         let labels: Vec<String> = modal.labels.iter().map(|l| format!("{l:?}")).collect();
         writeln!(w, "labels = [{}]", labels.join(", ")).unwrap();
     }
+    for sh in &modal.shortening {
+        writeln!(
+            w,
+            "\n# Axial shortening of a beam by its bending (geometric stiffness):"
+        )
+        .unwrap();
+        writeln!(w, "# U = ∫ρA P(x) dx, L = ∫ρA x P(x) dx, P(x) = ∫₀ˣ φ'ᵀφ' dξ").unwrap();
+        writeln!(w, "[[shortening]]").unwrap();
+        writeln!(w, "axis = {}", list(sh.axis.iter().copied())).unwrap();
+        writeln!(w, "uniform = {}", rows(&sh.uniform)).unwrap();
+        writeln!(w, "linear = {}", rows(&sh.linear)).unwrap();
+    }
     for node in nodes.iter().skip(1) {
         writeln!(w, "\n[nodes.{}]", node.name).unwrap();
         writeln!(w, "position = {}", list(node.position.iter().copied())).unwrap();
         writeln!(w, "# φ_Q and ψ_Q, 3 rows of n").unwrap();
         writeln!(w, "phi = {}", rows(&node.phi)).unwrap();
         writeln!(w, "psi = {}", rows(&node.psi)).unwrap();
+        if let Some(sh) = &node.shortening {
+            writeln!(w, "# P(x_Q): the node moves by −½ qᵀP q along the axis").unwrap();
+            writeln!(w, "shortening.axis = {}", list(sh.axis.iter().copied())).unwrap();
+            writeln!(w, "shortening.slopes = {}", rows(&sh.slopes)).unwrap();
+        }
     }
     out
 }

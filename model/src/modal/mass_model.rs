@@ -100,6 +100,7 @@ impl MassModel {
             phi_cross_phi: cross,
             phi_r,
             phi_phi: Some(phi_phi),
+            shortening: Vec::new(),
             labels,
         }
     }

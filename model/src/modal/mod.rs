@@ -15,6 +15,7 @@ mod eigen;
 mod file;
 mod mass_model;
 mod section;
+mod shortening;
 
 pub use beam::{BeamModes, BeamSpec, BeyondTip, Direction, MassModelKind};
 pub use beam_body::BeamBody;
@@ -24,3 +25,4 @@ pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;
 pub use mass_model::{MassModel, Slice};
 pub use section::Section;
+pub use shortening::{NodeShortening, Shortening};

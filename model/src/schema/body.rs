@@ -20,9 +20,12 @@ pub struct RawBody {
     pub beams: Option<Spanned<Vec<Spanned<RawBeam>>>>,
     pub modal: Option<Spanned<RawModal>>,
     pub modal_file: Option<Spanned<String>>,
-    /// Velocity field of a flexible body: `exact` (paper Eq. 1; the default
-    /// when the modal data carry ∫φφᵀ dm) or `paper` (Eq. 5).
+    /// Velocity field of a flexible body: `paper` (Eq. 5, the default) or
+    /// `exact` (Eq. 1; needs ∫φφᵀ dm in the modal data).
     pub kinematics: Option<Spanned<RawKinematics>>,
+    /// The beams' axial shortening (geometric stiffness), with exact
+    /// kinematics; default false.
+    pub geometric_stiffness: Option<Spanned<bool>>,
     pub initial: Option<Spanned<RawBodyInitial>>,
 }
 

@@ -17,7 +17,7 @@ pub use body::{RawBeam, RawBody, RawBodyInitial, RawKinematics, RawSection, Sect
 pub use force::{RawLoad, RawSpring};
 pub use joint::{JointKindName, RawJoint, RawJointInitial, RawJointSpring, ScalarOrList};
 pub use loop_joint::{LoopKindName, RawLoop};
-pub use modal::{MatrixGrid, RawModal, RawModalNode};
+pub use modal::{MatrixGrid, RawModal, RawModalNode, RawNodeShortening, RawShortening};
 
 use serde::Deserialize;
 use std::collections::BTreeMap;

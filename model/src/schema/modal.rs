@@ -43,6 +43,10 @@ pub struct RawModal {
     /// Optional description of each mode.
     #[serde(default)]
     pub labels: Vec<String>,
+    /// `[[shortening]]`: the axial shortening of each beam of the body
+    /// (geometric stiffness; `flexloop modal beam` writes it).
+    #[serde(default)]
+    pub shortening: Vec<RawShortening>,
     /// Mode shapes at named nodes.
     #[serde(default)]
     pub nodes: BTreeMap<Spanned<String>, Spanned<RawModalNode>>,
@@ -55,4 +59,23 @@ pub struct RawModalNode {
     pub position: Spanned<[f64; 3]>,
     pub phi: Spanned<Vec<Vec<f64>>>,
     pub psi: Spanned<Vec<Vec<f64>>>,
+    /// The node's axial shortening on its beam.
+    pub shortening: Option<RawNodeShortening>,
+}
+
+/// One beam's shortening integrals U and L (n×n) along its unit `axis`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawShortening {
+    pub axis: Spanned<[f64; 3]>,
+    pub uniform: Spanned<Vec<Vec<f64>>>,
+    pub linear: Spanned<Vec<Vec<f64>>>,
+}
+
+/// A node's shortening: P(x_Q) (n×n) along the unit `axis` of its beam.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNodeShortening {
+    pub axis: Spanned<[f64; 3]>,
+    pub slopes: Spanned<Vec<Vec<f64>>>,
 }

@@ -4,7 +4,7 @@ use super::check::Checker;
 use super::modal::modal_data;
 use super::names::check_name;
 use crate::diagnostic::Source;
-use crate::mechanism::{BodySource, MassProperties, Node, ORIGIN_NODE};
+use crate::mechanism::{BodySource, Kinematics, MassProperties, Node, ORIGIN_NODE};
 use crate::modal::{BeamBody, BeamSpec, Direction, MassModelKind, ModalData, Section};
 use crate::schema::{RawBeam, RawBody, RawKinematics, RawNodes, RawSection, SectionShape};
 use nalgebra::{DVector, Matrix3, Matrix3xX, Vector3};
@@ -24,6 +24,7 @@ pub struct CheckedBody {
     pub source: BodySource,
     pub initial_modal: DVector<f64>,
     pub initial_modal_speeds: DVector<f64>,
+    pub kinematics: Kinematics,
 }
 
 pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<CheckedBody> {
@@ -79,22 +80,9 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         })?;
         (mass, ModalData::rigid(), nodes, BodySource::Rigid)
     };
-    let (mut modal, nodes) = crate::modal::clean(modal, nodes);
+    let (modal, nodes) = crate::modal::clean(modal, nodes);
     let n = modal.modes();
-    if let Some(k) = &raw.kinematics {
-        match k.get_ref() {
-            RawKinematics::Paper => modal.phi_phi = None,
-            RawKinematics::Exact if !modal.exact_kinematics() => {
-                ck.error(
-                    k.span(),
-                    "exact kinematics need the second moments ∫φ_k φ_iᵀ dm, which this body's modal data lack",
-                    "add `phi_phi_dm` to the modal data (`flexloop modal beam` writes it), or set kinematics = \"paper\"",
-                );
-                return None;
-            }
-            RawKinematics::Exact => {}
-        }
-    }
+    let kinematics = kinematics(ck, raw, &modal)?;
     let initial = raw.initial.as_ref().map(|i| i.get_ref());
     let list = |ck: &mut Checker, v: Option<&Spanned<Vec<f64>>>, what| match v {
         Some(v) => ck.list(v, what, n),
@@ -118,7 +106,53 @@ pub fn body(ck: &mut Checker, b: &Spanned<RawBody>, dir: &Path) -> Option<Checke
         source,
         initial_modal: q0?,
         initial_modal_speeds: s0?,
+        kinematics,
     })
+}
+
+/// `kinematics` (default paper) and `geometric_stiffness` (default false,
+/// needs exact kinematics and the beams' shortening data).
+fn kinematics(ck: &mut Checker, raw: &RawBody, modal: &ModalData) -> Option<Kinematics> {
+    let exact = match &raw.kinematics {
+        Some(k) if *k.get_ref() == RawKinematics::Exact => {
+            if !modal.has_second_moments() {
+                ck.error(
+                    k.span(),
+                    "exact kinematics need the second moments ∫φ_k φ_iᵀ dm, which this body's modal data lack",
+                    "add `phi_phi_dm` to the modal data (`flexloop modal beam` writes it), or set kinematics = \"paper\"",
+                );
+                return None;
+            }
+            true
+        }
+        _ => false,
+    };
+    match &raw.geometric_stiffness {
+        Some(g) if *g.get_ref() => {
+            if !exact {
+                ck.error(
+                    g.span(),
+                    "geometric stiffness is part of the exact kinematics",
+                    "add kinematics = \"exact\" to this body",
+                );
+                None
+            } else if modal.shortening.is_empty() {
+                ck.error(
+                    g.span(),
+                    "geometric stiffness needs the beams' shortening integrals, which this body's modal data lack",
+                    "use [body.beam] or a modal file written by `flexloop modal beam` ([[shortening]] tables)",
+                );
+                None
+            } else {
+                Some(Kinematics::ExactWithShortening)
+            }
+        }
+        _ => Some(if exact {
+            Kinematics::Exact
+        } else {
+            Kinematics::Paper
+        }),
+    }
 }
 
 type Shapes = (Matrix3xX<f64>, Matrix3xX<f64>);
@@ -143,6 +177,7 @@ fn rigid_nodes(
                 position,
                 phi,
                 psi,
+                shortening: None,
             }),
             _ => ok = false,
         }
@@ -241,7 +276,7 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Op
         return None;
     }
     let body = BeamBody::new(solved, hub.as_ref());
-    let nodes = rigid_nodes(ck, &raw.nodes, body.mass_model.modes, |ck, pos| {
+    let mut nodes = rigid_nodes(ck, &raw.nodes, body.mass_model.modes, |ck, pos| {
         match body.node_shapes(&Vector3::from(*pos.get_ref())) {
             Ok(s) => Some(s),
             Err(e) => {
@@ -257,6 +292,9 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Op
             }
         }
     })?;
+    for node in &mut nodes {
+        node.shortening = body.node_shortening(&node.position);
+    }
     Some((
         body.mass_properties(),
         body.modal_data(),

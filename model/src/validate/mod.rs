@@ -137,6 +137,7 @@ fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
                 joint,
                 initial_modal: b.initial_modal,
                 initial_modal_speeds: b.initial_modal_speeds,
+                kinematics: b.kinematics,
                 source: b.source,
             })
         })

@@ -3,7 +3,7 @@
 use super::body::node_name;
 use super::check::{Checker, Definiteness};
 use crate::mechanism::{MassProperties, Node, steiner};
-use crate::modal::{ModalData, body_mass_matrix};
+use crate::modal::{ModalData, NodeShortening, Shortening, body_mass_matrix};
 use crate::schema::RawModal;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
 use toml::Spanned;
@@ -58,6 +58,20 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
         );
     }
     let nodes = nodes(ck, raw, n);
+    let shortening: Option<Vec<Shortening>> = raw
+        .shortening
+        .iter()
+        .map(|sh| {
+            let axis = ck.unit(&sh.axis, "shortening axis");
+            let u = semidefinite(ck, &sh.uniform, "shortening uniform", n);
+            let l = semidefinite(ck, &sh.linear, "shortening linear", n);
+            Some(Shortening {
+                axis: axis?,
+                uniform: u?,
+                linear: l?,
+            })
+        })
+        .collect();
     let modal = ModalData {
         modal_mass: e?,
         stiffness: k?,
@@ -67,6 +81,7 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
         phi_cross_phi: cross?,
         phi_r: phi_r?,
         phi_phi: phi_phi?,
+        shortening: shortening?,
         labels: raw.labels.clone(),
     };
     let props = props?;
@@ -83,6 +98,12 @@ pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProper
         return None;
     }
     Some((props, modal, nodes?))
+}
+
+/// An n×n symmetric positive semidefinite matrix.
+fn semidefinite(ck: &mut Checker, m: &Spanned<Vec<Vec<f64>>>, what: &str, n: usize) -> Option<DMatrix<f64>> {
+    ck.rows(m, what, n, n)
+        .and_then(|x| ck.symmetric(m.span(), x, what, Definiteness::Semi))
 }
 
 fn to3xn(m: DMatrix<f64>) -> Matrix3xX<f64> {
@@ -329,12 +350,24 @@ fn nodes(ck: &mut Checker, raw: &RawModal, n: usize) -> Option<Vec<Node>> {
         let position = ck.vector(&nd.position, "node position");
         let phi = ck.rows(&nd.phi, "node phi", 3, n).map(to3xn);
         let psi = ck.rows(&nd.psi, "node psi", 3, n).map(to3xn);
-        match (position, phi, psi) {
-            (Some(position), Some(phi), Some(psi)) => out.push(Node {
+        let shortening = match &nd.shortening {
+            None => Some(None),
+            Some(sh) => {
+                let axis = ck.unit(&sh.axis, "node shortening axis");
+                let slopes = semidefinite(ck, &sh.slopes, "node shortening slopes", n);
+                match (axis, slopes) {
+                    (Some(axis), Some(slopes)) => Some(Some(NodeShortening { axis, slopes })),
+                    _ => None,
+                }
+            }
+        };
+        match (position, phi, psi, shortening) {
+            (Some(position), Some(phi), Some(psi), Some(shortening)) => out.push(Node {
                 name: name.get_ref().clone(),
                 position,
                 phi,
                 psi,
+                shortening,
             }),
             _ => ok = false,
         }

@@ -33,6 +33,13 @@ impl Rng {
 
 /// A random state: angles over a full turn, unit quaternions, displacements
 /// up to `0.3` m, modal coordinates up to `modal`, speeds up to `speed`.
+/// Half-range of random modal coordinates: small deflections (as
+/// flexloop_testkit::MODAL, which this crate cannot depend on): the beams'
+/// shortening is a second-order theory whose mass matrix loses
+/// definiteness near slopes of 0.3 rad.
+#[allow(dead_code)]
+pub const MODAL: f64 = 0.005;
+
 pub fn random_state(r: &Reference, rng: &mut Rng, modal: f64, speed: f64) -> State {
     let (model, l) = (r.model(), &r.plan().layout);
     let mut s = r.initial_state();

@@ -1,0 +1,78 @@
+//! Each cross-check mechanism run the same way: the tip in the hub frame
+//! from its own coordinates.
+
+use crate::beam::{LENGTH, segment_tip};
+use crate::run::{Run, run};
+use crate::solvers::*;
+use flexloop_model::Model;
+use nalgebra::DVector;
+
+/// The tip's mode shapes φ_tip (3 × n) of a modal mechanism written by build.rs.
+fn tip_shapes(file: &str) -> nalgebra::Matrix3xX<f64> {
+    let path = std::path::Path::new(env!("OUT_DIR")).join(file);
+    let model: Model = flexloop_model::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let body = &model.bodies[0];
+    body.nodes
+        .iter()
+        .find(|n| n.name == "tip")
+        .expect("a tip node")
+        .phi
+        .clone()
+}
+
+/// Sampling of every run: 1 ms.
+pub const INTERVAL: f64 = 1e-3;
+
+macro_rules! modal_run {
+    ($fn:ident, $m:ident) => {
+        /// The modal beam: tip = (L, 0) + φ_tip q.
+        pub fn $fn(t_end: f64, rtol: f64, torque: impl Fn(f64) -> f64) -> Run {
+            let phi = tip_shapes(concat!(stringify!($m), ".toml"));
+            let tip = move |s: &$m::State| {
+                let q = DVector::from_column_slice(&s.q.as_slice()[1..]);
+                let d = &phi * q;
+                [LENGTH + d[0], d[1]]
+            };
+            run(&$m::Solver, $m::INITIAL, t_end, INTERVAL, rtol, tip, torque)
+        }
+    };
+}
+
+macro_rules! segment_run {
+    ($fn:ident, $m:ident) => {
+        /// The slice chain: tip from the hinge angles.
+        pub fn $fn(t_end: f64, rtol: f64, torque: impl Fn(f64) -> f64) -> Run {
+            let tip = |s: &$m::State| segment_tip(&s.q.as_slice()[1..]);
+            run(&$m::Solver, $m::INITIAL, t_end, INTERVAL, rtol, tip, torque)
+        }
+    };
+}
+
+modal_run!(pendulum_paper_4, pendulum_paper_4);
+modal_run!(pendulum_paper_8, pendulum_paper_8);
+modal_run!(pendulum_exact_4, pendulum_exact_4);
+modal_run!(pendulum_exact_8, pendulum_exact_8);
+modal_run!(pendulum_stiffened_4, pendulum_stiffened_4);
+modal_run!(pendulum_stiffened_8, pendulum_stiffened_8);
+segment_run!(pendulum_segments_10, pendulum_segments_10);
+segment_run!(pendulum_segments_20, pendulum_segments_20);
+segment_run!(pendulum_segments_40, pendulum_segments_40);
+modal_run!(slew_paper_4, slew_paper_4);
+modal_run!(slew_paper_8, slew_paper_8);
+modal_run!(slew_exact_4, slew_exact_4);
+modal_run!(slew_exact_8, slew_exact_8);
+modal_run!(slew_stiffened_4, slew_stiffened_4);
+modal_run!(slew_stiffened_8, slew_stiffened_8);
+segment_run!(slew_segments_10, slew_segments_10);
+segment_run!(slew_segments_20, slew_segments_20);
+segment_run!(slew_segments_40, slew_segments_40);
+
+/// The smooth slew's hub torque: sin(2πt) sin²(πt) N·m for 1 s, then none.
+pub fn slew_torque(t: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    if t < 1.0 {
+        (2.0 * pi * t).sin() * (pi * t).sin().powi(2)
+    } else {
+        0.0
+    }
+}
