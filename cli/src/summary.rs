@@ -1,7 +1,7 @@
 //! The `flexloop check` report.
 
 use flexloop_codegen::Report;
-use flexloop_model::{BodySource, Model, Plan};
+use flexloop_model::{BodySource, Kinematics, Model, Plan};
 use std::fmt::Write;
 
 const KINDS: [&str; 6] = ["revolute", "hooke", "spherical", "slider", "free", "weld"];
@@ -160,6 +160,43 @@ fn body_table(out: &mut String, model: &Model, plan: &Plan) {
     }
 }
 
+/// Which velocity field a flexible body runs, and what that leaves out.
+fn kinematics_line(out: &mut String, model: &Model, body: &flexloop_model::Body) {
+    let outside = body.modal.rotation_outside_span();
+    let gravity = model.gravity.norm() > 0.0;
+    let line = match body.kinematics {
+        Kinematics::Paper => match outside {
+            None => {
+                "paper's (Eq. 5); the modal data carry no phi_phi_dm, so exact kinematics are unavailable"
+                    .to_string()
+            }
+            Some(x) => format!(
+                "paper's (Eq. 5): {:.0} % of ω × φq lies outside the modes and is dropped{}",
+                100.0 * x,
+                if gravity && x > 0.01 {
+                    "\n  warning: under gravity this drops the moment of the deflected mass and does not conserve \
+                     energy; set kinematics = \"exact\" and geometric_stiffness = true"
+                } else {
+                    ""
+                }
+            ),
+        },
+        Kinematics::Exact => format!(
+            "exact (Eq. 1), without geometric stiffness{}",
+            if body.modal.shortening.is_empty() {
+                ""
+            } else {
+                "\n  note: centrifugal softening without the stiffening of the tension makes rotating beams too \
+                 soft; add geometric_stiffness = true"
+            }
+        ),
+        Kinematics::ExactWithShortening => {
+            "exact (Eq. 1) with geometric stiffness (beam shortening, valid for slopes ≪ 0.3 rad)".to_string()
+        }
+    };
+    writeln!(out, "  kinematics: {line}").unwrap();
+}
+
 fn mode_table(out: &mut String, model: &Model) {
     for body in model.bodies.iter().filter(|b| b.is_flexible()) {
         let origin = match &body.source {
@@ -180,6 +217,7 @@ fn mode_table(out: &mut String, model: &Model) {
             _ => "inline modal data".to_string(),
         };
         writeln!(out, "\nmodes of {} ({origin}):", body.name).unwrap();
+        kinematics_line(out, model, body);
         // Labels name modes; only decoupled modes have a frequency each.
         let (freqs, labelled) = match body.modal.mode_frequencies() {
             Some(f) => (f, true),

@@ -106,3 +106,38 @@ fn modal_beam_writes_a_file_that_a_mechanism_can_use() {
     assert!(!bad.exists(), "nothing is written on error");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn check_says_which_kinematics_each_flexible_body_runs() {
+    let arm = std::fs::read_to_string(common::root().join("mechanisms/flexible_arm.toml")).unwrap();
+    let with = |extra: &str, gravity: bool| {
+        let mut text = arm.replacen("[body.beam]", &format!("{extra}\n[body.beam]"), 1);
+        if gravity {
+            text = text.replacen("[[body]]", "gravity = [0.0, -9.81, 0.0]\n\n[[body]]", 1);
+        }
+        let path = common::temp("check-kinematics", "arm.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = flexloop(&["check", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    // The paper's kinematics drop half of ω × φ for a beam (the fields of
+    // rotation across its axis are axial); under gravity that is a warning.
+    let paper = with("", true);
+    assert!(
+        paper.contains("kinematics: paper's (Eq. 5): 50 % of ω × φq"),
+        "{paper}"
+    );
+    assert!(paper.contains("warning: under gravity"), "{paper}");
+    assert!(!with("", false).contains("warning: under gravity"));
+    let exact = with("kinematics = \"exact\"", true);
+    assert!(
+        exact.contains("exact (Eq. 1), without geometric stiffness"),
+        "{exact}"
+    );
+    let stiffened = with("kinematics = \"exact\"\ngeometric_stiffness = true", true);
+    assert!(
+        stiffened.contains("exact (Eq. 1) with geometric stiffness"),
+        "{stiffened}"
+    );
+}

@@ -77,6 +77,30 @@ impl ModalData {
         self.phi_phi.is_some()
     }
 
+    /// The share of the fields ω × φ_k (ω along each body axis, every mode)
+    /// that lies outside the span of the modes, mass-weighted:
+    /// Σ‖(1 − P)(e_a × φ_k)‖² / Σ‖e_a × φ_k‖² with P the mass-orthogonal
+    /// projection onto the modes. The paper's kinematics (Eq. 5) drop
+    /// exactly this part of ω × φq. From ‖e_a × φ_k‖² = E_kk − (C_kk)_aa
+    /// and the projection coefficients ∫φ_i·(e_a × φ_k) dm = (∫φ_k × φ_i dm)_a;
+    /// `None` without the second moments C = ∫φφᵀ dm or without modes.
+    pub fn rotation_outside_span(&self) -> Option<f64> {
+        let n = self.modes();
+        let pp = self.phi_phi.as_ref().filter(|_| n > 0)?;
+        let chol = self.modal_mass.clone().cholesky()?;
+        let (mut outside, mut total) = (0.0, 0.0);
+        for a in 0..3 {
+            for k in 0..n {
+                let norm = self.modal_mass[(k, k)] - pp[k * n + k][(a, a)];
+                let c = nalgebra::DVector::from_fn(n, |i, _| self.phi_cross_phi[a][(k, i)]);
+                let inside = c.dot(&chol.solve(&c));
+                total += norm;
+                outside += (norm - inside).max(0.0);
+            }
+        }
+        (total > 0.0).then(|| outside / total)
+    }
+
     /// ∫φ_k φ_iᵀ dm, when known.
     pub fn phi_phi(&self, k: usize, i: usize) -> Option<&Matrix3<f64>> {
         self.phi_phi.as_ref().map(|m| &m[k * self.modes() + i])
