@@ -1,75 +1,23 @@
 //! The single-body terms of Kane's equations (paper Sec. II): inertia
-//! forces −M_b ẇ − g(w) and gravity, in the body's efficient speeds
-//! w = (ω, v^O, σ) for the paper's kinematics (Eq. 5), and in its
-//! customary speeds w' = (ω, v^O, q̇) for the exact ones (Eq. 1,
-//! [`Deformed`]). The generated solver writes the exact kinematics in
-//! efficient speeds instead: the two meet only in the results.
+//! forces −M_b ẇ − g(w) and gravity, from the body's moments ([`Moments`]):
+//! in its efficient speeds w = (ω, v^O, σ) on the paper's kinematics
+//! (Eq. 5), where the moments are the constant ones of the undeformed
+//! body, and in its customary speeds w' = (ω, v^O, q̇) on the exact ones
+//! (Eq. 1), where they are those of the deformed body. The generated solver
+//! writes the exact kinematics in efficient speeds instead: the two meet
+//! only in the results.
 
 use crate::scalar::{Scalar, c};
 use flexloop_model::Body;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, Vector3};
 
-/// g(w) = ∫ Bᵀ (ω × v^P) dm with v^P = B w = v^O + ω × r + φσ, the
-/// velocity-product part of the inertia force of Eq. 9 (the particle
-/// acceleration is B ẇ + ω × B w because r and φ are constant in the body).
-/// Each block is the integral written out with the modal integrals:
-///
-/// - rotation: ∫r × (ω × v^P) dm = ω(S·v) − v(S·ω) + ω × I_Oω + Σσ_k[ω ∫r·φ_k dm − (∫φ_k rᵀ dm) ω]
-/// - translation: ∫ω × v^P dm = ω × (m v + ω × S + Φσ)
-/// - mode k: ∫φ_k·(ω × v^P) dm = Φ_k·(ω × v) + ωᵀ(∫φ_k rᵀ dm)ω − |ω|² ∫r·φ_k dm + ω·Σ_i σ_i ∫φ_i × φ_k dm
-pub fn gyroscopic(body: &Body, w: &DVector<f64>) -> DVector<f64> {
-    let d = &body.modal;
-    let n = d.modes();
-    let p = &body.mass;
-    let s = p.first_moment();
-    let om = Vector3::new(w[0], w[1], w[2]);
-    let v = Vector3::new(w[3], w[4], w[5]);
-    let sigma = w.rows(6, n);
-    let mut rot = om * s.dot(&v) - v * s.dot(&om) + om.cross(&(p.inertia_origin * om));
-    for k in 0..n {
-        rot += (om * d.r_dot_phi(k) - d.phi_r[k] * om) * sigma[k];
-    }
-    let trans = om.cross(&(v * p.mass + om.cross(&s) + &d.phi * sigma));
-    let mut out = DVector::zeros(6 + n);
-    out.rows_mut(0, 3).copy_from(&rot);
-    out.rows_mut(3, 3).copy_from(&trans);
-    let wv = om.cross(&v);
-    for k in 0..n {
-        let mut e =
-            d.phi.column(k).dot(&wv) + om.dot(&(d.phi_r[k] * om)) - om.norm_squared() * d.r_dot_phi(k);
-        for i in 0..n {
-            e += om.dot(&d.phi_cross_phi(i, k)) * sigma[i];
-        }
-        out[6 + k] = e;
-    }
-    out
-}
-
-/// Generalized gravity force in w: ∫ Bᵀ g dm = (S × g, m g, Φᵀ g), with g
-/// in body axes.
-pub fn gravity(body: &Body, g: &Vector3<f64>) -> DVector<f64> {
-    let n = body.modal.modes();
-    let mut out = DVector::zeros(6 + n);
-    out.rows_mut(0, 3).copy_from(&body.mass.first_moment().cross(g));
-    out.rows_mut(3, 3).copy_from(&(g * body.mass.mass));
-    out.rows_mut(6, n).copy_from(&(body.modal.phi.transpose() * g));
-    out
-}
-
-/// The body mass matrix at modal coordinates `q`: M'(q) in w' on exact
-/// kinematics, the constant one of Eqs. 12–13 (`constant`) in w otherwise.
-pub fn mass_matrix<T: Scalar>(body: &Body, prepared: &crate::prepared::PBody<T>, q: &[T]) -> DMatrix<T> {
-    match Deformed::new(body, q) {
-        Some(d) => d.mass_matrix(body),
-        None => prepared.mass_matrix.clone(),
-    }
-}
-
-/// A body in exact floating-frame kinematics (Eq. 1), in its customary
-/// speeds w' = (ω, v^O, q̇): v^P = v^O + ω × s + φq̇ with s = r + φq, the
-/// deformed position. Everything depends on q through the deformed
-/// moments, computed here from the modal integrals.
-pub struct Deformed<T: Scalar> {
+/// A body's moments in the speeds its kinematics use. On exact kinematics
+/// (Eq. 1) v^P = v^O + ω × s + φq̇ with s = r + φq (plus the beams'
+/// shortening with geometric stiffness), and every moment is that of the
+/// deformed body; on the paper's (Eq. 5) v^P = v^O + ω × r + φσ, the same
+/// formulas at q = 0, with the σ-linear velocity products counted once
+/// instead of twice (r and φ do not move in the body).
+pub struct Moments<T: Scalar> {
     /// S(q) = S + Φq.
     pub first_moment: Vector3<T>,
     /// I(q) = ∫s̃ᵀs̃ dm about O.
@@ -84,14 +32,16 @@ pub struct Deformed<T: Scalar> {
     shortening: Vec<(Vector3<T>, DMatrix<T>)>,
     /// ∫φ_k × φ_i dm at [k][i].
     cross: Vec<Vec<Vector3<T>>>,
+    /// 2 on exact kinematics (d/dt s = φq̇ in the body adds a second
+    /// ω × φq̇), 1 on the paper's.
+    coriolis: T,
 }
 
-impl<T: Scalar> Deformed<T> {
-    /// At modal coordinates `q`; `None` for bodies on the paper's efficient
-    /// kinematics (no second moments ∫φφᵀ dm).
-    pub fn new(body: &Body, q: &[T]) -> Option<Self> {
+impl<T: Scalar> Moments<T> {
+    /// At modal coordinates `q` (unused on the paper's kinematics).
+    pub fn new(body: &Body, q: &[T]) -> Self {
         let d = &body.modal;
-        let pp = d.phi_phi.as_ref().filter(|_| body.exact_kinematics())?;
+        let exact = d.phi_phi.as_ref().filter(|_| body.exact_kinematics());
         let n = d.modes();
         let m3 = |m: &Matrix3<f64>| m.map(c::<T>);
         let mut first_moment = body.mass.first_moment().map(c::<T>);
@@ -100,39 +50,41 @@ impl<T: Scalar> Deformed<T> {
             .map(|k| (0..n).map(|i| d.phi_cross_phi(k, i).map(c::<T>)).collect())
             .collect();
         let mut f: Vec<Matrix3<T>> = d.phi_r.iter().map(m3).collect();
-        // D = J(q) − J(0) of J = ∫ssᵀ dm: Σ q_k (F⁰_k + F⁰_kᵀ) + Σ q_k q_i C_ki.
-        let mut dj = Matrix3::zeros();
-        for k in 0..n {
-            first_moment += d.phi.column(k).map(c::<T>) * q[k];
-            dj += (f[k] + f[k].transpose()) * q[k];
-            for i in 0..n {
-                let cki = m3(&pp[k * n + i]);
-                dj += cki * (q[k] * q[i]);
-                f[k] += cki * q[i];
-                let mut col = coupling.column_mut(i);
-                col += cross[k][i] * q[k];
-            }
-        }
-        // The beams' shortening (model::modal::Shortening): S += −½ qᵀUq e,
-        // ∫ssᵀ dm += −qᵀLq eeᵀ, F_k += −(Lq)_k eeᵀ, ∂S/∂q −= e (Uq)ᵀ.
-        let qv = DVector::from_column_slice(q);
         let mut phi_eff = d.phi.map(c::<T>);
         let mut shortening = Vec::new();
-        for sh in d.shortening.iter().filter(|_| body.shortening()) {
-            let e = sh.axis.map(c::<T>);
-            let (u, l) = (sh.uniform.map(c::<T>), sh.linear.map(c::<T>));
-            let (uq, lq) = (&u * &qv, &l * &qv);
-            let eet = e * e.transpose();
-            first_moment -= e * (qv.dot(&uq) * c::<T>(0.5));
-            dj -= eet * qv.dot(&lq);
+        // D = J(q) − J(0) of J = ∫ssᵀ dm: Σ q_k (F⁰_k + F⁰_kᵀ) + Σ q_k q_i C_ki.
+        let mut dj = Matrix3::zeros();
+        if let Some(pp) = exact {
             for k in 0..n {
-                f[k] -= eet * lq[k];
+                first_moment += d.phi.column(k).map(c::<T>) * q[k];
+                dj += (f[k] + f[k].transpose()) * q[k];
+                for i in 0..n {
+                    let cki = m3(&pp[k * n + i]);
+                    dj += cki * (q[k] * q[i]);
+                    f[k] += cki * q[i];
+                    let mut col = coupling.column_mut(i);
+                    col += cross[k][i] * q[k];
+                }
             }
-            phi_eff -= e * uq.transpose();
-            shortening.push((e, u));
+            // The beams' shortening (model::modal::Shortening): S += −½ qᵀUq e,
+            // ∫ssᵀ dm += −qᵀLq eeᵀ, F_k += −(Lq)_k eeᵀ, ∂S/∂q −= e (Uq)ᵀ.
+            let qv = DVector::from_column_slice(q);
+            for sh in d.shortening.iter().filter(|_| body.shortening()) {
+                let e = sh.axis.map(c::<T>);
+                let (u, l) = (sh.uniform.map(c::<T>), sh.linear.map(c::<T>));
+                let (uq, lq) = (&u * &qv, &l * &qv);
+                let eet = e * e.transpose();
+                first_moment -= e * (qv.dot(&uq) * c::<T>(0.5));
+                dj -= eet * qv.dot(&lq);
+                for k in 0..n {
+                    f[k] -= eet * lq[k];
+                }
+                phi_eff -= e * uq.transpose();
+                shortening.push((e, u));
+            }
         }
         let inertia = body.mass.inertia_origin.map(c::<T>) + Matrix3::identity() * dj.trace() - dj;
-        Some(Deformed {
+        Moments {
             first_moment,
             inertia,
             f,
@@ -140,10 +92,12 @@ impl<T: Scalar> Deformed<T> {
             phi_eff,
             shortening,
             cross,
-        })
+            coriolis: c(if exact.is_some() { 2.0 } else { 1.0 }),
+        }
     }
 
-    /// M'(q) = [[I(q), S̃(q), ∫s̃φ], [S̃ᵀ, m1, ∂S/∂q], [·ᵀ, ·ᵀ, E]] in w'.
+    /// M'(q) = [[I(q), S̃(q), ∫s̃φ], [S̃ᵀ, m1, ∂S/∂q], [·ᵀ, ·ᵀ, E]] in w'
+    /// (at q = 0: the constant matrix of Eqs. 12–13).
     pub fn mass_matrix(&self, body: &Body) -> DMatrix<T> {
         let n = body.modal.modes();
         let mut mb = flexloop_model::modal::body_mass_matrix(&body.mass, &body.modal).map(c::<T>);
@@ -161,7 +115,8 @@ impl<T: Scalar> Deformed<T> {
     /// g'(w') = ∫B'ᵀ(ω × v + ω × (ω × s) + 2ω × ṡ + s̈|_{ν̇=0}) dm, the
     /// velocity-product part of Eq. 9 (d/dt s = φq̇ in the body adds one
     /// ω × ṡ; the shortening's rate map Φ_eff = ∂S/∂q changes at the rate
-    /// −Σ e_b (U_b ν)ᵀ), with ν = q̇:
+    /// −Σ e_b (U_b ν)ᵀ), with ν = q̇ (σ and the factor 2 → 1 on the paper's
+    /// kinematics, where g = ∫Bᵀ(ω × v^P) dm):
     /// - rotation: S × (ω × v) + ω × Iω + 2Σν_k [ω tr F_k − F_k ω]
     /// - translation: ω × (m v + ω × S + 2Φ_eff ν) − Σ_b e_b νᵀU_bν
     /// - mode k: Φ_eff,k·(ω × v) + ωᵀF_kω − |ω|² tr F_k + 2ω·Σ_i ν_i ∫φ_i × φ_k dm
@@ -176,7 +131,7 @@ impl<T: Scalar> Deformed<T> {
             w.fixed_rows::<3>(3).into_owned(),
         );
         let nu = w.rows(6, n);
-        let two = c::<T>(2.0);
+        let two = self.coriolis;
         let s = self.first_moment;
         let mut rot = s.cross(&om.cross(&v)) + om.cross(&(self.inertia * om));
         for k in 0..n {
@@ -202,7 +157,7 @@ impl<T: Scalar> Deformed<T> {
         out
     }
 
-    /// Generalized gravity force in w': (S(q) × g, m g, Φ_effᵀ g), body axes.
+    /// Generalized gravity force: (S(q) × g, m g, Φ_effᵀ g), body axes.
     pub fn gravity(&self, body: &Body, g: &Vector3<T>) -> DVector<T> {
         let n = body.modal.modes();
         let mut out = DVector::zeros(6 + n);

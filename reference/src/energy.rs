@@ -51,14 +51,17 @@ pub fn energy<T: Scalar>(
     {
         let w = k.jacobian(slots.modal_speeds.clone()) * u;
         let qm = q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len());
-        let mb = crate::body::mass_matrix(body, pb, qm.as_slice());
-        e.kinetic += w.dot(&(mb * &w)) * half;
+        let moments = crate::body::Moments::new(body, qm.as_slice());
+        e.kinetic += w.dot(&(moments.mass_matrix(body) * &w)) * half;
         e.elastic += qm.dot(&(&pb.stiffness * qm)) * half;
-        // S(q): the deformed first moment (with the beams' shortening on
-        // exact kinematics).
-        let com = match crate::body::Deformed::new(body, qm.as_slice()) {
-            Some(d) => d.first_moment,
-            None => pb.first_moment + &pb.phi_dm * qm,
+        // The deformed first moment S(q) (with the beams' shortening on exact
+        // kinematics with geometric stiffness). The paper's kinematics take
+        // the constant S in their velocity field, but the potential is that
+        // of the deformed positions, S + Φq.
+        let com = if body.exact_kinematics() {
+            moments.first_moment
+        } else {
+            body.mass.first_moment().map(c::<T>) + body.modal.phi.map(c::<T>) * qm
         };
         e.gravity -= prep.gravity.dot(&(k.origin * pb.mass + k.rotation * com));
         if let Some(s) = &body.joint.spring {

@@ -231,21 +231,10 @@ impl Reference {
     fn assemble_mass_matrix(&self, kin: &Kinematics<f64>, q: &DVector<f64>) -> DMatrix<f64> {
         let l = &self.plan.layout;
         let mut m = DMatrix::zeros(l.speeds, l.speeds);
-        for (((body, k), pb), slots) in self
-            .model
-            .bodies
-            .iter()
-            .zip(&kin.bodies)
-            .zip(&self.real.bodies)
-            .zip(&l.bodies)
-        {
+        for ((body, k), slots) in self.model.bodies.iter().zip(&kin.bodies).zip(&l.bodies) {
             let j = k.jacobian(slots.modal_speeds.clone());
-            let mb = body::mass_matrix(
-                body,
-                pb,
-                q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len())
-                    .as_slice(),
-            );
+            let qm = q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len());
+            let mb = body::Moments::new(body, qm.as_slice()).mass_matrix(body);
             m += j.transpose() * (mb * &j);
         }
         m
@@ -275,23 +264,21 @@ impl Reference {
         let m = self.assemble_mass_matrix(&kin, q);
         let applied = forces::applied(model, plan, &self.real, &kin, q, u, &qdot, inputs)?;
         let mut f = applied.force;
-        for (((body, k), kd), (pb, slots)) in model
+        for (((body, k), kd), slots) in model
             .bodies
             .iter()
             .zip(&kin.bodies)
             .zip(&kin_d.bodies)
-            .zip(self.real.bodies.iter().zip(&l.bodies))
+            .zip(&l.bodies)
         {
             let j = k.jacobian(slots.modal_speeds.clone());
             let jdot_u = kd.jacobian(slots.modal_speeds.clone()).map(|x| x.eps) * u;
             let w = &j * u;
             let g = k.rotation.transpose() * self.real.gravity;
             let qm = q.rows(slots.modal_coordinates.start, slots.modal_coordinates.len());
-            let own = match body::Deformed::new(body, qm.as_slice()) {
-                Some(d) => d.gravity(body, &g) - d.mass_matrix(body) * jdot_u - d.gyroscopic(body, &w),
-                None => body::gravity(body, &g) - &pb.mass_matrix * jdot_u - body::gyroscopic(body, &w),
-            };
-            f += j.transpose() * own;
+            let m = body::Moments::new(body, qm.as_slice());
+            f +=
+                j.transpose() * (m.gravity(body, &g) - m.mass_matrix(body) * jdot_u - m.gyroscopic(body, &w));
         }
 
         let (a_d, p_d) = constraints::loop_constraints(model, plan, &self.dual, &kin_d, &qd);

@@ -20,13 +20,7 @@ pub struct PBody<T: Scalar> {
     pub e_inv: DMatrix<T>,
     /// Components of ∫φ_k × φ_i dm (see `ModalData::phi_cross_phi`).
     pub cross: [DMatrix<T>; 3],
-    /// The body mass matrix in (ω, v^O, σ): [[I_O, S̃, ∫r̃φ], [S̃ᵀ, m1, ∫φ], [·ᵀ, ·ᵀ, E]] (Eqs. 12–13).
-    pub mass_matrix: DMatrix<T>,
     pub mass: T,
-    /// First moment S = m c.
-    pub first_moment: Vector3<T>,
-    /// ∫φ dm.
-    pub phi_dm: Matrix3xX<T>,
     pub stiffness: DMatrix<T>,
     /// Joint axes (parent node frame) and the constant joint rotation C₀.
     pub axes: Vec<Vector3<T>>,
@@ -68,8 +62,6 @@ impl<T: Scalar> Prepared<T> {
                     .cholesky()
                     .map_or_else(|| DMatrix::zeros(n, n), |ch| ch.inverse());
                 let p = &b.mass;
-                let s = p.first_moment();
-                let mb = flexloop_model::modal::body_mass_matrix(p, d);
                 let axes = match &b.joint.kind {
                     JointKind::Revolute { axis } => vec![*axis],
                     JointKind::Hooke { axes } => axes.to_vec(),
@@ -89,10 +81,7 @@ impl<T: Scalar> Prepared<T> {
                         .collect(),
                     e_inv: e_inv.map(c),
                     cross: [0, 1, 2].map(|i| d.phi_cross_phi[i].map(c)),
-                    mass_matrix: mb.map(c),
                     mass: c(p.mass),
-                    first_moment: v3(&s),
-                    phi_dm: d.phi.map(c),
                     stiffness: d.stiffness.map(c),
                     axes: axes.iter().map(v3).collect(),
                     joint_rotation: b.joint.rotation.matrix().map(c),
