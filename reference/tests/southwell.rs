@@ -28,7 +28,7 @@ modes = 6
 density = 2700.0
 youngs_modulus = 70.0e9
 shear_modulus = 26.0e9
-section = { shape = "rectangle", width = 0.01, height = 0.02 }
+section = { shape = "rectangle", width = 0.015, height = 0.015 }
 [[joint]]
 name = "hub"
 kind = "revolute"
@@ -131,16 +131,30 @@ fn spinning_cantilever_follows_southwell() {
     eprintln!("κ: flapwise {flap:.5}, chordwise {chord:.5}, closed form {expect:.5}");
     assert!((flap - expect).abs() < 1e-3, "flapwise κ {flap}");
     assert!((chord - expect).abs() < 1e-3, "chordwise κ {chord}");
-    // Past the first in-plane frequency (Ω = 1.5 ω₀) both families still
-    // oscillate, stiffened by about κΩ² and (κ − 1)Ω² (ω²(Ω²) bends
-    // slightly down: measured 1.187 and 1.167).
-    let spin = 1.5 * chord0;
-    let flap = shift(&stiffened, "bending-z", flap0, spin);
-    let chord = shift(&stiffened, "bending-y", chord0, spin) + 1.0;
-    assert!(
-        (flap - expect).abs() < 0.03 && (chord - expect).abs() < 0.03,
-        "{flap} {chord}"
-    );
+    // Large spin, past the first in-plane frequency: for a beam rotating
+    // about its root the in-plane operator is the out-of-plane one shifted
+    // by −ρAΩ², so on a square section ω_chord² + Ω² = ω_flap² at every Ω
+    // (the sections' rotary inertia breaks it at (h/L)²: measured within
+    // 1e-4); and at Ω = ω₀ both stay within 1 % of Southwell's formula
+    // (measured 0.3 %; ω²(Ω²) bends below it as the modes change shape under
+    // the tension, by ~1 % at 2ω₀ in the exact continuum too).
+    for factor in [1.0, 2.0] {
+        let spin = factor * chord0;
+        let (flap, chord) = (
+            frequency(&stiffened, "bending-z", spin),
+            frequency(&stiffened, "bending-y", spin),
+        );
+        let identity = (chord * chord + spin * spin) / (flap * flap);
+        let southwell = (flap0 * flap0 + expect * spin * spin).sqrt();
+        eprintln!(
+            "Ω = {factor} ω₀: (ω_c² + Ω²)/ω_f² = {identity:.6}, flapwise {:.4} of Southwell's",
+            flap / southwell
+        );
+        assert!((identity - 1.0).abs() < 1e-3, "Ω = {factor} ω₀: {identity}");
+        if factor == 1.0 {
+            assert!((flap / southwell - 1.0).abs() < 0.01, "{flap} vs {southwell}");
+        }
+    }
     // Without the stiffening, exact kinematics soften the in-plane mode by
     // −Ω² (it diverges at Ω = ω₀), and the paper's keep both at ω₀.
     let spin = 0.05 * chord0;
