@@ -24,19 +24,31 @@ fn main() {
         actuated: true,
         stiffness: 1.0,
     };
+    // The test's mechanisms, or with feature `tables` the binary's too.
+    let tables = std::env::var_os("CARGO_FEATURE_TABLES").is_some();
+    let cases: &[(Case, &str)] = if tables {
+        &[(pendulum, "pendulum"), (slew, "slew")]
+    } else {
+        &[(pendulum, "pendulum")]
+    };
+    let (modes, chains): (&[usize], &[usize]) = if tables {
+        (&[4, 8], &[10, 20, 40])
+    } else {
+        (&[8], &[10, 20])
+    };
     let mut files = Vec::new();
-    for (case, tag) in [(pendulum, "pendulum"), (slew, "slew")] {
+    for &(case, tag) in cases {
         for (variant, v) in [
             (Variant::Paper, "paper"),
             (Variant::Exact, "exact"),
             (Variant::Stiffened, "stiffened"),
         ] {
-            for modes in [4, 8] {
+            for &modes in modes {
                 let name = format!("{tag}_{v}_{modes}");
                 files.push((name.clone(), beam::modal(&name, modes, variant, &case)));
             }
         }
-        for n in [10, 20, 40] {
+        for &n in chains {
             let name = format!("{tag}_segments_{n}");
             files.push((name.clone(), beam::segments(&name, n, &case)));
         }

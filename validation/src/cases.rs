@@ -48,25 +48,39 @@ macro_rules! segment_run {
     };
 }
 
+#[cfg(feature = "tables")]
 modal_run!(pendulum_paper_4, pendulum_paper_4);
 modal_run!(pendulum_paper_8, pendulum_paper_8);
+#[cfg(feature = "tables")]
 modal_run!(pendulum_exact_4, pendulum_exact_4);
 modal_run!(pendulum_exact_8, pendulum_exact_8);
+#[cfg(feature = "tables")]
 modal_run!(pendulum_stiffened_4, pendulum_stiffened_4);
 modal_run!(pendulum_stiffened_8, pendulum_stiffened_8);
 segment_run!(pendulum_segments_10, pendulum_segments_10);
 segment_run!(pendulum_segments_20, pendulum_segments_20);
+#[cfg(feature = "tables")]
 segment_run!(pendulum_segments_40, pendulum_segments_40);
+#[cfg(feature = "tables")]
 modal_run!(slew_paper_4, slew_paper_4);
+#[cfg(feature = "tables")]
 modal_run!(slew_paper_8, slew_paper_8);
+#[cfg(feature = "tables")]
 modal_run!(slew_exact_4, slew_exact_4);
+#[cfg(feature = "tables")]
 modal_run!(slew_exact_8, slew_exact_8);
+#[cfg(feature = "tables")]
 modal_run!(slew_stiffened_4, slew_stiffened_4);
+#[cfg(feature = "tables")]
 modal_run!(slew_stiffened_8, slew_stiffened_8);
+#[cfg(feature = "tables")]
 segment_run!(slew_segments_10, slew_segments_10);
+#[cfg(feature = "tables")]
 segment_run!(slew_segments_20, slew_segments_20);
+#[cfg(feature = "tables")]
 segment_run!(slew_segments_40, slew_segments_40);
 
+#[cfg(feature = "tables")]
 /// The smooth slew's hub torque: sin(2πt) sin²(πt) N·m for 1 s, then none.
 pub fn slew_torque(t: f64) -> f64 {
     let pi = std::f64::consts::PI;

@@ -1,4 +1,4 @@
-//! Prints the cross-check tables (`cargo run --release -p flexloop-validation [rtol]`):
+//! Prints the cross-check tables (`cargo run --release -p flexloop-validation --features tables [rtol]`):
 //! the modal beam on each kinematics against the slice chains, whose
 //! N = 20 and 40 runs extrapolated in N are the reference.
 

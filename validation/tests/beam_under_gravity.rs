@@ -1,7 +1,7 @@
 //! The flexible pendulum of the issue on flexible bodies under gravity: a
 //! beam on a hub released from 60°, as a modal body and as chains of rigid
 //! slices (src/beam.rs). The full tables (2 s, N up to 40) come from
-//! `cargo run --release -p flexloop-validation`; these tests run what a
+//! `cargo run --release -p flexloop-validation --features tables`; these tests run what a
 //! debug build can afford.
 
 use flexloop_validation::cases::*;
