@@ -9,8 +9,9 @@
 //! floating-frame model; in w they are M = TᵀM'T and Tᵀ(M'Ṫw + g'). The
 //! σ rows and columns of M stay the constant ones of Eqs. 12–13
 //! (∫s̃φ − G_qᵀ = ∫r̃φ: the projection of Eq. 6 is mass-orthogonal to the
-//! modes); only the rotation–rotation and rotation–translation blocks
-//! depend on q, through the deformed moments S(q) = S + Φq and
+//! modes; with geometric stiffness the v–σ block becomes Φ_eff, below);
+//! the rotation–rotation and rotation–translation blocks depend on q,
+//! through the deformed moments S(q) = S + Φq and
 //! I(q) = I_O + tr(D) 1 − D, D = ∫ssᵀ dm − ∫rrᵀ dm = Σ_k q_k(F⁰_kᵀ + F_k),
 //! F_k = ∫φ_k sᵀ dm = ∫φ_k rᵀ dm + Σ_i q_i ∫φ_k φ_iᵀ dm.
 //!
