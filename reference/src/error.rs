@@ -20,7 +20,9 @@ pub enum Error {
     ZeroQuaternion { joint: String },
     #[error("spring `{spring}` has zero length, so its direction is undefined")]
     DegenerateSpring { spring: String },
-    #[error("the mass matrix is not positive definite at this state (a massless or singular configuration)")]
+    #[error(
+        "the mass matrix is not positive definite at this state (a massless or singular configuration, or beams with geometric_stiffness bent beyond its second-order theory, slopes near 0.3 rad)"
+    )]
     SingularMassMatrix,
     #[error("the equations gave a non-finite result at this state")]
     NonFiniteResult,

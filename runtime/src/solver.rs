@@ -9,7 +9,9 @@ use nalgebra::{SMatrix, SVector};
 pub enum SolverError {
     /// A coordinate, speed or input is NaN or infinite.
     NonFiniteState,
-    /// The mass matrix (or articulated inertia) is not positive definite.
+    /// The mass matrix (or articulated inertia) is not positive definite:
+    /// a massless body, or beams with geometric stiffness bent beyond the
+    /// validity of its second-order theory.
     SingularMassMatrix,
     /// A quaternion is zero and gives no orientation.
     ZeroQuaternion,
@@ -27,7 +29,10 @@ impl core::fmt::Display for SolverError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             SolverError::NonFiniteState => "the state or an input is not finite",
-            SolverError::SingularMassMatrix => "the mass matrix is not positive definite",
+            SolverError::SingularMassMatrix => {
+                "the mass matrix is not positive definite (with geometric_stiffness: beam slopes beyond \
+                 the second-order theory, near 0.3 rad)"
+            }
             SolverError::ZeroQuaternion => "a quaternion is zero",
             SolverError::DegenerateSpring => "a spring has zero length",
             SolverError::NonFiniteResult => "the equations gave a non-finite result",
