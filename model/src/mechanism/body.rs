@@ -116,14 +116,15 @@ pub enum Kinematics {
 }
 
 impl Body {
-    /// Exact floating-frame kinematics (Eq. 1).
+    /// Exact floating-frame kinematics (Eq. 1): chosen, and possible with
+    /// the body's modal data (validation refuses the choice without them).
     pub fn exact_kinematics(&self) -> bool {
-        self.kinematics != Kinematics::Paper
+        self.kinematics != Kinematics::Paper && self.modal.has_second_moments()
     }
 
     /// The beams' shortening (geometric stiffness) is modelled.
     pub fn shortening(&self) -> bool {
-        self.kinematics == Kinematics::ExactWithShortening
+        self.kinematics == Kinematics::ExactWithShortening && self.exact_kinematics()
     }
 
     pub fn is_flexible(&self) -> bool {

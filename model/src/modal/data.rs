@@ -101,11 +101,6 @@ impl ModalData {
         (total > 0.0).then(|| outside / total)
     }
 
-    /// ∫φ_k φ_iᵀ dm, when known.
-    pub fn phi_phi(&self, k: usize, i: usize) -> Option<&Matrix3<f64>> {
-        self.phi_phi.as_ref().map(|m| &m[k * self.modes() + i])
-    }
-
     pub fn modes(&self) -> usize {
         self.modal_mass.nrows()
     }
