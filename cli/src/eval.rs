@@ -2,10 +2,11 @@
 //! JSON (q̇, U̇, λ, prescribed-dof loads, energy, with the slot names), by
 //! the generated solver or the reference, for checking against other tools.
 
-use crate::choice::{Mechanism, SolverChoice};
+use crate::choice::{CacheArgs, Mechanism, SolverChoice};
+use crate::solvers::Solvers;
 use crate::state_file::Point;
-use flexloop_generated::{Bundled, Visit};
 use flexloop_runtime::Solver;
+use flexloop_runtime::compiled::{Compiled, Visit};
 use nalgebra::DVector;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -22,6 +23,8 @@ pub struct EvalArgs {
     /// Which solver evaluates.
     #[arg(long, value_enum, default_value_t)]
     solver: SolverChoice,
+    #[command(flatten)]
+    pub cache: CacheArgs,
 }
 
 /// The printed result: the point evaluated (itself a valid state file),
@@ -62,13 +65,17 @@ struct Values {
     energy: f64,
 }
 
-pub fn run(args: &EvalArgs) -> Result<(), String> {
+pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = flexloop_reference::Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
-    let (solver, values) = match mechanism.generated(args.solver, Generated { point: &point })? {
-        Ok(values) => ("generated", values?),
-        Err(_) => ("reference", evaluate_reference(&reference, &point)?),
+    let (solver, values) = if args.solver == SolverChoice::Reference {
+        ("reference", evaluate_reference(&reference, &point)?)
+    } else {
+        match solvers.find(&mechanism, Generated { point: &point }) {
+            Ok(values) => ("generated", values?),
+            Err(_) => return solvers.run_elsewhere(&mechanism),
+        }
     };
     let n = &mechanism.names;
     let out = Evaluation {
@@ -126,19 +133,19 @@ impl Visit for Generated<'_> {
     type Output = Result<Values, String>;
     fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         self,
-        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
+        compiled: Compiled<'_, S, NQ, NU, NC, NI, NP>,
     ) -> Self::Output
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         let (state, inputs) = self.point.fixed::<NQ, NU, NI, NP>()?;
-        let d = bundled.solver.derivatives(&state, &inputs).map_err(failed)?;
+        let d = compiled.solver.derivatives(&state, &inputs).map_err(failed)?;
         Ok(Values {
             qdot: d.rate.q.as_slice().to_vec(),
             udot: d.rate.u.as_slice().to_vec(),
             lambda: d.lambda.as_slice().to_vec(),
             prescribed_loads: d.prescribed_loads.as_slice().to_vec(),
-            energy: bundled.solver.energy(&state).map_err(failed)?,
+            energy: compiled.solver.energy(&state).map_err(failed)?,
         })
     }
 }

@@ -2,13 +2,14 @@
 //! state, streams the time history to CSV, shows progress, and prints a
 //! summary of the run.
 
-use crate::choice::{Mechanism, SolverChoice};
+use crate::choice::{CacheArgs, Mechanism, SolverChoice};
 use crate::history::{History, Views};
 use crate::schedule::Schedule;
+use crate::solvers::Solvers;
 use crate::state_file::Point;
-use flexloop_generated::{Bundled, Visit};
 use flexloop_model::Plan;
 use flexloop_reference::{FixedSize, Reference};
+use flexloop_runtime::compiled::{Compiled, Visit};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, Summary};
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -21,9 +22,11 @@ use std::path::{Path, PathBuf};
 pub struct SimulateArgs {
     /// Mechanism file (TOML).
     file: PathBuf,
-    /// Which solver integrates (the reference only for bundled mechanisms).
+    /// Which solver integrates.
     #[arg(long, value_enum, default_value_t)]
     solver: SolverChoice,
+    #[command(flatten)]
+    pub cache: CacheArgs,
     /// End time (s); the run starts at 0.
     #[arg(long, default_value_t = 1.0)]
     end: f64,
@@ -89,7 +92,7 @@ enum Method {
     Rk4,
 }
 
-pub fn run(args: &SimulateArgs) -> Result<(), String> {
+pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
@@ -104,6 +107,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.csv", mechanism.model.name)));
     let job = Job {
+        origin: P::ORIGIN,
         args,
         options: options(args),
         point,
@@ -112,18 +116,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         output: &output,
         reference,
     };
-    match flexloop_generated::find(mechanism.digest, job) {
+    match solvers.find(&mechanism, job) {
         Ok(result) => result,
-        Err(_) => Err(format!(
-            "error: `{}` is not a bundled mechanism of this flexloop (an edited copy of one is not \
-             either), and `simulate` runs compiled solvers only\n  \
-             = note: bundled: {}\n  \
-             = help: `flexloop eval` evaluates any file with the reference; to simulate it, \
-             generate its solver into your crate (flexloop_codegen::mechanism(..).build()) and \
-             run flexloop_runtime::driver::simulate",
-            mechanism.model.name,
-            flexloop_generated::names().join(", ")
-        )),
+        Err(_) => solvers.run_elsewhere(&mechanism),
     }
 }
 
@@ -155,6 +150,7 @@ fn options(args: &SimulateArgs) -> Options {
 
 /// One run, on whichever solver the choice and the bundle give.
 struct Job<'a> {
+    origin: &'static str,
     args: &'a SimulateArgs,
     options: Options,
     point: Point,
@@ -168,16 +164,16 @@ impl Visit for Job<'_> {
     type Output = Result<(), String>;
     fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         self,
-        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
+        compiled: Compiled<'_, S, NQ, NU, NC, NI, NP>,
     ) -> Self::Output
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         let columns = Columns::named(
-            bundled.coordinates,
-            bundled.speeds,
-            bundled.constraints,
-            bundled.prescribed,
+            compiled.coordinates,
+            compiled.speeds,
+            compiled.constraints,
+            compiled.prescribed,
         );
         let run = Run {
             args: self.args,
@@ -197,7 +193,7 @@ impl Visit for Job<'_> {
                     .into(),
             ),
             (SolverChoice::Reference, false) => {
-                eprintln!("solver: reference (dense formulation) for `{}`", bundled.name);
+                eprintln!("solver: reference (dense formulation) for `{}`", compiled.name);
                 run.finish(
                     run.integrate(&reference()?, self.output),
                     "reference",
@@ -205,8 +201,8 @@ impl Visit for Job<'_> {
                 )
             }
             (_, compare) => {
-                eprintln!("solver: generated (compiled in) for `{}`", bundled.name);
-                let generated = run.integrate(bundled.solver, self.output);
+                eprintln!("solver: generated ({}) for `{}`", self.origin, compiled.name);
+                let generated = run.integrate(compiled.solver, self.output);
                 if !compare || generated.result.is_err() {
                     return run.finish(generated, "generated", self.output);
                 }

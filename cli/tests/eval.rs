@@ -127,22 +127,20 @@ fn edited_pendulum() -> PathBuf {
 }
 
 #[test]
-fn an_edited_file_runs_on_the_reference() {
+fn an_edited_file_runs_on_its_own_compiled_solver() {
     let file = edited_pendulum();
     let file = file.to_str().unwrap();
     let auto = json_of(&flexloop(&["eval", file]));
-    assert_eq!(auto["solver"], "reference");
+    assert_eq!(auto["solver"], "generated");
     let bundled = json_of(&flexloop(&["eval", "mechanisms/pendulum.toml"]));
     // U̇ of a pendulum is proportional to g: the edited file's answer is the
-    // bundled one scaled by 9.80 / 9.81, so it is not the compiled solver's.
+    // bundled one scaled by 9.80 / 9.81, so it is not the bundled solver's
+    // (and the cache compiled the edited file's own).
     let (a, b) = (numbers(&auto["udot"]), numbers(&bundled["udot"]));
     assert!(relative(&a, &b.iter().map(|x| x * 9.80 / 9.81).collect::<Vec<_>>()) < 1e-12);
-    let err = stderr(&flexloop(&["eval", file, "--solver", "generated"]));
-    assert!(
-        err.contains("no generated solver for `pendulum` is compiled into this flexloop"),
-        "{err}"
-    );
-    assert!(err.contains("--solver reference"), "{err}");
+    let reference = json_of(&flexloop(&["eval", file, "--solver", "reference"]));
+    assert_eq!(reference["solver"], "reference");
+    assert!(relative(&a, &numbers(&reference["udot"])) < 1e-12);
 }
 
 #[test]

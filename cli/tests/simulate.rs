@@ -239,7 +239,15 @@ fn a_renamed_copy_of_a_bundled_file_runs_on_its_compiled_solver() {
     std::fs::copy(common::root().join("mechanisms/four_bar.toml"), &copy).unwrap();
     let (a, b) = (temp("renamed.csv"), temp("original.csv"));
     let args = ["--end", "0.5", "--no-plot"];
-    simulate(copy.to_str().unwrap(), "generated", &a, &args);
+    let renamed = flexloop(
+        &[
+            &["simulate", copy.to_str().unwrap(), "-o", a.to_str().unwrap()],
+            &args[..],
+        ]
+        .concat(),
+    );
+    let stderr = String::from_utf8_lossy(&renamed.stderr);
+    assert!(stderr.contains("solver: generated (compiled in)"), "{stderr}");
     simulate("mechanisms/four_bar.toml", "generated", &b, &args);
     assert_eq!(
         std::fs::read_to_string(&a).unwrap(),
@@ -327,14 +335,6 @@ fn failures_exit_nonzero_and_keep_the_rows_before_them() {
     let (message, rows) = failing(&[bad.to_str().unwrap()], &out);
     assert!(message.contains("bad.toml:3:8"), "{message}");
     assert!(rows.is_empty() && !out.exists() && !out.with_extension("svg").exists());
-
-    // A file whose solver is not compiled in.
-    let (message, _) = failing(&["reference/tests/data/zoo_rigid.toml"], &temp("zoo.csv"));
-    assert!(
-        message.contains("`zoo_rigid` is not a bundled mechanism"),
-        "{message}"
-    );
-    assert!(message.contains("flexloop eval"), "{message}");
 }
 
 #[test]

@@ -2,32 +2,7 @@
 //! mechanism file (the `flexloop` command) asks for the compiled solver that
 //! file generates, and gets it, with its compile-time sizes, in a visitor.
 
-use flexloop_runtime::{Solver, State};
-
-/// A bundled solver with its slot names and the file's initial state.
-pub struct Bundled<'a, S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>
-{
-    /// The module's name (the mechanism's).
-    pub name: &'static str,
-    pub solver: &'a S,
-    pub coordinates: &'static [&'static str; NQ],
-    pub speeds: &'static [&'static str; NU],
-    pub constraints: &'static [&'static str; NC],
-    pub inputs: &'static [&'static str; NI],
-    pub prescribed: &'static [&'static str; NP],
-    pub initial: State<NQ, NU>,
-}
-
-/// Work to do with whichever bundled solver matches: generic over its sizes.
-pub trait Visit {
-    type Output;
-    fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-        self,
-        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
-    ) -> Self::Output
-    where
-        S: Solver<NQ, NU, NC, NI, NP>;
-}
+use flexloop_runtime::compiled::Visit;
 
 /// Runs `visitor` on the bundled solver whose `DIGEST` equals `digest` (the
 /// `flexloop_codegen::Generated::digest` of a mechanism file), or gives the

@@ -7,7 +7,8 @@
 
 mod bundled;
 
-pub use bundled::{Bundled, Visit, find, names};
+pub use bundled::{find, names};
+use flexloop_runtime::compiled::Visit;
 
 macro_rules! bundled {
     ($($m:ident),* $(,)?) => {
@@ -17,16 +18,7 @@ macro_rules! bundled {
         fn visit_digest<V: Visit>(digest: u64, visitor: V) -> Result<V::Output, V> {
             $(
                 if digest == $m::DIGEST {
-                    return Ok(visitor.visit(Bundled {
-                        name: stringify!($m),
-                        solver: &$m::Solver,
-                        coordinates: &$m::COORDINATES,
-                        speeds: &$m::SPEEDS,
-                        constraints: &$m::CONSTRAINTS,
-                        inputs: &$m::INPUTS,
-                        prescribed: &$m::PRESCRIBED,
-                        initial: $m::INITIAL,
-                    }));
+                    return Ok(visitor.visit(::flexloop_runtime::compiled!($m, stringify!($m))));
                 }
             )*
             Err(visitor)

@@ -2,8 +2,9 @@
 //! that one: the digest of every bundled file picks its own module, and an
 //! edited file (one parameter changed) picks none.
 
-use flexloop_generated::{Bundled, Visit, find, names};
+use flexloop_generated::{find, names};
 use flexloop_runtime::Solver;
+use flexloop_runtime::compiled::{Compiled, Visit};
 use std::path::Path;
 
 /// Reports the name of the module found.
@@ -13,12 +14,12 @@ impl Visit for Name {
     type Output = &'static str;
     fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         self,
-        bundled: Bundled<'_, S, NQ, NU, NC, NI, NP>,
+        compiled: Compiled<'_, S, NQ, NU, NC, NI, NP>,
     ) -> &'static str
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
-        bundled.name
+        compiled.name
     }
 }
 

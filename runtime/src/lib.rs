@@ -18,6 +18,7 @@
 extern crate std;
 
 pub mod chord;
+pub mod compiled;
 #[cfg(feature = "std")]
 pub mod driver;
 pub mod integrate;

@@ -10,11 +10,21 @@ pub fn root() -> PathBuf {
 }
 
 pub fn flexloop(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexloop"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
+    command().args(args).output().unwrap()
+}
+
+/// The `flexloop` command, run from the repository root, with the compile
+/// cache every CLI test shares (under cargo's target directory, so a test
+/// run never writes to the user's cache).
+pub fn command() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_flexloop"));
+    c.current_dir(root()).env("FLEXLOOP_CACHE", cache());
+    c
+}
+
+/// The compile cache of the CLI tests.
+pub fn cache() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("solver-cache")
 }
 
 /// `name` in a temporary folder of this test process (`group` keeps the

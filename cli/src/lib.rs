@@ -1,0 +1,49 @@
+//! The `flexloop` command as a library. With the default feature `bundled`
+//! it is the whole command ([`main`]); without it, what the solver binary
+//! that `flexloop` compiles for a user's mechanism file needs to run
+//! `simulate` and `eval` on that one solver ([`child`]).
+
+pub mod child;
+mod choice;
+mod eval;
+mod history;
+mod plot;
+mod schedule;
+mod simulate;
+mod solvers;
+mod state_file;
+
+#[cfg(feature = "bundled")]
+mod bench_report;
+#[cfg(feature = "bundled")]
+mod cache;
+#[cfg(feature = "bundled")]
+mod command;
+#[cfg(feature = "bundled")]
+mod generate;
+#[cfg(feature = "bundled")]
+mod installed;
+#[cfg(feature = "bundled")]
+mod modal_beam;
+#[cfg(feature = "bundled")]
+mod summary;
+
+#[cfg(feature = "bundled")]
+pub use command::main;
+
+/// A command's error, already printed when empty (a solver binary the
+/// command ran reported it on the shared stderr).
+type Outcome = Result<(), String>;
+
+/// The exit code of a command, after printing its error.
+fn exit(outcome: Outcome) -> std::process::ExitCode {
+    match outcome {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(message) => {
+            if !message.is_empty() {
+                eprintln!("{message}");
+            }
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
