@@ -88,7 +88,7 @@ fn simulate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usiz
     inputs: Inputs<NI, NP>,
     options: &Options,
     columns: &Columns,
-) -> Result<driver::Summary, driver::SimError>
+) -> Result<driver::Finished<NQ, NU>, driver::SimError>
 where
     S: Solver<NQ, NU, NC, NI, NP>,
 {

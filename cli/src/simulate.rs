@@ -348,7 +348,9 @@ impl Run<'_> {
             },
         );
         progress.finish_and_clear();
-        result.map_err(|e| Failure::Stopped(format!("error: the simulation stopped {e}")))
+        result
+            .map(|f| f.summary)
+            .map_err(|e| Failure::Stopped(format!("error: the simulation stopped {e}")))
     }
 
     /// Plots a run (whatever was sampled, up to a failure too) and prints

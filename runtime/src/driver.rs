@@ -9,6 +9,7 @@ use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fi
 use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
 use crate::solver::{Derivatives, Inputs, Solver, SolverError};
 use crate::tableau::RK4;
+use core::ops::ControlFlow;
 use nalgebra::SVector;
 use std::io::Write;
 use std::string::{String, ToString};
@@ -128,6 +129,36 @@ pub struct Sample<'a, const NQ: usize, const NU: usize, const NC: usize, const N
     pub velocity_drift: f64,
 }
 
+/// What an observer's return value says after a sample: `()` lets the run
+/// go on, [`ControlFlow::Break`] ends it there (a controller's own stop
+/// condition, a tip leaving its envelope).
+pub trait Verdict {
+    fn stops(&self) -> bool;
+}
+
+impl Verdict for () {
+    fn stops(&self) -> bool {
+        false
+    }
+}
+
+impl Verdict for ControlFlow<()> {
+    fn stops(&self) -> bool {
+        self.is_break()
+    }
+}
+
+/// How a run ended: its summary, the time it reached and the state there
+/// (at `t_end`, or at the sample where the observer stopped it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Finished<const NQ: usize, const NU: usize> {
+    pub summary: Summary,
+    pub t: f64,
+    pub state: State<NQ, NU>,
+    /// Whether the observer ended the run before `t_end`.
+    pub stopped_by_observer: bool,
+}
+
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
@@ -223,13 +254,15 @@ impl<W: Write> Run<'_, W> {
 }
 
 /// Runs a simulation, streaming samples to `out` and handing each to
-/// `observe` (for progress display or plotting). On error, everything
+/// `observe` (for progress display or plotting; it returns `()`, or a
+/// [`ControlFlow`] to end the run at that sample). On error, everything
 /// sampled before the failure has been written and flushed.
 pub fn simulate<
     S,
     W,
     F,
     O,
+    V,
     const NQ: usize,
     const NU: usize,
     const NC: usize,
@@ -243,12 +276,13 @@ pub fn simulate<
     columns: &Columns,
     out: &mut W,
     mut observe: O,
-) -> Result<Summary, SimError>
+) -> Result<Finished<NQ, NU>, SimError>
 where
     S: Solver<NQ, NU, NC, NI, NP>,
     W: Write,
     F: FnMut(f64, &State<NQ, NU>) -> Inputs<NI, NP>,
-    O: FnMut(&Sample<'_, NQ, NU, NC, NP>),
+    O: FnMut(&Sample<'_, NQ, NU, NC, NP>) -> V,
+    V: Verdict,
 {
     let started = Instant::now();
     let o = options;
@@ -311,6 +345,7 @@ where
     let mut y = initial;
     let mut t = o.t_start;
     let mut steps: u64 = 0;
+    let mut stopped_by_observer = false;
     let result = (|| -> Result<(), SimError> {
         let mut k: u64 = 0;
         loop {
@@ -341,8 +376,8 @@ where
             s.max_position_drift = s.max_position_drift.max(sample.position_drift);
             s.max_velocity_drift = s.max_velocity_drift.max(sample.velocity_drift);
             run.row(&sample).map_err(io(t))?;
-            observe(&sample);
-            if t >= o.t_end {
+            stopped_by_observer = observe(&sample).stops() && t < o.t_end;
+            if t >= o.t_end || stopped_by_observer {
                 return Ok(());
             }
             // Advance to the next output time.
@@ -417,5 +452,10 @@ where
     let flushed = run.out.flush().map_err(io(t));
     result?;
     flushed?;
-    Ok(run.summary)
+    Ok(Finished {
+        summary: run.summary,
+        t,
+        state: y,
+        stopped_by_observer,
+    })
 }

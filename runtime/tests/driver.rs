@@ -59,7 +59,8 @@ fn samples_at_the_interval_and_tracks_energy() {
         &mut out,
         |_| {},
     )
-    .unwrap();
+    .unwrap()
+    .summary;
     let rows = rows(&out);
     assert_eq!(rows.len(), 101);
     assert_eq!(summary.samples, 101);
@@ -106,6 +107,7 @@ fn projection_holds_the_constraint_at_its_tolerance() {
             |_| {},
         )
         .unwrap()
+        .summary
     };
     let free = run(0);
     let projected = run(1);
@@ -133,7 +135,8 @@ fn projection_holds_the_constraint_at_its_tolerance() {
         &mut out,
         |_| {},
     )
-    .unwrap();
+    .unwrap()
+    .summary;
     assert_eq!(s.stats.accepted, 2000);
     assert!(s.max_position_drift < 1e-9);
 }
@@ -268,4 +271,57 @@ impl Solver<2, 2, 2, 0, 0> for StillTwoCircles {
     fn energy(&self, _: &State<2, 2>) -> Result<f64, SolverError> {
         Ok(0.0)
     }
+}
+
+#[test]
+fn an_observer_can_end_the_run_and_the_final_state_is_returned() {
+    // The oscillator q = cos 3t from (1, 0): stop at the first sample past
+    // the first zero crossing, t = π/6 ≈ 0.524, i.e. the sample at 0.6.
+    let osc = Oscillator { omega: 3.0 };
+    let y0 = State {
+        q: Vector1::new(1.0),
+        u: Vector1::new(0.0),
+    };
+    let tight = AdaptiveOptions {
+        rtol: 1e-11,
+        atol: 1e-11,
+        ..Default::default()
+    };
+    let opts = options(10.0, Integrator::DormandPrince(tight), 0);
+    let mut out = Vec::new();
+    let stop_below_zero = |s: &flexloop_runtime::driver::Sample<'_, 1, 1, 0, 0>| {
+        if s.state.q[0] < 0.0 {
+            core::ops::ControlFlow::Break(())
+        } else {
+            core::ops::ControlFlow::Continue(())
+        }
+    };
+    let columns = Columns::numbered(1, 1, 0, 0);
+    let run = simulate(&osc, y0, no_inputs(), &opts, &columns, &mut out, stop_below_zero).unwrap();
+    assert!(run.stopped_by_observer);
+    assert!((run.t - 0.6).abs() < 1e-12, "{}", run.t);
+    assert_eq!(run.summary.samples, 7, "0, 0.1, …, 0.6");
+    // The state returned is the state at that sample: cos(1.8), −3 sin(1.8)
+    // to the integration's accuracy (rtol 1e-11 over 0.6 s; 1e-9 is slack).
+    assert!((run.state.q[0] - 1.8_f64.cos()).abs() < 1e-9);
+    assert!((run.state.u[0] + 3.0 * 1.8_f64.sin()).abs() < 1e-9);
+    let last = rows(&out).pop().unwrap();
+    assert_eq!(
+        (last[0], last[1], last[2]),
+        (run.t, run.state.q[0], run.state.u[0])
+    );
+
+    // Run to the end: the returned state is the last row's, and an
+    // observer that always says Continue stops nothing.
+    let mut out = Vec::new();
+    let short = options(0.35, Integrator::DormandPrince(tight), 0);
+    let go_on = |_: &flexloop_runtime::driver::Sample<'_, 1, 1, 0, 0>| core::ops::ControlFlow::Continue(());
+    let run = simulate(&osc, y0, no_inputs(), &short, &columns, &mut out, go_on).unwrap();
+    assert!(!run.stopped_by_observer);
+    assert_eq!(run.t, 0.35);
+    let last = rows(&out).pop().unwrap();
+    assert_eq!(
+        (last[0], last[1], last[2]),
+        (run.t, run.state.q[0], run.state.u[0])
+    );
 }

@@ -54,7 +54,7 @@ where
         }
         i
     };
-    let summary = simulate(
+    let finished = simulate(
         solver,
         initial,
         inputs,
@@ -73,6 +73,6 @@ where
     .unwrap_or_else(|e| panic!("simulation failed: {e}"));
     Run {
         points,
-        steps: summary.stats.accepted,
+        steps: finished.summary.stats.accepted,
     }
 }

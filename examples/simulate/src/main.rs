@@ -18,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut csv = std::io::BufWriter::new(std::fs::File::create("bar.csv")?);
     let no_inputs = |_: f64, _: &bar::State| Inputs::zeros();
-    let summary = simulate(
+    let run = simulate(
         &bar::Solver,
         bar::INITIAL,
         no_inputs,
@@ -27,9 +27,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &mut csv,
         |_| {},
     )?;
+    let summary = run.summary;
     println!(
-        "bar.csv: {} samples, {} steps, energy drift {:.1e} J",
-        summary.samples, summary.stats.accepted, summary.max_energy_drift
+        "bar.csv: {} samples, {} steps, energy drift {:.1e} J; at t = {} s the angle is {:.6} rad",
+        summary.samples, summary.stats.accepted, summary.max_energy_drift, run.t, run.state.q[0]
     );
     Ok(())
 }
