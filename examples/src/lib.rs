@@ -8,6 +8,8 @@
 
 flexloop_runtime::include_solver!("arm");
 
+pub mod readme;
+
 use flexloop_runtime::nalgebra::{SVector, Vector1};
 use flexloop_runtime::{Inputs, RK4, SolverError, State, Stats, StepError, fixed_step};
 
