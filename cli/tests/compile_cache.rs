@@ -9,7 +9,7 @@ use flexloop_example_simulate::bar;
 use flexloop_runtime::Inputs;
 use flexloop_runtime::driver::{Columns, Options, simulate};
 use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::process::{Output, Stdio};
 
 fn temp(name: &str) -> PathBuf {
     common::temp("cache", name)
@@ -155,12 +155,16 @@ fn concurrent_first_runs_of_one_file_share_the_cache() {
                 "-o",
             ])
             .arg(csv)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
             .spawn()
             .unwrap()
     };
-    let (mut first, mut second) = (run(&a), run(&b));
-    assert!(first.wait().unwrap().success());
-    assert!(second.wait().unwrap().success());
+    let (first, second) = (run(&a), run(&b));
+    for child in [first, second] {
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
     assert_eq!(cached("twin_bar").len(), 1);
     let rows = std::fs::read_to_string(&a).unwrap();
     assert_eq!(rows.lines().count(), 52, "a header and 51 samples");
