@@ -324,6 +324,20 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         quats.len(),
         quats.join(", ")
     );
+    let joint: Vec<&str> = (0..l.speeds)
+        .map(|i| {
+            let of_a_joint = l.bodies.iter().any(|b| b.joint_speeds.contains(&i));
+            if of_a_joint { "true" } else { "false" }
+        })
+        .collect();
+    let _ = writeln!(
+        out,
+        "/// `true` for the joint speeds, `false` for the modal ones: the mask of\n\
+         /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the\n\
+         /// joint rates consistent with the loops and keeps the modal speeds given.\n\
+         pub const JOINT_SPEEDS: [bool; NU] = [{}];",
+        joint.join(", ")
+    );
     let _ = writeln!(
         out,
         "/// Floating-point operations of one `derivatives` evaluation.\npub const FLOPS: u64 = {};",

@@ -32,13 +32,19 @@ pub mod loop_spherical {
     pub const NP: usize = 0;
     /// Offsets in q of the unit quaternions `[w, x, y, z]`.
     pub const QUATERNIONS: [usize; 3] = [0, 4, 8];
+    /// `true` for the joint speeds, `false` for the modal ones: the mask of
+    /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the
+    /// joint rates consistent with the loops and keeps the modal speeds given.
+    pub const JOINT_SPEEDS: [bool; NU] = [
+        true, true, true, true, true, true, true, true, true,
+    ];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 1631;
     /// Hash of this source after its first line (FNV-1a of the text
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x9f66bf221301adff;
+    pub const DIGEST: u64 = 0x0c19d65d315acea1;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",

@@ -222,3 +222,46 @@ fn evaluations_and_steps_do_not_allocate() {
     assert!(sink.is_finite());
     assert_eq!(n, 0, "{n} heap allocations");
 }
+
+/// `JOINT_SPEEDS` as `assemble`'s mask on a flexible loop mechanism: the
+/// modal speeds given (here a vibration of every mode) stay exactly, and
+/// the joint rates alone close the loops' velocity constraints. The mask
+/// has one `true` per joint dof of the file.
+#[test]
+fn joint_speeds_assemble_a_vibrating_multiloop_keeping_its_modal_speeds() {
+    use flexloop_generated::multiloop_4 as m;
+    let model = flexloop_model::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../mechanisms/multiloop_4.toml"
+    ))
+    .unwrap();
+    let joint_dofs: usize = model.bodies.iter().map(|b| b.joint.kind.dofs()).sum();
+    assert_eq!(m::JOINT_SPEEDS.iter().filter(|j| **j).count(), joint_dofs);
+    for (i, name) in m::SPEEDS.iter().enumerate() {
+        assert_eq!(m::JOINT_SPEEDS[i], !name.contains(".mode"), "{name}");
+    }
+    let mut y = m::INITIAL;
+    for i in (0..m::NU).filter(|i| !m::JOINT_SPEEDS[*i]) {
+        y.u[i] = 0.01 * (1.0 + i as f64);
+    }
+    let before = y;
+    let newton = NewtonOptions::default();
+    let (report, velocity) = assemble(
+        &m::Solver,
+        &mut y,
+        &m::JOINT_SPEEDS.into(),
+        Weighting::Euclidean,
+        &newton,
+    )
+    .unwrap();
+    // The velocity constraints after the projection: rank-revealing solves
+    // to round-off on speeds of order 1 (1e-12).
+    assert!(report.converged && velocity < 1e-12, "{report:?}, {velocity:e}");
+    for i in 0..m::NU {
+        if !m::JOINT_SPEEDS[i] {
+            assert_eq!(y.u[i], before.u[i], "{}", m::SPEEDS[i]);
+        }
+    }
+    // The vibration enters A_c U: the joint rates had to change to close it.
+    assert!((y.u - before.u).amax() > 1e-6);
+}
