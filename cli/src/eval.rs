@@ -5,8 +5,8 @@
 use crate::choice::{CacheArgs, Mechanism, SolverChoice};
 use crate::solvers::Solvers;
 use crate::state_file::Point;
-use flexloop_runtime::Solver;
 use flexloop_runtime::compiled::{Compiled, Visit};
+use flexloop_runtime::{NodeState, Solver};
 use nalgebra::DVector;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -44,6 +44,27 @@ pub struct Evaluation<'a> {
     pub prescribed_loads: Vec<f64>,
     /// Total energy (J).
     pub energy: f64,
+    /// Every node of every body, in the order of `names.nodes`.
+    pub nodes: Vec<Node>,
+}
+
+/// A node's kinematics, ground axes (elastic deflection included).
+#[derive(Debug, Serialize)]
+pub struct Node {
+    pub position: [f64; 3],
+    /// Node axes → ground axes, by rows.
+    pub frame: [[f64; 3]; 3],
+    pub velocity: [f64; 3],
+}
+
+impl From<NodeState> for Node {
+    fn from(n: NodeState) -> Self {
+        Node {
+            position: n.position.into(),
+            frame: n.frame.transpose().into(),
+            velocity: n.velocity.into(),
+        }
+    }
 }
 
 /// The slot names of q, U, λ, the inputs and the prescribed speeds.
@@ -54,15 +75,17 @@ pub struct Names<'a> {
     pub constraints: &'a [String],
     pub inputs: &'a [String],
     pub prescribed: &'a [String],
+    pub nodes: &'a [String],
 }
 
-/// The four result vectors and the energy.
+/// The four result vectors, the energy and the nodes.
 struct Values {
     qdot: Vec<f64>,
     udot: Vec<f64>,
     lambda: Vec<f64>,
     prescribed_loads: Vec<f64>,
     energy: f64,
+    nodes: Vec<NodeState>,
 }
 
 pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
@@ -87,6 +110,7 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
             constraints: &n.constraints,
             inputs: &n.inputs,
             prescribed: &n.prescribed,
+            nodes: &n.nodes,
         },
         q: &point.q,
         u: &point.u,
@@ -97,6 +121,7 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
         lambda: values.lambda,
         prescribed_loads: values.prescribed_loads,
         energy: values.energy,
+        nodes: values.nodes.into_iter().map(Node::from).collect(),
     };
     let json = serde_json::to_string_pretty(&out).map_err(|e| format!("error: {e}"))?;
     println!("{json}");
@@ -121,6 +146,7 @@ fn evaluate_reference(reference: &flexloop_reference::Reference, p: &Point) -> R
         lambda: e.lambda.as_slice().to_vec(),
         prescribed_loads: e.prescribed_loads.as_slice().to_vec(),
         energy: e.energy.total(),
+        nodes: reference.nodes(&state).map_err(failed)?,
     })
 }
 
@@ -146,6 +172,11 @@ impl Visit for Generated<'_> {
             lambda: d.lambda.as_slice().to_vec(),
             prescribed_loads: d.prescribed_loads.as_slice().to_vec(),
             energy: compiled.solver.energy(&state).map_err(failed)?,
+            nodes: {
+                let mut nodes = vec![NodeState::ZERO; compiled.solver.node_count()];
+                compiled.solver.nodes(&state, &mut nodes).map_err(failed)?;
+                nodes
+            },
         })
     }
 }

@@ -189,6 +189,7 @@ mod tests {
             constraints: vec![],
             inputs: vec!["motor".into(), "push.force_x".into()],
             prescribed: vec!["ball.wz".into()],
+            nodes: vec![],
         }
     }
 

@@ -115,6 +115,25 @@ fn generated_and_reference_agree_on_every_bundled_mechanism() {
             (eg - er).abs() <= 1e-9 * er.abs().max(1.0),
             "{name}: energy {eg} vs {er}"
         );
+        // Node kinematics: a few rotations and sums per level of the tree,
+        // conditioning-free (check::NODE_TOL: 1e-12 relative to max(1, |·|)).
+        assert_eq!(g["names"]["nodes"], r["names"]["nodes"]);
+        let (gn, rn) = (g["nodes"].as_array().unwrap(), r["nodes"].as_array().unwrap());
+        assert_eq!(gn.len(), r["names"]["nodes"].as_array().unwrap().len(), "{name}");
+        for (i, (a, b)) in gn.iter().zip(rn).enumerate() {
+            for key in ["position", "velocity", "frame"] {
+                let e = relative(&flat(&a[key]), &flat(&b[key]));
+                assert!(e < check::NODE_TOL, "{name}: node {i} {key} differs by {e:e}");
+            }
+        }
+    }
+}
+
+/// The numbers of a JSON number or (nested) array, in order.
+fn flat(v: &serde_json::Value) -> Vec<f64> {
+    match v {
+        serde_json::Value::Array(items) => items.iter().flat_map(flat).collect(),
+        other => vec![other.as_f64().unwrap()],
     }
 }
 

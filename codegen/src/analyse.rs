@@ -74,6 +74,12 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             passes: &[Pass::Kinematics, Pass::Closure, Pass::ConstraintJacobian],
         },
         Method {
+            name: "nodes",
+            outputs: vec![("nodes", o.nodes.clone())],
+            given: &[Q, U],
+            passes: &[Pass::Kinematics],
+        },
+        Method {
             name: "energy",
             outputs: vec![("energy", o.energy.clone())],
             given: &[Q, U],

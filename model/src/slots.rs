@@ -18,6 +18,9 @@ pub struct SlotNames {
     pub inputs: Vec<String>,
     /// `joint.<dof>` of each prescribed speed.
     pub prescribed: Vec<String>,
+    /// `body.node` of every node of every body, in body order, each body's
+    /// `origin` first: the nodes whose kinematics solvers report.
+    pub nodes: Vec<String>,
 }
 
 impl SlotNames {
@@ -69,6 +72,11 @@ impl SlotNames {
             constraints,
             inputs: plan.layout.inputs.iter().map(|i| i.name.clone()).collect(),
             prescribed,
+            nodes: model
+                .bodies
+                .iter()
+                .flat_map(|b| b.nodes.iter().map(move |n| format!("{}.{}", b.name, n.name)))
+                .collect(),
         }
     }
 }

@@ -2,13 +2,15 @@
 //! with the same integrators and projections as a generated solver.
 
 use crate::{Error, Reference, State};
-use flexloop_runtime::{Constraints, Derivatives, Inputs, Solver, SolverError};
+use flexloop_runtime::{Constraints, Derivatives, Inputs, NodeState, Solver, SolverError};
 use nalgebra::{DVector, SMatrix, SVector};
 
 /// A [`Reference`] whose sizes are compile-time constants: NQ coordinates,
 /// NU speeds, NC constraint rows, NI inputs, NP prescribed speeds.
 pub struct FixedSize<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize> {
     reference: Reference,
+    /// `SlotNames::nodes`.
+    node_names: Vec<String>,
 }
 
 /// The mechanism's sizes differ from the adapter's constants.
@@ -33,7 +35,11 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
         if sizes != [NQ, NU, NC, NI, NP] {
             return Err(SizeMismatch { mechanism: sizes });
         }
-        Ok(FixedSize { reference })
+        let node_names = flexloop_model::SlotNames::new(reference.model(), reference.plan()).nodes;
+        Ok(FixedSize {
+            reference,
+            node_names,
+        })
     }
 
     pub fn reference(&self) -> &Reference {
@@ -123,5 +129,25 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
             .energy(&Self::dynamic(state))
             .map_err(convert)?
             .total())
+    }
+
+    fn node_count(&self) -> usize {
+        self.node_names.len()
+    }
+
+    fn node_name(&self, i: usize) -> Option<&str> {
+        self.node_names.get(i).map(String::as_str)
+    }
+
+    fn nodes(
+        &self,
+        state: &flexloop_runtime::State<NQ, NU>,
+        out: &mut [NodeState],
+    ) -> Result<(), SolverError> {
+        let nodes = self.reference.nodes(&Self::dynamic(state)).map_err(convert)?;
+        for (slot, n) in out.iter_mut().zip(nodes) {
+            *slot = n;
+        }
+        Ok(())
     }
 }

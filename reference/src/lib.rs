@@ -223,6 +223,26 @@ impl Reference {
         Ok(kin.node(&self.model, &self.plan, &self.real, q, node))
     }
 
+    /// Position, frame and velocity (ground axes) of every node of every
+    /// body, in the order of `SlotNames::nodes`.
+    pub fn nodes(&self, state: &State) -> Result<Vec<flexloop_runtime::NodeState>, Error> {
+        self.check(state)?;
+        let kin = self.kinematics(&state.q)?;
+        let refs = self.model.bodies.iter().enumerate().flat_map(|(b, body)| {
+            (0..body.nodes.len()).map(move |node| flexloop_model::NodeRef { body: Some(b), node })
+        });
+        Ok(refs
+            .map(|r| {
+                let n = kin.node(&self.model, &self.plan, &self.real, &state.q, r);
+                flexloop_runtime::NodeState {
+                    position: n.position,
+                    frame: n.rotation,
+                    velocity: n.velocity * &state.u,
+                }
+            })
+            .collect())
+    }
+
     /// M(q) = Σ Jᵀ M_b J, the dense mass matrix of Eq. 117.
     pub fn mass_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         Ok(self.assemble_mass_matrix(&self.kinematics(q)?, q))

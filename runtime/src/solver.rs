@@ -2,7 +2,7 @@
 //! adapter) and the integrators, projections and driver.
 
 use crate::State;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Why a solver could not evaluate. Copyable and allocation-free.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,6 +78,39 @@ pub struct Constraints<const NC: usize, const NU: usize> {
     pub jacobian: SMatrix<f64, NC, NU>,
 }
 
+/// A node's kinematics in ground axes, elastic deflection included: the
+/// velocity field of the body's kinematics (paper Eq. 5, or Eq. 1 on exact
+/// kinematics) at the node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeState {
+    pub position: Vector3<f64>,
+    /// The node frame's axes in ground axes (node → ground).
+    pub frame: Matrix3<f64>,
+    pub velocity: Vector3<f64>,
+}
+
+impl NodeState {
+    /// At the origin, aligned with ground, at rest.
+    pub const ZERO: NodeState = NodeState {
+        position: Vector3::new(0.0, 0.0, 0.0),
+        frame: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        velocity: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// From 15 numbers: position, the frame's rows, velocity (the layout of
+    /// generated solvers' node outputs); `None` from any other length.
+    pub fn from_slice(v: &[f64]) -> Option<NodeState> {
+        let [p0, p1, p2, f0, f1, f2, f3, f4, f5, f6, f7, f8, v0, v1, v2] = *v else {
+            return None;
+        };
+        Some(NodeState {
+            position: Vector3::new(p0, p1, p2),
+            frame: Matrix3::new(f0, f1, f2, f3, f4, f5, f6, f7, f8),
+            velocity: Vector3::new(v0, v1, v2),
+        })
+    }
+}
+
 /// A forward-dynamics solver of one mechanism with NQ coordinates, NU
 /// speeds, NC constraint rows, NI inputs and NP prescribed speeds.
 ///
@@ -135,4 +168,23 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
 
     /// Total energy (J), for drift monitoring.
     fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError>;
+
+    /// How many nodes [`Solver::nodes`] reports (every node of every body);
+    /// none unless the solver has them.
+    fn node_count(&self) -> usize {
+        0
+    }
+
+    /// The name of node `i`, `body.node` (each body's `origin` first).
+    fn node_name(&self, i: usize) -> Option<&str> {
+        let _ = i;
+        None
+    }
+
+    /// Where the nodes are and how they move at `state`: `out[i]` for node
+    /// i, for as many as `out` holds.
+    fn nodes(&self, state: &State<NQ, NU>, out: &mut [NodeState]) -> Result<(), SolverError> {
+        let _ = (state, out);
+        Ok(())
+    }
 }

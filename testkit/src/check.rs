@@ -4,7 +4,7 @@
 
 use crate::{MODAL, Rng};
 use flexloop_reference::{FixedSize, Reference};
-use flexloop_runtime::{Inputs, Solver, State};
+use flexloop_runtime::{Inputs, NodeState, Solver, State};
 use nalgebra::SMatrix;
 use std::path::Path;
 
@@ -14,6 +14,12 @@ use std::path::Path;
 /// the bound wherever the mass matrix's condition number κ(M) allows it
 /// (κ ≲ 1e5: every test mechanism); see [`tolerance`] beyond.
 pub const TOL: f64 = 1e-9;
+
+/// Node kinematics are products of a few rotations and sums of a few terms
+/// per body along the path from ground: their round-off is a few ulps times
+/// the depth, independent of the mass matrix's condition (seen: below 1e-14
+/// on every compiled mechanism; 1e-12 leaves room for deeper chains).
+pub const NODE_TOL: f64 = 1e-12;
 
 /// The agreement to expect at q: [`TOL`], or where the equations are worse
 /// conditioned, 100 ε κ(M) / c², with κ(M) the mass matrix's condition
@@ -178,7 +184,49 @@ where
                 "relative errors of A_c U, p, A_c, W, p alone, W u {maps:?}"
             )));
         }
-        worst = errs.into_iter().chain(maps).fold(worst, f64::max);
+        let nodes = node_error(solver, &fixed, &state).map_err(fail)?;
+        worst = errs.into_iter().chain(maps).chain([nodes]).fold(worst, f64::max);
+    }
+    Ok(worst)
+}
+
+/// The largest difference between the nodes `solver` and `fixed` report at
+/// `state` (position and velocity relative to max(1, |·|), frame entries),
+/// an error above [`NODE_TOL`] or when their node lists differ.
+fn node_error<S, R, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    fixed: &R,
+    state: &State<NQ, NU>,
+) -> Result<f64, String>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+    R: Solver<NQ, NU, NC, NI, NP>,
+{
+    let n = fixed.node_count();
+    let names = |s: &dyn Fn(usize) -> Option<String>| (0..n).map(s).collect::<Vec<_>>();
+    let (got_names, want_names) = (
+        names(&|i| solver.node_name(i).map(str::to_owned)),
+        names(&|i| fixed.node_name(i).map(str::to_owned)),
+    );
+    if solver.node_count() != n || got_names != want_names {
+        return Err(format!("node lists {got_names:?} and {want_names:?} differ"));
+    }
+    let (mut got, mut want) = (vec![NodeState::ZERO; n], vec![NodeState::ZERO; n]);
+    solver.nodes(state, &mut got).map_err(|e| e.to_string())?;
+    fixed
+        .nodes(state, &mut want)
+        .map_err(|e| format!("reference: {e}"))?;
+    let mut worst = 0.0_f64;
+    for ((g, w), name) in got.iter().zip(&want).zip(&want_names) {
+        let e = [
+            (g.position - w.position).norm() / w.position.norm().max(1.0),
+            (g.frame - w.frame).amax(),
+            (g.velocity - w.velocity).norm() / w.velocity.norm().max(1.0),
+        ];
+        if !e.iter().all(|x| *x < NODE_TOL) {
+            return Err(format!("node {name:?}: position, frame, velocity errors {e:?}"));
+        }
+        worst = e.into_iter().fold(worst, f64::max);
     }
     Ok(worst)
 }

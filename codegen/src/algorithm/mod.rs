@@ -55,6 +55,9 @@ pub struct Outputs {
     pub rate_matrix: Mat,
     /// A_c(q) = ∂(A_c U)/∂U.
     pub constraint_jacobian: Mat,
+    /// Every node of every body (origin first), 15 rows each: position,
+    /// the frame's rows, velocity (ground axes; `NodeState::from_slice`).
+    pub nodes: Mat,
     /// M⁻¹A_cᵀ = ∂U̇/∂λ, for mechanisms with loops and no prescribed dofs
     /// (with prescribed dofs ∂U̇/∂λ is the response of the constrained
     /// system, not M⁻¹A_cᵀ).
@@ -73,12 +76,13 @@ pub struct Traced {
 pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, NotDifferentiable> {
     let ctx = Ctx { model, plan };
     let (graph, outputs) = trace_graph(settings, || -> Result<Outputs, NotDifferentiable> {
-        let kin = kinematics::kinematics(&ctx);
+        let mut kin = kinematics::kinematics(&ctx);
         let closure = loops::closure(&ctx, &kin);
         let art = articulated::articulated(&ctx, &kin);
         let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
         let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
         let energy = energy::energy(&ctx, &kin);
+        let nodes = named_nodes(&ctx, &mut kin);
         let u = Mat::input(Field::U, 0, plan.layout.speeds);
         let rate_matrix = jacobian(&kin.qdot, &u, Pass::RateMatrix)?.name("mechanism", "w", "Eq. 15");
         let constraint_jacobian =
@@ -95,6 +99,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
             lambda: lambda.unwrap_or_else(|| Mat::zeros(0, 1)),
             prescribed_loads: acc.prescribed_loads,
             energy,
+            nodes,
             residual: closure.residual,
             velocity_residual: closure.velocity,
             rate_matrix,
@@ -106,4 +111,26 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         graph,
         outputs: outputs?,
     })
+}
+
+/// The node outputs: every node of every body in body order (the order
+/// of `SlotNames::nodes`).
+fn named_nodes(ctx: &Ctx, kin: &mut kinematics::Kinematics) -> Mat {
+    crate::ir::region(Pass::Kinematics, "nodes", "named nodes");
+    let mut ids = Vec::new();
+    for (b, body) in ctx.model.bodies.iter().enumerate() {
+        for node in 0..body.nodes.len() {
+            let r = flexloop_model::NodeRef { body: Some(b), node };
+            kinematics::node(ctx, kin, r);
+            let k = kin.node(r);
+            ids.extend_from_slice(k.position.ids());
+            ids.extend(
+                (0..3)
+                    .flat_map(|i| (0..3).map(move |j| (i, j)))
+                    .map(|(i, j)| k.frame.id(i, j)),
+            );
+            ids.extend_from_slice(k.velocity.ids());
+        }
+    }
+    Mat::from_ids(ids.len(), 1, ids)
 }

@@ -379,6 +379,13 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         &slots.prescribed,
         "Names of the prescribed speeds.",
     );
+    names_const(
+        &mut out,
+        "NODES",
+        &slots.nodes.len().to_string(),
+        &slots.nodes,
+        "Names of the nodes `Solver::nodes` reports (`body.node`, each body's origin first).",
+    );
     let initial = Point::initial(model, &an.plan);
     let _ = writeln!(
         out,

@@ -16,8 +16,8 @@ pub fn sources(method: &Method, sizes: &[usize; 4]) -> Vec<(Field, &'static str,
         .filter(|(f, _)| method.given.contains(f))
         .map(|(&f, &n)| {
             let source = match (method.name, f) {
-                ("derivatives" | "energy", Field::Q) => "state.q",
-                ("derivatives" | "energy", Field::U) => "state.u",
+                ("derivatives" | "energy" | "nodes", Field::Q) => "state.q",
+                ("derivatives" | "energy" | "nodes", Field::U) => "state.u",
                 (_, Field::Q) => "q",
                 (_, Field::U) => "u",
                 (_, Field::Inputs) => "inputs.loads",
@@ -67,6 +67,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
     let vel = get("velocity_residual").expect("every solver has velocity_residual");
     let con = get("constraints").expect("every solver has constraints");
     let en = get("energy").expect("every solver has energy");
+    let nodes = get("nodes").expect("every solver has nodes");
     let response = get("constraint_response").map(|r| {
         format!(
             "fn constraint_response(&self, q: &SVector<f64, NQ>) -> Result<Option<SMatrix<f64, NU, NC>>, SolverError> {{\n\
@@ -105,6 +106,12 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          fn energy(&self, state: &State) -> Result<f64, SolverError> {{\n\
          if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}let e: f64 = {energy};\n\
          if e.is_finite() {{ Ok(e) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
+         fn node_count(&self) -> usize {{ NODES.len() }}\n\
+         fn node_name(&self, i: usize) -> Option<&str> {{ NODES.get(i).copied() }}\n\
+         fn nodes(&self, state: &State, out: &mut [::flexloop_runtime::NodeState]) -> Result<(), SolverError> {{\n\
+         if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}let all = checked({})?;\n\
+         for (slot, node) in out.iter_mut().zip(all.as_slice().chunks_exact(15)) {{\n\
+         if let Some(n) = ::flexloop_runtime::NodeState::from_slice(node) {{ *slot = n; }}\n}}\nOk(())\n}}\n\
          }}\n",
         d.code(),
         d.value("qdot"),
@@ -124,5 +131,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         vel.value("velocity"),
         response.unwrap_or_default(),
         en.code(),
+        nodes.code(),
+        nodes.value("nodes"),
     );
 }
