@@ -63,6 +63,9 @@ pub struct History {
     loads: Vec<Vec<f64>>,
     energy: Vec<f64>,
     position_drift: Vec<f64>,
+    /// `simulate --nodes`: their names, and x, y, z of each by column.
+    pub node_names: Vec<String>,
+    node_positions: Vec<Vec<f64>>,
 }
 
 impl History {
@@ -80,10 +83,13 @@ impl History {
         push(&mut self.loads, s.derivatives.prescribed_loads.as_slice());
         self.energy.push(s.energy);
         self.position_drift.push(s.position_drift);
+        let positions: Vec<f64> = s.nodes.iter().flat_map(|n| n.position.iter().copied()).collect();
+        push(&mut self.node_positions, &positions);
     }
 
     /// Joint coordinates, modal coordinates, constraint forces,
-    /// prescribed-dof loads, energy change and loop-closure error: each
+    /// prescribed-dof loads, the derived views, the `--nodes` positions,
+    /// energy change and loop-closure error: each
     /// panel only when the mechanism has such quantities.
     pub fn panels(&self, columns: &Columns, views: &Views) -> Vec<Panel> {
         let named = |names: &[String], values: &[Vec<f64>], keep: &dyn Fn(&str) -> bool| {
@@ -124,6 +130,18 @@ impl History {
             },
         ];
         panels.extend(self.derived(views));
+        let axes = self
+            .node_names
+            .iter()
+            .flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}")));
+        panels.push(Panel {
+            title: "node positions, ground axes (m)".into(),
+            curves: axes
+                .zip(&self.node_positions)
+                .map(|(n, v)| (n, v.clone()))
+                .collect(),
+            paired: false,
+        });
         let e0 = self.energy.first().copied().unwrap_or(0.0);
         panels.push(Panel {
             title: format!("energy change E(t) − E(0), E(0) = {e0:.6e} J"),

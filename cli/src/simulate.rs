@@ -75,6 +75,11 @@ pub struct SimulateArgs {
     /// (`<plot>.snapshots.svg`; 0: none).
     #[arg(long, default_value_t = 12)]
     snapshots: usize,
+    /// Nodes (`body.node`, comma-separated, or `all`) whose position,
+    /// orientation quaternion and velocity in ground axes go to the CSV
+    /// and whose positions are plotted.
+    #[arg(long, value_delimiter = ',', value_name = "NODES")]
+    nodes: Vec<String>,
     /// Also run the reference from the same start: its CSV goes beside the
     /// output (`<output>.reference.csv`), and `<output>.compare.svg` plots
     /// the prescribed-dof loads (else λ) of both together.
@@ -102,6 +107,7 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
         .as_deref()
         .map(|path| Schedule::read(path, &mechanism.names))
         .transpose()?;
+    let nodes = node_columns(&args.nodes, &mechanism.names.nodes)?;
     let output = args
         .output
         .clone()
@@ -113,6 +119,7 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
         point,
         schedule,
         views,
+        nodes,
         output: &output,
         reference,
     };
@@ -120,6 +127,26 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
         Ok(result) => result,
         Err(_) => solvers.run_elsewhere(&mechanism),
     }
+}
+
+/// `--nodes`: the index of each named node among `all` (`all` selects
+/// every node).
+fn node_columns(wanted: &[String], all: &[String]) -> Result<Vec<usize>, String> {
+    if wanted.iter().any(|w| w == "all") {
+        return Ok((0..all.len()).collect());
+    }
+    wanted
+        .iter()
+        .map(|w| {
+            all.iter().position(|n| n == w).ok_or_else(|| {
+                format!(
+                    "error: --nodes: `{w}` is not a node of this mechanism\n  = note: its nodes: {}\n  \
+                     = help: name nodes as `body.node` (`body.origin` is the body frame's origin), or pass `all`",
+                    all.join(", ")
+                )
+            })
+        })
+        .collect()
 }
 
 fn options(args: &SimulateArgs) -> Options {
@@ -156,6 +183,8 @@ struct Job<'a> {
     point: Point,
     schedule: Option<Schedule>,
     views: Views,
+    /// `--nodes`, as indices of the solver's nodes.
+    nodes: Vec<usize>,
     output: &'a Path,
     reference: Reference,
 }
@@ -169,12 +198,15 @@ impl Visit for Job<'_> {
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
-        let columns = Columns::named(
-            compiled.coordinates,
-            compiled.speeds,
-            compiled.constraints,
-            compiled.prescribed,
-        );
+        let columns = Columns {
+            nodes: self.nodes,
+            ..Columns::named(
+                compiled.coordinates,
+                compiled.speeds,
+                compiled.constraints,
+                compiled.prescribed,
+            )
+        };
         let run = Run {
             args: self.args,
             options: &self.options,
@@ -270,6 +302,9 @@ impl Run<'_> {
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         let mut history = History::default();
+        history.node_names = (self.columns.nodes.iter())
+            .filter_map(|&i| solver.node_name(i).map(str::to_owned))
+            .collect();
         let result = self.integrate_into(solver, output, &mut history);
         Outcome { result, history }
     }

@@ -356,3 +356,63 @@ fn a_bad_input_profile_is_refused_before_the_run() {
     );
     assert!(rows.is_empty(), "nothing integrated");
 }
+
+#[test]
+fn loop_end_nodes_coincide_along_assembled_runs() {
+    // --nodes writes each node's position (ground axes, elastic deflection
+    // included); the loops' two ends must coincide to the closure residual
+    // of the same row (max |p|, ≤ the 1e-12 projection tolerance), checked
+    // through an independent output: the node kinematics, not p(q).
+    let column = |header: &[String], name: &str| header.iter().position(|h| h == name).unwrap();
+    let out = temp("four-bar-nodes.csv");
+    let nodes = ["--nodes", "coupler.tip,rocker.tip", "--no-plot"];
+    simulate("mechanisms/four_bar.toml", "generated", &out, &nodes);
+    let (header, rows) = csv(&out);
+    let drift = column(&header, "position_drift");
+    for axis in ["x", "z"] {
+        let (a, b) = (
+            column(&header, &format!("coupler.tip.{axis}")),
+            column(&header, &format!("rocker.tip.{axis}")),
+        );
+        for r in &rows {
+            assert!((r[a] - r[b]).abs() <= r[drift] + 1e-14, "t = {}: {axis}", r[0]);
+        }
+    }
+    // The multiloop's flexible link tips stay on their ground pins (the
+    // file's [ground] nodes) with the links vibrating.
+    let out = temp("multiloop-nodes.csv");
+    let args = [
+        "--end",
+        "0.005",
+        "--nodes",
+        "link3.tip,link6.tip,link8.tip",
+        "--no-plot",
+    ];
+    simulate("mechanisms/multiloop_4.toml", "generated", &out, &args);
+    let (header, rows) = csv(&out);
+    let pins = [
+        ("link3.tip", 2.732050807569),
+        ("link6.tip", 5.464101615138),
+        ("link8.tip", 6.996190501376),
+    ];
+    let drift = column(&header, "position_drift");
+    for (tip, x) in pins {
+        let (cx, cy, cz) = (
+            column(&header, &format!("{tip}.x")),
+            column(&header, &format!("{tip}.y")),
+            column(&header, &format!("{tip}.z")),
+        );
+        for r in &rows {
+            let gap = (r[cx] - x).abs().max(r[cy].abs()).max(r[cz].abs());
+            // p(q) is the same difference in ground axes; 1e-14 for the
+            // rounding of a 7 m coordinate.
+            assert!(gap <= r[drift] + 1e-14, "{tip} at t = {}: {gap:e}", r[0]);
+        }
+    }
+    // A node that does not exist: the list of nodes, nothing written.
+    let out = temp("no-such-node.csv");
+    let (message, rows) = failing(&["mechanisms/four_bar.toml", "--nodes", "coupler.tipp"], &out);
+    assert!(message.contains("`coupler.tipp` is not a node"), "{message}");
+    assert!(message.contains("coupler.tip, rocker.origin"), "{message}");
+    assert!(rows.is_empty() && !out.exists());
+}

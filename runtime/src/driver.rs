@@ -7,10 +7,10 @@ use crate::State;
 use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
-use crate::solver::{Derivatives, Inputs, Solver, SolverError};
+use crate::solver::{Derivatives, Inputs, NodeState, Solver, SolverError};
 use crate::tableau::RK4;
 use core::ops::ControlFlow;
-use nalgebra::SVector;
+use nalgebra::{Rotation3, SVector, UnitQuaternion};
 use std::io::Write;
 use std::string::{String, ToString};
 use std::time::{Duration, Instant};
@@ -88,6 +88,10 @@ pub struct Columns {
     pub speeds: Vec<String>,
     pub constraints: Vec<String>,
     pub prescribed: Vec<String>,
+    /// Nodes (indices into the solver's [`Solver::node_name`]s) whose
+    /// position, orientation quaternion and velocity are written after the
+    /// drift columns, as `<node>.x … .z, .qw … .qz, .vx … .vz`.
+    pub nodes: Vec<usize>,
 }
 
 impl Columns {
@@ -102,6 +106,7 @@ impl Columns {
             speeds: names("", speeds),
             constraints: names("lambda:", constraints),
             prescribed: names("load:", prescribed),
+            nodes: Vec::new(),
         }
     }
 
@@ -113,6 +118,7 @@ impl Columns {
             speeds: names("u", nu),
             constraints: names("lambda", nc),
             prescribed: names("prescribed", np),
+            nodes: Vec::new(),
         }
     }
 }
@@ -127,6 +133,8 @@ pub struct Sample<'a, const NQ: usize, const NU: usize, const NC: usize, const N
     pub position_drift: f64,
     /// max |(A_c U)_i|.
     pub velocity_drift: f64,
+    /// The nodes of [`Columns::nodes`], in its order.
+    pub nodes: &'a [NodeState],
 }
 
 /// What an observer's return value says after a sample: `()` lets the run
@@ -248,6 +256,13 @@ impl<W: Write> Run<'_, W> {
         for v in values.chain([s.energy, s.position_drift, s.velocity_drift].iter()) {
             line.push_str(&format!(",{v:?}"));
         }
+        for n in s.nodes {
+            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(n.frame));
+            let (p, v) = (n.position, n.velocity);
+            for x in [p.x, p.y, p.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z] {
+                line.push_str(&format!(",{x:?}"));
+            }
+        }
         line.push('\n');
         self.out.write_all(line.as_bytes())
     }
@@ -314,6 +329,16 @@ where
     );
     header.extend(columns.prescribed.iter().cloned());
     header.extend(["energy", "position_drift", "velocity_drift"].map(String::from));
+    let node_count = solver.node_count();
+    for &i in &columns.nodes {
+        let Some(name) = solver.node_name(i).filter(|_| i < node_count) else {
+            return invalid("a node column is not a node of the solver");
+        };
+        let parts = ["x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz"];
+        header.extend(parts.map(|p| format!("{name}.{p}")));
+    }
+    let mut all_nodes = vec![NodeState::ZERO; if columns.nodes.is_empty() { 0 } else { node_count }];
+    let mut nodes = vec![NodeState::ZERO; columns.nodes.len()];
     out.write_all(format!("{}\n", header.join(",")).as_bytes())
         .map_err(io(o.t_start))?;
     let mut run = Run {
@@ -358,6 +383,14 @@ where
             let c = solver
                 .constraints(&y.q)
                 .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+            if !nodes.is_empty() {
+                solver
+                    .nodes(&y, &mut all_nodes)
+                    .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+                for (slot, &i) in nodes.iter_mut().zip(&columns.nodes) {
+                    *slot = all_nodes[i];
+                }
+            }
             let sample = Sample {
                 t,
                 state: &y,
@@ -365,6 +398,7 @@ where
                 energy,
                 position_drift: c.residual.amax(),
                 velocity_drift: (c.jacobian * y.u).amax(),
+                nodes: &nodes,
             };
             let s = &mut run.summary;
             if s.samples == 0 {
