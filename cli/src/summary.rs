@@ -111,6 +111,8 @@ pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report)) -> String 
             writeln!(out, "  {:>3}  {}", i.index, i.name).unwrap();
         }
     }
+    let nodes = flexloop_model::SlotNames::new(model, plan).nodes;
+    writeln!(out, "\nnodes (eval, simulate --nodes):\n  {}", nodes.join(", ")).unwrap();
     mode_table(&mut out, model);
     out
 }
