@@ -5,8 +5,9 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// Seeds 0..count are compiled; `FLEXLOOP_RANDOM_MECHANISMS` sets another
-/// count (200 in the long mode).
-const DEFAULT_COUNT: u64 = 40;
+/// count (200 in the long mode). 24 keeps the test suite's build inside the
+/// CI budget (each mechanism is a solver to compile).
+const DEFAULT_COUNT: u64 = 24;
 
 /// Always compiled too: rare shapes the long mode found the generator's
 /// output to break on — a loop of one constraint row (a scalar λ) and a

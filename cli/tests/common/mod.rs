@@ -19,6 +19,10 @@ pub fn flexloop(args: &[&str]) -> Output {
 pub fn command() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_flexloop"));
     c.current_dir(root()).env("FLEXLOOP_CACHE", cache());
+    // The cache's release builds unoptimized: the tests check what is
+    // built and run, not its speed, and the first build (the runtime,
+    // reference, plotting and argument crates) takes half the time.
+    c.env("CARGO_PROFILE_RELEASE_OPT_LEVEL", "0");
     c
 }
 
