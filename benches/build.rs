@@ -1,8 +1,8 @@
 //! Solvers the benches compare beyond the bundled ones (which come from
 //! `flexloop-generated`): the test mechanisms with every joint kind and a
-//! flexible Hooke loop, the dense ablation of each, and the peer
-//! benchmark's rigid spherical chains (`benches/peers`), generated into
-//! OUT_DIR.
+//! flexible Hooke loop, the dense ablation of each (with feature
+//! `ablation`, for the solvers bench), and the peer benchmark's rigid
+//! spherical chains (`benches/peers`), generated into OUT_DIR.
 
 use std::path::Path;
 
@@ -66,6 +66,10 @@ fn main() {
             std::fs::write(&file, text).expect("OUT_DIR is writable");
         }
         flexloop_codegen::mechanism(&file).build();
+    }
+    // The solvers bench (feature `ablation`) alone needs these.
+    if std::env::var_os("CARGO_FEATURE_ABLATION").is_none() {
+        return;
     }
     let files = BUNDLED
         .iter()

@@ -32,7 +32,7 @@ type Times = BTreeMap<String, BTreeMap<String, f64>>;
 fn read(dir: &Path) -> Result<Times, String> {
     let list = |d: &Path| -> Result<Vec<PathBuf>, String> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| format!("error: cannot read {}: {e} (run `cargo bench -p flexloop-benches --bench solvers` first)", d.display()))?
+            .map_err(|e| format!("error: cannot read {}: {e} (run `cargo bench -p flexloop-benches --features ablation --bench solvers` first)", d.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "report"))
             .collect();
@@ -78,7 +78,7 @@ pub fn run(args: &BenchReportArgs) -> Result<(), String> {
         .unwrap_or_default();
     if params.is_empty() {
         return Err(format!(
-            "error: no `generated` measurements in {}; run `cargo bench -p flexloop-benches --bench solvers`",
+            "error: no `generated` measurements in {}; run `cargo bench -p flexloop-benches --features ablation --bench solvers`",
             args.criterion.join(&args.group).display()
         ));
     }
