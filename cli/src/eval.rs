@@ -1,12 +1,13 @@
 //! `flexloop eval`: one derivative evaluation at a given state, printed as
-//! JSON (q̇, U̇, λ, prescribed-dof loads, energy, with the slot names), by
+//! JSON (q̇, U̇, λ, prescribed-dof loads, energy, nodes, loop loads in
+//! ground axes, with the slot names), by
 //! the generated solver or the reference, for checking against other tools.
 
 use crate::choice::{CacheArgs, Mechanism, SolverChoice};
 use crate::solvers::Solvers;
 use crate::state_file::Point;
 use flexloop_runtime::compiled::{Compiled, Visit};
-use flexloop_runtime::{NodeState, Solver};
+use flexloop_runtime::{LoopLoad, NodeState, Solver};
 use nalgebra::DVector;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -46,6 +47,27 @@ pub struct Evaluation<'a> {
     pub energy: f64,
     /// Every node of every body, in the order of `names.nodes`.
     pub nodes: Vec<Node>,
+    /// λ of each loop as the load on its node b in ground axes (node a
+    /// bears the opposite), in the order of `names.loops`.
+    pub loop_loads: Vec<Load>,
+}
+
+/// A loop's load on its node b, ground axes.
+#[derive(Debug, Serialize)]
+pub struct Load {
+    /// N.
+    pub force: [f64; 3],
+    /// N·m.
+    pub moment: [f64; 3],
+}
+
+impl From<LoopLoad> for Load {
+    fn from(l: LoopLoad) -> Self {
+        Load {
+            force: l.force.into(),
+            moment: l.moment.into(),
+        }
+    }
 }
 
 /// A node's kinematics, ground axes (elastic deflection included).
@@ -76,9 +98,10 @@ pub struct Names<'a> {
     pub inputs: &'a [String],
     pub prescribed: &'a [String],
     pub nodes: &'a [String],
+    pub loops: Vec<&'a str>,
 }
 
-/// The four result vectors, the energy and the nodes.
+/// The four result vectors, the energy, the nodes and the loop loads.
 struct Values {
     qdot: Vec<f64>,
     udot: Vec<f64>,
@@ -86,6 +109,7 @@ struct Values {
     prescribed_loads: Vec<f64>,
     energy: f64,
     nodes: Vec<NodeState>,
+    loop_loads: Vec<LoopLoad>,
 }
 
 pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
@@ -111,6 +135,7 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
             inputs: &n.inputs,
             prescribed: &n.prescribed,
             nodes: &n.nodes,
+            loops: mechanism.model.loops.iter().map(|l| l.name.as_str()).collect(),
         },
         q: &point.q,
         u: &point.u,
@@ -122,6 +147,7 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
         prescribed_loads: values.prescribed_loads,
         energy: values.energy,
         nodes: values.nodes.into_iter().map(Node::from).collect(),
+        loop_loads: values.loop_loads.into_iter().map(Load::from).collect(),
     };
     let json = serde_json::to_string_pretty(&out).map_err(|e| format!("error: {e}"))?;
     println!("{json}");
@@ -147,6 +173,7 @@ fn evaluate_reference(reference: &flexloop_reference::Reference, p: &Point) -> R
         prescribed_loads: e.prescribed_loads.as_slice().to_vec(),
         energy: e.energy.total(),
         nodes: reference.nodes(&state).map_err(failed)?,
+        loop_loads: reference.loop_loads(&state.q, &e.lambda).map_err(failed)?,
     })
 }
 
@@ -176,6 +203,13 @@ impl Visit for Generated<'_> {
                 let mut nodes = vec![NodeState::ZERO; compiled.solver.node_count()];
                 compiled.solver.nodes(&state, &mut nodes).map_err(failed)?;
                 nodes
+            },
+            loop_loads: {
+                let mut loads = vec![LoopLoad::ZERO; compiled.solver.loop_count()];
+                (compiled.solver)
+                    .loop_loads(&state.q, &d.lambda, &mut loads)
+                    .map_err(failed)?;
+                loads
             },
         })
     }

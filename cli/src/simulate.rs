@@ -55,7 +55,8 @@ pub struct SimulateArgs {
     newton_iterations: u32,
     /// JSON initial state (as for `eval`; its inputs hold unless --inputs
     /// changes them); default: the file's initial state. Either is
-    /// assembled onto the loops.
+    /// assembled onto the loops by the joint coordinates and speeds (modal
+    /// ones stay as given).
     #[arg(long)]
     state: Option<PathBuf>,
     /// CSV profile of inputs over time (`t,<input>,…`, each row held until
@@ -80,6 +81,11 @@ pub struct SimulateArgs {
     /// and whose positions are plotted.
     #[arg(long, value_delimiter = ',', value_name = "NODES")]
     nodes: Vec<String>,
+    /// Also write each loop's λ as its load on node b in ground axes
+    /// (`<loop>.fx … .fz` in N, `.mx … .mz` in N·m; node a bears the
+    /// opposite) after the node columns.
+    #[arg(long)]
+    loop_loads: bool,
     /// Also run the reference from the same start: its CSV goes beside the
     /// output (`<output>.reference.csv`), and `<output>.compare.svg` plots
     /// the prescribed-dof loads (else λ) of both together.
@@ -200,6 +206,7 @@ impl Visit for Job<'_> {
     {
         let columns = Columns {
             nodes: self.nodes,
+            loop_loads: self.args.loop_loads,
             ..Columns::named(
                 compiled.coordinates,
                 compiled.speeds,
@@ -214,6 +221,7 @@ impl Visit for Job<'_> {
             schedule: self.schedule.as_ref(),
             views: &self.views,
             columns,
+            joint_speeds: self.reference.plan().layout.joint_speed_mask(),
         };
         let reference = || {
             FixedSize::<NQ, NU, NC, NI, NP>::new(self.reference)
@@ -267,6 +275,8 @@ struct Run<'a> {
     schedule: Option<&'a Schedule>,
     views: &'a Views,
     columns: Columns,
+    /// The speeds assembly changes (the joint ones; modal speeds stay given).
+    joint_speeds: Vec<bool>,
 }
 
 /// What one run leaves: its summary (or why it failed) and its samples.
@@ -328,7 +338,7 @@ impl Run<'_> {
                 max_iterations: 50,
                 ..options.projection.newton
             };
-            let free = SVector::<bool, NU>::repeat(true);
+            let free = SVector::<bool, NU>::from_fn(|i, _| self.joint_speeds.get(i).copied().unwrap_or(true));
             let (report, _) = assemble(solver, &mut state, &free, Weighting::Euclidean, &newton)
                 .map_err(|e| format!("error: cannot assemble the initial state onto the loops: {e}"))?;
             if !report.converged {

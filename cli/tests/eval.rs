@@ -126,6 +126,28 @@ fn generated_and_reference_agree_on_every_bundled_mechanism() {
                 assert!(e < check::NODE_TOL, "{name}: node {i} {key} differs by {e:e}");
             }
         }
+        // Loop loads: each solver's λ along its rows' directions, so they
+        // differ as the λ do (tol) plus the node frames' round-off; and since
+        // every bundled loop constrains orthonormal directions, ‖loads‖ = ‖λ‖.
+        assert_eq!(g["names"]["loops"], r["names"]["loops"]);
+        let loads = |v: &Value| -> Vec<f64> {
+            let each = v["loop_loads"].as_array().unwrap().iter();
+            each.flat_map(|l| [flat(&l["force"]), flat(&l["moment"])].concat())
+                .collect()
+        };
+        let e = relative(&loads(&g), &loads(&r));
+        assert!(e <= tol + check::NODE_TOL, "{name}: loop loads differ by {e:e}");
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let (nl, nf) = (norm(&numbers(&r["lambda"])), norm(&loads(&r)));
+        assert!(
+            (nl - nf).abs() <= 1e-12 * nl.max(1.0),
+            "{name}: |λ| {nl} but |loads| {nf}"
+        );
+        assert_eq!(
+            loads(&r).len(),
+            6 * r["names"]["loops"].as_array().unwrap().len(),
+            "{name}"
+        );
     }
 }
 

@@ -416,3 +416,53 @@ fn loop_end_nodes_coincide_along_assembled_runs() {
     assert!(message.contains("coupler.tip, rocker.origin"), "{message}");
     assert!(rows.is_empty() && !out.exists());
 }
+
+#[test]
+fn loop_loads_in_ground_axes_are_the_references_at_every_row() {
+    // --loop-loads writes each loop's λ as its load on node b in ground
+    // axes. Recomputed by the reference from the same row's q and λ (the
+    // CSV's shortest round-trip text is exact), they agree to the node
+    // frames' round-off times |λ| (check::NODE_TOL relative).
+    for (file, end) in [
+        ("mechanisms/four_bar.toml", "1"),
+        ("mechanisms/multiloop_4.toml", "0.005"),
+    ] {
+        let out = temp("loop-loads.csv");
+        simulate(
+            file,
+            "generated",
+            &out,
+            &["--end", end, "--loop-loads", "--no-plot"],
+        );
+        let (header, rows) = csv(&out);
+        let model = flexloop_model::load(common::root().join(file)).unwrap();
+        let reference = flexloop_reference::Reference::new(model);
+        let (model, layout) = (reference.model(), &reference.plan().layout);
+        let q_at = header.iter().position(|h| h == "t").unwrap() + 1;
+        let lambda_at = header.iter().position(|h| h.starts_with("lambda:")).unwrap();
+        for r in &rows {
+            let q = nalgebra::DVector::from_column_slice(&r[q_at..q_at + layout.coordinates]);
+            let lambda =
+                nalgebra::DVector::from_column_slice(&r[lambda_at..lambda_at + layout.constraint_rows]);
+            let want = reference.loop_loads(&q, &lambda).unwrap();
+            for (lp, w) in model.loops.iter().zip(&want) {
+                let parts = ["fx", "fy", "fz", "mx", "my", "mz"];
+                let expect = w.force.iter().chain(w.moment.iter());
+                for (part, e) in parts.iter().zip(expect) {
+                    let name = format!("{}.{part}", lp.name);
+                    let c = header
+                        .iter()
+                        .position(|h| *h == name)
+                        .unwrap_or_else(|| panic!("no {name}"));
+                    let tol = check::NODE_TOL * lambda.amax().max(1.0);
+                    assert!(
+                        (r[c] - e).abs() <= tol,
+                        "{file} t = {}: {name} {} vs {e}",
+                        r[0],
+                        r[c]
+                    );
+                }
+            }
+        }
+    }
+}

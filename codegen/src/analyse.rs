@@ -22,7 +22,7 @@ pub struct Method {
 
 /// The methods of a traced mechanism, in the order they are rendered.
 pub fn methods(o: &Outputs) -> Vec<Method> {
-    use Field::{Inputs, Prescribed, Q, U};
+    use Field::{Inputs, Lambda, Prescribed, Q, U};
     let mut m = vec![
         Method {
             name: "derivatives",
@@ -86,6 +86,14 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             passes: &[Pass::Kinematics, Pass::Energy],
         },
     ];
+    if o.loop_loads.rows() > 0 {
+        m.push(Method {
+            name: "loop_loads",
+            outputs: vec![("loads", o.loop_loads.clone())],
+            given: &[Q, Lambda],
+            passes: &[Pass::Kinematics],
+        });
+    }
     if let Some(r) = &o.constraint_response {
         m.push(Method {
             name: "constraint_response",

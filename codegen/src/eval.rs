@@ -39,6 +39,7 @@ impl Point {
             u: self.u.as_slice(),
             inputs: self.inputs.as_slice(),
             prescribed: self.prescribed.as_slice(),
+            lambda: &[],
         }
     }
 }

@@ -60,6 +60,17 @@ pub struct StateLayout {
     pub prescribed: Vec<PrescribedDof>,
 }
 
+impl StateLayout {
+    /// `true` for each joint speed, `false` for each modal one: the mask
+    /// with which assembly closes the loops by the joint rates and keeps the
+    /// modal speeds given.
+    pub fn joint_speed_mask(&self) -> Vec<bool> {
+        (0..self.speeds)
+            .map(|i| self.bodies.iter().any(|b| b.joint_speeds.contains(&i)))
+            .collect()
+    }
+}
+
 /// The bodies a loop's closure depends on: the path from each end's body up
 /// to, not including, their deepest common ancestor (ground when `None`).
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 //! with the same integrators and projections as a generated solver.
 
 use crate::{Error, Reference, State};
-use flexloop_runtime::{Constraints, Derivatives, Inputs, NodeState, Solver, SolverError};
+use flexloop_runtime::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 use nalgebra::{DVector, SMatrix, SVector};
 
 /// A [`Reference`] whose sizes are compile-time constants: NQ coordinates,
@@ -147,6 +147,31 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
         let nodes = self.reference.nodes(&Self::dynamic(state)).map_err(convert)?;
         for (slot, n) in out.iter_mut().zip(nodes) {
             *slot = n;
+        }
+        Ok(())
+    }
+
+    fn loop_count(&self) -> usize {
+        self.reference.model().loops.len()
+    }
+
+    fn loop_name(&self, i: usize) -> Option<&str> {
+        self.reference.model().loops.get(i).map(|l| l.name.as_str())
+    }
+
+    fn loop_loads(
+        &self,
+        q: &SVector<f64, NQ>,
+        lambda: &SVector<f64, NC>,
+        out: &mut [LoopLoad],
+    ) -> Result<(), SolverError> {
+        let (q, lambda) = (
+            DVector::from_column_slice(q.as_slice()),
+            DVector::from_column_slice(lambda.as_slice()),
+        );
+        let loads = self.reference.loop_loads(&q, &lambda).map_err(convert)?;
+        for (slot, l) in out.iter_mut().zip(loads) {
+            *slot = l;
         }
         Ok(())
     }

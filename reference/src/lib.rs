@@ -243,6 +243,38 @@ impl Reference {
             .collect())
     }
 
+    /// The load of the constraint forces λ on each loop's node b at q, in
+    /// ground axes (node a bears the opposite): Σ g_i λ_i over its
+    /// translation rows (force) and its rotation rows (moment), g_i the rows'
+    /// directions, as λ enters M U̇ = F + A_cᵀλ.
+    pub fn loop_loads(
+        &self,
+        q: &DVector<f64>,
+        lambda: &DVector<f64>,
+    ) -> Result<Vec<flexloop_runtime::LoopLoad>, Error> {
+        let kin = self.kinematics(q)?;
+        check_vector("lambda", lambda.as_slice(), self.plan.layout.constraint_rows)?;
+        let (model, plan, prep) = (&self.model, &self.plan, &self.real);
+        Ok(
+            (model.loops.iter().zip(&prep.loops).zip(&plan.layout.constraints))
+                .map(|((lp, pl), range)| {
+                    let (a, b) = (
+                        kin.node(model, plan, prep, q, lp.a),
+                        kin.node(model, plan, prep, q, lp.b),
+                    );
+                    let mut load = flexloop_runtime::LoopLoad::ZERO;
+                    for (i, row) in range.clone().zip(constraints::loop_rows(lp, pl, &a, &b)) {
+                        match row.residual {
+                            constraints::Residual::Translation => load.force += row.direction * lambda[i],
+                            constraints::Residual::Rotation(_) => load.moment += row.direction * lambda[i],
+                        }
+                    }
+                    load
+                })
+                .collect(),
+        )
+    }
+
     /// M(q) = Σ Jᵀ M_b J, the dense mass matrix of Eq. 117.
     pub fn mass_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         Ok(self.assemble_mass_matrix(&self.kinematics(q)?, q))

@@ -474,3 +474,56 @@ fn prescribed_elbow_of_a_double_pendulum_returns_the_hinge_torque() {
         );
     }
 }
+
+/// Two free bodies held at rest under gravity by loops to ground: a ball
+/// hung at its centre by a spherical loop, and an arm welded at its origin
+/// with its centre of mass off the node. Statics gives the loads on the
+/// ground nodes (b) in ground axes: the weights, and for the weld the
+/// moment r × m g of the offset centre; λ itself is along the tilted body
+/// axes of node a, so its components differ from these.
+#[test]
+fn loop_loads_are_the_held_weights_in_ground_axes() {
+    let (m1, m2, g) = (1.7, 2.3, 9.81);
+    let com = Vector3::new(0.2, 0.1, -0.05);
+    let text = format!(
+        "name = \"held\"\ngravity = [0.0, 0.0, {:?}]\n\
+         [ground]\nnodes = {{ hook = [0.3, -0.2, 1.0], clamp = [-0.5, 0.4, 0.7] }}\n\
+         [[body]]\nname = \"ball\"\nmass = {m1:?}\nprincipal_inertia = [0.01, 0.02, 0.03]\n\
+         [[body]]\nname = \"arm\"\nmass = {m2:?}\ncenter_of_mass = [{:?}, {:?}, {:?}]\nprincipal_inertia = [0.04, 0.05, 0.06]\n\
+         [[joint]]\nname = \"float1\"\nkind = \"free\"\nparent = \"ground\"\nchild = \"ball\"\n\
+         initial = {{ orientation = {{ axis = [1.0, 0.0, 0.0], angle_deg = 30.0 }}, position = [0.3, -0.2, 1.0] }}\n\
+         [[joint]]\nname = \"float2\"\nkind = \"free\"\nparent = \"ground\"\nchild = \"arm\"\n\
+         initial = {{ orientation = {{ axis = [0.6, 0.8, 0.0], angle_deg = 50.0 }}, position = [-0.5, 0.4, 0.7] }}\n\
+         [[loop]]\nname = \"hang\"\nkind = \"spherical\"\na = \"ball\"\nb = \"ground.hook\"\n\
+         [[loop]]\nname = \"mount\"\nkind = \"weld\"\na = \"arm\"\nb = \"ground.clamp\"\n\
+         rotation = {{ axis = [0.6, 0.8, 0.0], angle_deg = -50.0 }}\n",
+        -g, com.x, com.y, com.z
+    );
+    let r = reference(&text);
+    let s = r.initial_state();
+    let out = r.evaluate(&s, &[], &[]).unwrap();
+    // Both bodies are locked (3 + 6 independent rows on 6 + 6 speeds less
+    // the ball's 3 free rotations, which its centred mass leaves at rest).
+    assert!(out.udot.amax() <= TOL * g, "U̇ = {}", out.udot);
+    let loads = r.loop_loads(&s.q, &out.lambda).unwrap();
+    let arm = r.node_kinematics(&s.q, r.model().loops[1].a).unwrap();
+    let weight2 = Vector3::new(0.0, 0.0, -m2 * g);
+    let expect = [
+        (Vector3::new(0.0, 0.0, -m1 * g), Vector3::zeros()),
+        (weight2, (arm.rotation * com).cross(&weight2)),
+    ];
+    for (load, (force, moment)) in loads.iter().zip(expect) {
+        assert!(
+            (load.force - force).amax() <= TOL * m2 * g,
+            "{} vs {force}",
+            load.force
+        );
+        assert!(
+            (load.moment - moment).amax() <= TOL * m2 * g,
+            "{} vs {moment}",
+            load.moment
+        );
+    }
+    // λ of the spherical loop: the same force in the ball's tilted axes.
+    assert!(out.lambda[1].abs() > 0.4 * m1 * g, "λ = {}", out.lambda);
+}

@@ -7,7 +7,7 @@ use crate::State;
 use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
-use crate::solver::{Derivatives, Inputs, NodeState, Solver, SolverError};
+use crate::solver::{Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 use crate::tableau::RK4;
 use core::ops::ControlFlow;
 use nalgebra::{Rotation3, SVector, UnitQuaternion};
@@ -92,6 +92,10 @@ pub struct Columns {
     /// position, orientation quaternion and velocity are written after the
     /// drift columns, as `<node>.x … .z, .qw … .qz, .vx … .vz`.
     pub nodes: Vec<usize>,
+    /// Whether each loop's λ is also written as its load on node b in
+    /// ground axes ([`Solver::loop_loads`]), after the node columns, as
+    /// `<loop>.fx … .fz, .mx … .mz`.
+    pub loop_loads: bool,
 }
 
 impl Columns {
@@ -107,6 +111,7 @@ impl Columns {
             constraints: names("lambda:", constraints),
             prescribed: names("load:", prescribed),
             nodes: Vec::new(),
+            loop_loads: false,
         }
     }
 
@@ -119,6 +124,7 @@ impl Columns {
             constraints: names("lambda", nc),
             prescribed: names("prescribed", np),
             nodes: Vec::new(),
+            loop_loads: false,
         }
     }
 }
@@ -135,6 +141,8 @@ pub struct Sample<'a, const NQ: usize, const NU: usize, const NC: usize, const N
     pub velocity_drift: f64,
     /// The nodes of [`Columns::nodes`], in its order.
     pub nodes: &'a [NodeState],
+    /// Every loop's load ([`Columns::loop_loads`]; else empty).
+    pub loop_loads: &'a [LoopLoad],
 }
 
 /// What an observer's return value says after a sample: `()` lets the run
@@ -263,6 +271,11 @@ impl<W: Write> Run<'_, W> {
                 line.push_str(&format!(",{x:?}"));
             }
         }
+        for l in s.loop_loads {
+            for x in l.force.iter().chain(l.moment.iter()) {
+                line.push_str(&format!(",{x:?}"));
+            }
+        }
         line.push('\n');
         self.out.write_all(line.as_bytes())
     }
@@ -337,6 +350,18 @@ where
         let parts = ["x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz"];
         header.extend(parts.map(|p| format!("{name}.{p}")));
     }
+    let loop_count = if columns.loop_loads {
+        solver.loop_count()
+    } else {
+        0
+    };
+    for i in 0..loop_count {
+        let Some(name) = solver.loop_name(i) else {
+            return invalid("a loop of the solver has no name");
+        };
+        header.extend(["fx", "fy", "fz", "mx", "my", "mz"].map(|p| format!("{name}.{p}")));
+    }
+    let mut loop_loads = vec![LoopLoad::ZERO; loop_count];
     let mut all_nodes = vec![NodeState::ZERO; if columns.nodes.is_empty() { 0 } else { node_count }];
     let mut nodes = vec![NodeState::ZERO; columns.nodes.len()];
     out.write_all(format!("{}\n", header.join(",")).as_bytes())
@@ -391,6 +416,11 @@ where
                     *slot = all_nodes[i];
                 }
             }
+            if !loop_loads.is_empty() {
+                solver
+                    .loop_loads(&y.q, &d.lambda, &mut loop_loads)
+                    .map_err(|e| fail(t, SimErrorKind::Solver(e)))?;
+            }
             let sample = Sample {
                 t,
                 state: &y,
@@ -399,6 +429,7 @@ where
                 position_drift: c.residual.amax(),
                 velocity_drift: (c.jacobian * y.u).amax(),
                 nodes: &nodes,
+                loop_loads: &loop_loads,
             };
             let s = &mut run.summary;
             if s.samples == 0 {

@@ -34,7 +34,7 @@ pub use integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed
 pub use projection::{
     NewtonOptions, NewtonReport, Weighting, assemble, project_positions, project_velocities,
 };
-pub use solver::{Constraints, Derivatives, Inputs, NodeState, Solver, SolverError};
+pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 pub use state::State;
 pub use tableau::{DORMAND_PRINCE, KUTTA_MERSON, RK4, Tableau};
 

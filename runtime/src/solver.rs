@@ -111,6 +111,36 @@ impl NodeState {
     }
 }
 
+/// The load a loop's λ puts on its node b, in ground axes (node a bears the
+/// opposite): the force of its translation rows and the moment of its
+/// rotation rows, zero where the loop constrains none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopLoad {
+    /// N.
+    pub force: Vector3<f64>,
+    /// N·m.
+    pub moment: Vector3<f64>,
+}
+
+impl LoopLoad {
+    pub const ZERO: LoopLoad = LoopLoad {
+        force: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// From 6 numbers, force then moment (the layout of generated solvers'
+    /// loop-load outputs); `None` from any other length.
+    pub fn from_slice(v: &[f64]) -> Option<LoopLoad> {
+        let [f0, f1, f2, m0, m1, m2] = *v else {
+            return None;
+        };
+        Some(LoopLoad {
+            force: Vector3::new(f0, f1, f2),
+            moment: Vector3::new(m0, m1, m2),
+        })
+    }
+}
+
 /// A forward-dynamics solver of one mechanism with NQ coordinates, NU
 /// speeds, NC constraint rows, NI inputs and NP prescribed speeds.
 ///
@@ -185,6 +215,31 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
     /// i, for as many as `out` holds.
     fn nodes(&self, state: &State<NQ, NU>, out: &mut [NodeState]) -> Result<(), SolverError> {
         let _ = (state, out);
+        Ok(())
+    }
+
+    /// How many loops [`Solver::loop_loads`] reports; none unless the
+    /// solver has them.
+    fn loop_count(&self) -> usize {
+        0
+    }
+
+    /// The name of loop `i`.
+    fn loop_name(&self, i: usize) -> Option<&str> {
+        let _ = i;
+        None
+    }
+
+    /// The loads of the constraint forces `lambda` (of
+    /// [`Derivatives::lambda`]) at q in ground axes: `out[l]` for loop l, for
+    /// as many as `out` holds.
+    fn loop_loads(
+        &self,
+        q: &SVector<f64, NQ>,
+        lambda: &SVector<f64, NC>,
+        out: &mut [LoopLoad],
+    ) -> Result<(), SolverError> {
+        let _ = (q, lambda, out);
         Ok(())
     }
 }

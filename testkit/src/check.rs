@@ -4,7 +4,7 @@
 
 use crate::{MODAL, Rng};
 use flexloop_reference::{FixedSize, Reference};
-use flexloop_runtime::{Inputs, NodeState, Solver, State};
+use flexloop_runtime::{Inputs, LoopLoad, NodeState, Solver, State};
 use nalgebra::SMatrix;
 use std::path::Path;
 
@@ -185,7 +185,66 @@ where
             )));
         }
         let nodes = node_error(solver, &fixed, &state).map_err(fail)?;
-        worst = errs.into_iter().chain(maps).chain([nodes]).fold(worst, f64::max);
+        let loads = loop_load_error(solver, &fixed, &state.q, &want.lambda).map_err(fail)?;
+        worst = errs
+            .into_iter()
+            .chain(maps)
+            .chain([nodes, loads])
+            .fold(worst, f64::max);
+    }
+    Ok(worst)
+}
+
+/// The largest difference between the loop loads `solver` and `fixed`
+/// report at q for the same λ, relative to max(1, ‖λ‖∞): they are sums of
+/// node-frame columns times λ, so their round-off is that of the node
+/// frames ([`NODE_TOL`]) times |λ|. An error above it, or differing loop
+/// lists, is an `Err`.
+fn loop_load_error<
+    S,
+    R,
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
+    solver: &S,
+    fixed: &R,
+    q: &nalgebra::SVector<f64, NQ>,
+    lambda: &nalgebra::SVector<f64, NC>,
+) -> Result<f64, String>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+    R: Solver<NQ, NU, NC, NI, NP>,
+{
+    let n = fixed.loop_count();
+    let names = |s: &dyn Fn(usize) -> Option<String>| (0..n).map(s).collect::<Vec<_>>();
+    let (got_names, want_names) = (
+        names(&|i| solver.loop_name(i).map(str::to_owned)),
+        names(&|i| fixed.loop_name(i).map(str::to_owned)),
+    );
+    if solver.loop_count() != n || got_names != want_names {
+        return Err(format!("loop lists {got_names:?} and {want_names:?} differ"));
+    }
+    let (mut got, mut want) = (vec![LoopLoad::ZERO; n], vec![LoopLoad::ZERO; n]);
+    solver
+        .loop_loads(q, lambda, &mut got)
+        .map_err(|e| e.to_string())?;
+    fixed
+        .loop_loads(q, lambda, &mut want)
+        .map_err(|e| format!("reference: {e}"))?;
+    let scale = lambda.amax().max(1.0);
+    let mut worst = 0.0_f64;
+    for ((g, w), name) in got.iter().zip(&want).zip(&want_names) {
+        let e = [
+            (g.force - w.force).amax() / scale,
+            (g.moment - w.moment).amax() / scale,
+        ];
+        if !e.iter().all(|x| *x < NODE_TOL) {
+            return Err(format!("loop {name:?}: force, moment errors {e:?}"));
+        }
+        worst = e.into_iter().fold(worst, f64::max);
     }
     Ok(worst)
 }

@@ -4,7 +4,7 @@
 
 use super::Ctx;
 use super::kinematics::{Kinematics, NodeKin};
-use crate::ir::{Id, Mat, Pass, region};
+use crate::ir::{Field, Id, Mat, Pass, region};
 use flexloop_model::{LoopKind, NodeRef};
 use nalgebra::{DMatrix, Vector3};
 
@@ -88,6 +88,26 @@ pub fn directions(ctx: &Ctx, kin: &Kinematics, l: usize) -> Directions {
         t: t_dirs.len(),
         r: r_dirs.len(),
     }
+}
+
+/// The loads of λ on each loop's node b in ground axes, 6 rows per loop:
+/// force Σ g_trans,i λ_i (N), then moment Σ g_rot,i λ_i (N·m); node a bears
+/// the opposite. λ enters M U̇ = F + A_cᵀλ with the rows gᵀ(v_b − v_a) and
+/// gᵀ(ω_b − ω_a), so by virtual power this is the load λ puts on b.
+pub fn loop_loads(ctx: &Ctx, kin: &Kinematics) -> Mat {
+    region(Pass::Kinematics, "loops", "loop loads in ground axes");
+    let lambda = Mat::input(Field::Lambda, 0, ctx.plan.layout.constraint_rows);
+    let mut ids = Vec::new();
+    for (l, range) in ctx.plan.layout.constraints.iter().enumerate() {
+        let d = directions(ctx, kin, l);
+        let part = |g: &Option<Mat>, start: usize, n: usize| match g {
+            Some(g) => g * &lambda.rows_at(start, n),
+            None => Mat::zeros(3, 1),
+        };
+        ids.extend_from_slice(part(&d.trans, range.start, d.t).ids());
+        ids.extend_from_slice(part(&d.rot, range.start + d.t, d.r).ids());
+    }
+    Mat::from_ids(ids.len(), 1, ids).name("loops", "loads", "loop loads")
 }
 
 /// The skew part of a 3×3 matrix as a vector: (m₂₁, m₀₂, m₁₀).

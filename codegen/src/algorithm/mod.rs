@@ -58,6 +58,9 @@ pub struct Outputs {
     /// Every node of every body (origin first), 15 rows each: position,
     /// the frame's rows, velocity (ground axes; `NodeState::from_slice`).
     pub nodes: Mat,
+    /// Each loop's load on its node b in ground axes, 6 rows per loop
+    /// (force, moment), linear in the λ input.
+    pub loop_loads: Mat,
     /// M⁻¹A_cᵀ = ∂U̇/∂λ, for mechanisms with loops and no prescribed dofs
     /// (with prescribed dofs ∂U̇/∂λ is the response of the constrained
     /// system, not M⁻¹A_cᵀ).
@@ -83,6 +86,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
         let energy = energy::energy(&ctx, &kin);
         let nodes = named_nodes(&ctx, &mut kin);
+        let loop_loads = loops::loop_loads(&ctx, &kin);
         let u = Mat::input(Field::U, 0, plan.layout.speeds);
         let rate_matrix = jacobian(&kin.qdot, &u, Pass::RateMatrix)?.name("mechanism", "w", "Eq. 15");
         let constraint_jacobian =
@@ -100,6 +104,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
             prescribed_loads: acc.prescribed_loads,
             energy,
             nodes,
+            loop_loads,
             residual: closure.residual,
             velocity_residual: closure.velocity,
             rate_matrix,

@@ -13,6 +13,7 @@ pub struct Point<'a> {
     pub u: &'a [f64],
     pub inputs: &'a [f64],
     pub prescribed: &'a [f64],
+    pub lambda: &'a [f64],
 }
 
 impl Point<'_> {
@@ -22,6 +23,7 @@ impl Point<'_> {
             Field::U => self.u,
             Field::Inputs => self.inputs,
             Field::Prescribed => self.prescribed,
+            Field::Lambda => self.lambda,
         };
         v.get(i).copied().unwrap_or(f64::NAN)
     }

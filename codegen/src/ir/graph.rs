@@ -39,10 +39,18 @@ pub enum Field {
     U,
     Inputs,
     Prescribed,
+    /// Loop constraint forces, read by the loop-load outputs only.
+    Lambda,
 }
 
 impl Field {
-    pub const ALL: [Field; 4] = [Field::Q, Field::U, Field::Inputs, Field::Prescribed];
+    pub const ALL: [Field; 5] = [
+        Field::Q,
+        Field::U,
+        Field::Inputs,
+        Field::Prescribed,
+        Field::Lambda,
+    ];
 
     /// The letter of the field in generated identifiers and docs.
     pub fn name(self) -> &'static str {
@@ -51,6 +59,7 @@ impl Field {
             Field::U => "u",
             Field::Inputs => "inputs",
             Field::Prescribed => "prescribed",
+            Field::Lambda => "lambda",
         }
     }
 }

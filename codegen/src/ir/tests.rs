@@ -25,6 +25,7 @@ fn point() -> Point<'static> {
         u: &[],
         inputs: &[],
         prescribed: &[],
+        lambda: &[],
     }
 }
 
@@ -329,6 +330,7 @@ fn jacobians_of_nonlinear_and_linear_maps() {
         u: &u,
         inputs: &[],
         prescribed: &[],
+        lambda: &[],
     };
     let v = evaluate(&g, &p);
     let [x, y, z, ..] = Q;
@@ -395,6 +397,7 @@ fn dense_kernels_match_dense_linear_algebra_and_differentiate_linearly() {
             u: &u,
             inputs: &[],
             prescribed: &[],
+            lambda: &[],
         },
     );
     assert!(v.failures.is_empty());

@@ -72,6 +72,7 @@ impl Names {
                         Field::U => &slots.speeds,
                         Field::Inputs => &slots.inputs,
                         Field::Prescribed => &slots.prescribed,
+                        Field::Lambda => &slots.constraints,
                     };
                     let slot = list.get(*i as usize).map_or_else(|| i.to_string(), |s| s.clone());
                     let part = slot.split_once('.').map_or(slot.as_str(), |(_, p)| p);

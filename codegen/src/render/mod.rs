@@ -324,12 +324,7 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         quats.len(),
         quats.join(", ")
     );
-    let joint: Vec<&str> = (0..l.speeds)
-        .map(|i| {
-            let of_a_joint = l.bodies.iter().any(|b| b.joint_speeds.contains(&i));
-            if of_a_joint { "true" } else { "false" }
-        })
-        .collect();
+    let joint: Vec<String> = l.joint_speed_mask().iter().map(bool::to_string).collect();
     let _ = writeln!(
         out,
         "/// `true` for the joint speeds, `false` for the modal ones: the mask of\n\
@@ -386,6 +381,14 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         &slots.nodes,
         "Names of the nodes `Solver::nodes` reports (`body.node`, each body's origin first).",
     );
+    let loops: Vec<String> = model.loops.iter().map(|l| l.name.clone()).collect();
+    names_const(
+        &mut out,
+        "LOOPS",
+        &loops.len().to_string(),
+        &loops,
+        "Names of the loops `Solver::loop_loads` reports.",
+    );
     let initial = Point::initial(model, &an.plan);
     let _ = writeln!(
         out,
@@ -400,7 +403,13 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
          #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]\npub struct Solver;",
         model.name, report.derivative_flops
     );
-    let sizes = [l.coordinates, l.speeds, l.inputs.len(), l.prescribed.len()];
+    let sizes = [
+        l.coordinates,
+        l.speeds,
+        l.inputs.len(),
+        l.prescribed.len(),
+        l.constraint_rows,
+    ];
     let lowered = lower(g, &names, &an.methods, &|m| solver::sources(m, &sizes));
     let methods: Vec<&crate::analyse::Method> = an.methods.iter().map(|(m, _)| m).collect();
     solver::solver_impl(&mut out, &lowered, &methods);

@@ -9,7 +9,7 @@ use std::fmt::Write;
 
 /// Where a method finds an input vector: its parameters are
 /// `(state, inputs)` for `derivatives`, `state` for `energy`, else `q`, `u`.
-pub fn sources(method: &Method, sizes: &[usize; 4]) -> Vec<(Field, &'static str, usize)> {
+pub fn sources(method: &Method, sizes: &[usize; 5]) -> Vec<(Field, &'static str, usize)> {
     Field::ALL
         .iter()
         .zip(sizes)
@@ -22,6 +22,7 @@ pub fn sources(method: &Method, sizes: &[usize; 4]) -> Vec<(Field, &'static str,
                 (_, Field::U) => "u",
                 (_, Field::Inputs) => "inputs.loads",
                 (_, Field::Prescribed) => "inputs.prescribed",
+                (_, Field::Lambda) => "lambda",
             };
             (f, source, n)
         })
@@ -76,6 +77,18 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
             r.value("response")
         )
     });
+    let loop_loads = get("loop_loads").map(|l| {
+        format!(
+            "fn loop_count(&self) -> usize {{ LOOPS.len() }}\n\
+             fn loop_name(&self, i: usize) -> Option<&str> {{ LOOPS.get(i).copied() }}\n\
+             fn loop_loads(&self, q: &SVector<f64, NQ>, lambda: &SVector<f64, NC>, out: &mut [::flexloop_runtime::LoopLoad]) -> Result<(), SolverError> {{\n\
+             if !finite(q) || !finite(lambda) {{ return Err(SolverError::NonFiniteState); }}\n{}let all = checked({})?;\n\
+             for (slot, load) in out.iter_mut().zip(all.as_slice().chunks_exact(6)) {{\n\
+             if let Some(l) = ::flexloop_runtime::LoopLoad::from_slice(load) {{ *slot = l; }}\n}}\nOk(())\n}}\n",
+            l.code(),
+            l.value("loads")
+        )
+    });
     let energy = en.body.root(en.method.outputs[0].1.s()).to_string();
     let _ = write!(
         out,
@@ -112,6 +125,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          if !state.is_finite() {{ return Err(SolverError::NonFiniteState); }}\n{}let all = checked({})?;\n\
          for (slot, node) in out.iter_mut().zip(all.as_slice().chunks_exact(15)) {{\n\
          if let Some(n) = ::flexloop_runtime::NodeState::from_slice(node) {{ *slot = n; }}\n}}\nOk(())\n}}\n\
+         {}\
          }}\n",
         d.code(),
         d.value("qdot"),
@@ -133,5 +147,6 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         en.code(),
         nodes.code(),
         nodes.value("nodes"),
+        loop_loads.unwrap_or_default(),
     );
 }

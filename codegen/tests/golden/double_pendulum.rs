@@ -42,7 +42,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x97db76e33eb75c35;
+    pub const DIGEST: u64 = 0x423b98c8514dd1ce;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -55,6 +55,8 @@ pub mod double_pendulum {
     pub const PRESCRIBED: [&str; NP] = [];
     /// Names of the nodes `Solver::nodes` reports (`body.node`, each body's origin first).
     pub const NODES: [&str; 3] = ["upper.origin", "upper.tip", "lower.origin"];
+    /// Names of the loops `Solver::loop_loads` reports.
+    pub const LOOPS: [&str; 0] = [];
     /// The initial state of the mechanism file (before loop assembly).
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.5]])),

@@ -42,7 +42,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xae7fc5811b488286;
+    pub const DIGEST: u64 = 0xb0bfe40f64cffc5d;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -72,6 +72,8 @@ pub mod flexible_arm {
     pub const PRESCRIBED: [&str; NP] = [];
     /// Names of the nodes `Solver::nodes` reports (`body.node`, each body's origin first).
     pub const NODES: [&str; 3] = ["arm.origin", "arm.midspan", "arm.tip"];
+    /// Names of the loops `Solver::loop_loads` reports.
+    pub const LOOPS: [&str; 0] = [];
     /// The initial state of the mechanism file (before loop assembly).
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0, 0.0, 0.0, 0.0]])),
