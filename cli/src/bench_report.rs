@@ -69,7 +69,7 @@ fn format_time(ns: f64) -> String {
     }
 }
 
-pub fn run(args: &BenchReportArgs) -> Result<(), String> {
+pub fn run(args: &BenchReportArgs) -> crate::Outcome {
     let times = read(&args.criterion.join(&args.group))?;
     let get = |f: &str, p: &str| times.get(f).and_then(|m| m.get(p)).copied();
     let params: Vec<&String> = times
@@ -80,26 +80,27 @@ pub fn run(args: &BenchReportArgs) -> Result<(), String> {
         return Err(format!(
             "error: no `generated` measurements in {}; run `cargo bench -p flexloop-benches --features ablation --bench solvers`",
             args.criterion.join(&args.group).display()
-        ));
+        )
+        .into());
     }
-    println!(
-        "| mechanism | reference | generated | dense ablation | reference / generated | dense / generated |"
+    let mut table = String::from(
+        "| mechanism | reference | generated | dense ablation | reference / generated | dense / generated |\n\
+         |---|---:|---:|---:|---:|---:|\n",
     );
-    println!("|---|---:|---:|---:|---:|---:|");
     for p in params {
         let cell = |f: &str| get(f, p).map_or("–".to_string(), format_time);
         let ratio = |f: &str| match (get(f, p), get("generated", p)) {
             (Some(a), Some(b)) => format!("{:.1}", a / b),
             _ => "–".to_string(),
         };
-        println!(
-            "| {p} | {} | {} | {} | {} | {} |",
+        table.push_str(&format!(
+            "| {p} | {} | {} | {} | {} | {} |\n",
             cell("reference"),
             cell("generated"),
             cell("generated_dense"),
             ratio("reference"),
             ratio("generated_dense")
-        );
+        ));
     }
-    Ok(())
+    crate::output::print(&table)
 }

@@ -42,7 +42,8 @@ where
              when `flexloop simulate` or `flexloop eval` is given that mechanism file\n  \
              = help: run `flexloop simulate FILE` instead",
             compiled.name
-        )));
+        )
+        .into()));
     }
     let one = One(compiled);
     crate::exit(match ChildCli::parse().command {
@@ -71,6 +72,7 @@ where
         Err(format!(
             "internal error: the compiled solver of `{}` was not used; please report it",
             mechanism.model.name
-        ))
+        )
+        .into())
     }
 }

@@ -62,7 +62,7 @@ pub fn main() -> ExitCode {
     crate::exit(result)
 }
 
-fn check(file: &std::path::Path) -> Result<(), String> {
+fn check(file: &std::path::Path) -> crate::Outcome {
     let model = flexloop_model::load(file).map_err(|e| e.to_string())?;
     let plan = flexloop_model::Plan::new(&model);
     let flops = |specialize| {
@@ -75,9 +75,9 @@ fn check(file: &std::path::Path) -> Result<(), String> {
         )
         .map_err(|e| e.to_string())
     };
-    print!(
-        "{}",
-        crate::summary::summary(&model, &plan, (&flops(true)?, &flops(false)?))
-    );
-    Ok(())
+    crate::output::print(&crate::summary::summary(
+        &model,
+        &plan,
+        (&flops(true)?, &flops(false)?),
+    ))
 }

@@ -150,8 +150,7 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
         loop_loads: values.loop_loads.into_iter().map(Load::from).collect(),
     };
     let json = serde_json::to_string_pretty(&out).map_err(|e| format!("error: {e}"))?;
-    println!("{json}");
-    Ok(())
+    crate::output::print(&format!("{json}\n"))
 }
 
 fn failed(e: impl std::fmt::Display) -> String {

@@ -1,7 +1,7 @@
 //! `flexloop generate`: the solver source of a mechanism, to a file or stdout.
 
 use flexloop_codegen::{Options, Report};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct GenerateArgs {
@@ -20,7 +20,18 @@ pub struct GenerateArgs {
     compact: bool,
 }
 
-pub fn run(args: &GenerateArgs) -> Result<(), String> {
+pub fn run(args: &GenerateArgs) -> crate::Outcome {
+    if let Some(path) = args
+        .output
+        .as_deref()
+        .filter(|p| crate::output::same_file(p, &args.file))
+    {
+        return Err(format!(
+            "error: -o {} is the mechanism file itself\n  = help: write the solver to a `.rs` file",
+            path.display()
+        )
+        .into());
+    }
     let model = flexloop_model::load(&args.file).map_err(|e| e.to_string())?;
     let options = Options {
         specialize: !args.dense,
@@ -28,15 +39,11 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
     match &args.output {
-        Some(path) => write(path, &generated.source)?,
-        None => print!("{}", generated.source),
+        Some(path) => crate::output::write_atomic(path, generated.source.as_bytes())?,
+        None => crate::output::print(&generated.source)?,
     }
     eprint!("{}", describe(&generated.report));
     Ok(())
-}
-
-fn write(path: &Path, source: &str) -> Result<(), String> {
-    std::fs::write(path, source).map_err(|e| format!("error: cannot write `{}`: {e}", path.display()))
 }
 
 /// The report as a few lines for the terminal.

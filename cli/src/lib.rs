@@ -7,6 +7,7 @@ pub mod child;
 mod choice;
 mod eval;
 mod history;
+mod output;
 mod plot;
 mod schedule;
 mod simulate;
@@ -31,19 +32,17 @@ mod summary;
 #[cfg(feature = "bundled")]
 pub use command::main;
 
-/// A command's error, already printed when empty (a solver binary the
-/// command ran reported it on the shared stderr).
-type Outcome = Result<(), String>;
+/// How a command ended.
+type Outcome = Result<(), output::Failure>;
 
 /// The exit code of a command, after printing its error.
 fn exit(outcome: Outcome) -> std::process::ExitCode {
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(message) => {
-            if !message.is_empty() {
-                eprintln!("{message}");
-            }
+        Err(output::Failure::Message(message)) => {
+            eprintln!("{message}");
             std::process::ExitCode::FAILURE
         }
+        Err(output::Failure::Status(code)) => std::process::ExitCode::from(code),
     }
 }

@@ -182,16 +182,17 @@ impl BeamArgs {
     }
 }
 
-pub fn run(args: &BeamArgs) -> Result<(), String> {
-    let spec = args.spec()?;
-    let modes = spec.solve()?;
+pub fn run(args: &BeamArgs) -> crate::Outcome {
+    let error = |e: String| format!("error: {e}");
+    let spec = args.spec().map_err(error)?;
+    let modes = spec.solve().map_err(|e| error(e.to_string()))?;
     let mut nodes = vec![Node::origin(spec.modes)];
     for (name, position) in &args.nodes {
         let (phi, psi) = modes.node_shapes(position).map_err(|e| {
-            format!(
+            error(format!(
                 "node `{name}` lies beyond the beam tip (station {} m > length {} m)",
                 e.station, spec.length
-            )
+            ))
         })?;
         nodes.push(Node {
             name: name.clone(),
@@ -214,17 +215,22 @@ pub fn run(args: &BeamArgs) -> Result<(), String> {
         command.join(" ")
     );
     let text = flexloop_model::modal::to_toml(&header, &modes.mass_properties(), &modes.modal_data(), &nodes);
-    std::fs::write(&args.output, text).map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
+    crate::output::write_atomic(&args.output, text.as_bytes())?;
     let p = modes.mass_properties();
-    println!(
-        "beam: mass {:.6} kg, center of mass {:?} m",
+    let mut out = format!(
+        "beam: mass {:.6} kg, center of mass {:?} m\n{:>4}  {:>14}  mode\n",
         p.mass,
-        p.center_of_mass.as_slice()
+        p.center_of_mass.as_slice(),
+        "",
+        "frequency (Hz)"
     );
-    println!("{:>4}  {:>14}  mode", "", "frequency (Hz)");
     for (k, (w, label)) in modes.frequencies.iter().zip(&modes.labels).enumerate() {
-        println!("{:>4}  {:>14.6}  {label}", k + 1, w / std::f64::consts::TAU);
+        out.push_str(&format!(
+            "{:>4}  {:>14.6}  {label}\n",
+            k + 1,
+            w / std::f64::consts::TAU
+        ));
     }
-    println!("wrote {}", args.output.display());
-    Ok(())
+    out.push_str(&format!("wrote {}\n", args.output.display()));
+    crate::output::print(&out)
 }

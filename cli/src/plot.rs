@@ -19,11 +19,34 @@ pub struct Panel {
 /// title), so that the legend stays readable.
 const MAX_CURVES: usize = 8;
 
+/// An SVG drawing area writing into a string.
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// Draws into a string, then writes the file whole (through a temporary,
+/// so an existing file is replaced only by a complete one).
+fn write_drawing(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(Area<'_>) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut svg = String::new();
+    draw(SVGBackend::with_string(&mut svg, size).into_drawing_area())
+        .map_err(|e| format!("error: cannot draw {}: {e}", path.display()))?;
+    crate::output::write_atomic(path, svg.as_bytes())
+}
+
+/// Why plotters failed, as text.
+fn fail(e: &dyn std::fmt::Display) -> String {
+    e.to_string()
+}
+
 /// Writes the panels, stacked, as an SVG file.
 pub fn write_svg(path: &Path, title: &str, t: &[f64], panels: &[Panel]) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("error: cannot draw {}: {e}", path.display());
     let height = 60 + 280 * panels.len().max(1) as u32;
-    let root = SVGBackend::new(path, (1000, height)).into_drawing_area();
+    write_drawing(path, (1000, height), |root| draw_panels(&root, title, t, panels))
+}
+
+fn draw_panels(root: &Area<'_>, title: &str, t: &[f64], panels: &[Panel]) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let root = root.titled(title, ("sans-serif", 24)).map_err(|e| fail(&e))?;
     let areas = root.split_evenly((panels.len().max(1), 1));
@@ -93,7 +116,14 @@ pub fn write_snapshots(
     title: &str,
     snapshots: &[(f64, Vec<[Vector3<f64>; 2]>)],
 ) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("error: cannot draw {}: {e}", path.display());
+    write_drawing(path, (1000, 800), |root| draw_snapshots(&root, title, snapshots))
+}
+
+fn draw_snapshots(
+    root: &Area<'_>,
+    title: &str,
+    snapshots: &[(f64, Vec<[Vector3<f64>; 2]>)],
+) -> Result<(), String> {
     let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
     let project = |p: &Vector3<f64>| ((p.x - p.y) * c, p.z - (p.x + p.y) * s);
     let points: Vec<(f64, f64)> = snapshots
@@ -112,7 +142,6 @@ pub fn write_snapshots(
         (h * aspect, h)
     };
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    let root = SVGBackend::new(path, (1000, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let (t0, t1) = (
         snapshots.first().map_or(0.0, |s| s.0),
@@ -122,7 +151,7 @@ pub fn write_snapshots(
         "{title}: {} snapshots, t = {t0} s (blue) to {t1} s (red)",
         snapshots.len()
     );
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(caption, ("sans-serif", 20))
         .margin(20)
         .build_cartesian_2d((cx - w / 2.0)..(cx + w / 2.0), (cy - h / 2.0)..(cy + h / 2.0))

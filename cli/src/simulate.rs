@@ -4,6 +4,7 @@
 
 use crate::choice::{CacheArgs, Mechanism, SolverChoice};
 use crate::history::{History, Views};
+use crate::output::Pending;
 use crate::schedule::Schedule;
 use crate::solvers::Solvers;
 use crate::state_file::Point;
@@ -14,8 +15,6 @@ use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, S
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -104,6 +103,11 @@ enum Method {
 }
 
 pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
+    // Before anything is read or written.
+    let options = options(args);
+    options
+        .check()
+        .map_err(|why| format!("error: invalid options: {why}\n  = help: see `flexloop simulate --help`"))?;
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
@@ -118,10 +122,11 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.csv", mechanism.model.name)));
+    check_outputs(args, &output)?;
     let job = Job {
         origin: P::ORIGIN,
         args,
-        options: options(args),
+        options,
         point,
         schedule,
         views,
@@ -133,6 +138,45 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
         Ok(result) => result,
         Err(_) => solvers.run_elsewhere(&mechanism),
     }
+}
+
+/// Refuses a run whose outputs would overwrite one of its inputs or each
+/// other, or whose plot cannot be written, before anything runs.
+fn check_outputs(args: &SimulateArgs, output: &Path) -> Result<(), String> {
+    let mut outputs = vec![("the CSV (-o)", output.to_owned())];
+    let plot = plot_path(args, output);
+    if let Some(plot) = &plot {
+        outputs.push(("the plot (--plot)", plot.clone()));
+        if args.snapshots > 0 {
+            outputs.push(("the snapshots", plot.with_extension("snapshots.svg")));
+        }
+    }
+    if args.compare {
+        outputs.push(("the reference's CSV", output.with_extension("reference.csv")));
+        outputs.push(("the comparison plot", output.with_extension("compare.svg")));
+    }
+    let inputs = [
+        Some(("the mechanism file", args.file.clone())),
+        args.state.clone().map(|p| ("the state file (--state)", p)),
+        args.inputs.clone().map(|p| ("the input profile (--inputs)", p)),
+    ];
+    for (i, (what, path)) in outputs.iter().enumerate() {
+        let earlier = outputs[..i].iter().chain(inputs.iter().flatten());
+        if let Some((other, _)) = earlier
+            .into_iter()
+            .find(|(_, p)| crate::output::same_file(p, path))
+        {
+            return Err(format!(
+                "error: {what} would be written to {}, which is {other}\n  = help: choose another path \
+                 with -o (and --plot)",
+                path.display()
+            ));
+        }
+    }
+    for (_, path) in &outputs {
+        crate::output::check_writable(path)?;
+    }
+    Ok(())
 }
 
 /// `--nodes`: the index of each named node among `all` (`all` selects
@@ -196,7 +240,7 @@ struct Job<'a> {
 }
 
 impl Visit for Job<'_> {
-    type Output = Result<(), String>;
+    type Output = crate::Outcome;
     fn visit<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         self,
         compiled: Compiled<'_, S, NQ, NU, NC, NI, NP>,
@@ -260,8 +304,7 @@ impl Visit for Job<'_> {
                 )?;
                 let gen_summary = *generated.result.as_ref().map_err(Failure::message)?;
                 run.finish(generated, "generated", self.output)?;
-                print!("{}", comparison(&gen_summary, &against_summary, &other, &path));
-                Ok(())
+                crate::output::print(&comparison(&gen_summary, &against_summary, &other, &path))
             }
         }
     }
@@ -319,13 +362,14 @@ impl Run<'_> {
         Outcome { result, history }
     }
 
-    /// The assembled initial state, the inputs, and the CSV file opened.
+    /// The assembled initial state, the inputs, and the CSV file opened
+    /// (under its temporary name).
     #[allow(clippy::type_complexity)]
     fn setup<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
         &self,
         solver: &S,
         output: &Path,
-    ) -> Result<(State<NQ, NU>, Inputs<NI, NP>, BufWriter<File>), String>
+    ) -> Result<(State<NQ, NU>, Inputs<NI, NP>, Pending), String>
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
@@ -350,9 +394,7 @@ impl Run<'_> {
                 ));
             }
         }
-        let file =
-            File::create(output).map_err(|e| format!("error: cannot create {}: {e}", output.display()))?;
-        Ok((state, inputs, BufWriter::new(file)))
+        Ok((state, inputs, Pending::create(output)?))
     }
 
     fn integrate_into<
@@ -373,7 +415,7 @@ impl Run<'_> {
     {
         let (options, columns) = (self.options, &self.columns);
         let setup = self.setup(solver, output).map_err(Failure::Setup)?;
-        let (state, inputs, mut out) = setup;
+        let (state, inputs, mut csv) = setup;
         let progress = ProgressBar::new(1000).with_style(
             ProgressStyle::with_template("{bar:40} t = {msg} s  [{elapsed_precise}, {eta} left]")
                 .map_err(|e| Failure::Setup(format!("internal error: {e}")))?,
@@ -385,7 +427,7 @@ impl Run<'_> {
             |t, _| self.schedule.map_or(inputs, |s| s.at(t, inputs)),
             options,
             columns,
-            &mut out,
+            csv.writer(),
             |s| {
                 progress.set_position(((s.t - options.t_start) / span * 1000.0) as u64);
                 progress.set_message(format!("{:.3}", s.t));
@@ -393,6 +435,8 @@ impl Run<'_> {
             },
         );
         progress.finish_and_clear();
+        // Kept after a failure too: the rows before it.
+        csv.keep().map_err(Failure::Setup)?;
         result
             .map(|f| f.summary)
             .map_err(|e| Failure::Stopped(format!("error: the simulation stopped {e}")))
@@ -400,7 +444,7 @@ impl Run<'_> {
 
     /// Plots a run (whatever was sampled, up to a failure too) and prints
     /// its summary, or its error with what it kept.
-    fn finish(&self, outcome: Outcome, solver: &str, output: &Path) -> Result<(), String> {
+    fn finish(&self, outcome: Outcome, solver: &str, output: &Path) -> crate::Outcome {
         let (args, options) = (self.args, self.options);
         let plot = plot_path(args, output);
         let plotted = plot.as_ref().map(|path| -> Result<(), String> {
@@ -426,11 +470,11 @@ impl Run<'_> {
         match outcome.result {
             Ok(summary) => {
                 plotted.transpose()?;
-                print!("{}", report(&summary, options, args, output));
+                let mut text = report(&summary, options, args, output);
                 if let Some(path) = &plot {
-                    println!("plot written to {}", path.display());
+                    text.push_str(&format!("plot written to {}\n", path.display()));
                 }
-                Ok(())
+                crate::output::print(&text)
             }
             Err(Failure::Stopped(e)) => Err(format!(
                 "{e}\n  = note: {} holds every sample before the failure{}",
@@ -439,8 +483,9 @@ impl Run<'_> {
                     (Some(path), Some(Ok(()))) => format!(", and {} plots them", path.display()),
                     _ => String::new(),
                 }
-            )),
-            Err(Failure::Setup(e)) => Err(e),
+            )
+            .into()),
+            Err(Failure::Setup(e)) => Err(e.into()),
         }
     }
 }

@@ -11,7 +11,7 @@
 
 use crate::State;
 use crate::linalg::solve_semidefinite;
-use crate::projection::NewtonOptions;
+use crate::projection::{NewtonOptions, rounding_floor};
 use crate::solver::{Solver, SolverError};
 use nalgebra::{SMatrix, SVector};
 
@@ -56,7 +56,8 @@ impl<const NC: usize, const NU: usize> Default for Chord<NC, NU> {
 }
 
 impl<const NC: usize, const NU: usize> Chord<NC, NU> {
-    /// Brings q onto p(q) = 0 (to `options.tolerance`) and U onto
+    /// Brings q onto p(q) = 0 (to `options.tolerance`, or the rounding
+    /// floor of p where coordinates are large) and U onto
     /// A_c U = 0 (to the same number), each in at most
     /// `options.max_iterations` iterations.
     pub fn project<S, const NQ: usize, const NI: usize, const NP: usize>(
@@ -76,7 +77,7 @@ impl<const NC: usize, const NU: usize> Chord<NC, NU> {
             iterations: 0,
         };
         let mut p = solver.residual(&state.q)?;
-        while p.amax() > tol {
+        while p.amax() > self.tolerance(tol, &state.q) {
             if !p.amax().is_finite() {
                 return Err(SolverError::NonFiniteResult);
             }
@@ -111,6 +112,17 @@ impl<const NC: usize, const NU: usize> Chord<NC, NU> {
             report.changed = true;
         }
         Ok(report)
+    }
+
+    /// The tolerance, or where larger the rounding floor of p at q on the
+    /// last A_c built (stale or not, it gives the scale; before the first
+    /// build, the tolerance).
+    fn tolerance<const NQ: usize>(&self, tol: f64, q: &SVector<f64, NQ>) -> f64 {
+        if self.builds > 0 {
+            tol.max(rounding_floor(q, &self.a))
+        } else {
+            tol
+        }
     }
 
     /// −Aᵀ(AAᵀ)⁻¹r with the stored A, built first at q if it is not valid.

@@ -81,6 +81,29 @@ impl Default for Options {
     }
 }
 
+impl Options {
+    /// Why a run cannot go with these options, if it cannot: the times
+    /// finite, the end not before the start, a positive output interval and
+    /// RK4 step, valid adaptive options ([`AdaptiveOptions::check`]) and
+    /// Newton tolerance ([`NewtonOptions::check`]).
+    pub fn check(&self) -> Result<(), &'static str> {
+        if !(self.t_end >= self.t_start && self.t_end.is_finite() && self.t_start.is_finite()) {
+            return Err("the end time must be finite and not before the start time");
+        }
+        if !(self.output_interval > 0.0 && self.output_interval.is_finite()) {
+            return Err("the output interval must be a positive number");
+        }
+        match self.integrator {
+            Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite()) => {
+                return Err("the RK4 step must be a positive number");
+            }
+            Integrator::Rk4 { .. } => {}
+            Integrator::KuttaMerson(a) | Integrator::DormandPrince(a) => a.check()?,
+        }
+        self.projection.newton.check()
+    }
+}
+
 /// Column names of the CSV file (a name per entry of each vector).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Columns {
@@ -316,14 +339,8 @@ where
     let o = options;
     let fail = |time: f64, kind: SimErrorKind| SimError { time, kind };
     let invalid = |why| Err(fail(o.t_start, SimErrorKind::InvalidOptions(why)));
-    if !(o.t_end >= o.t_start && o.t_end.is_finite() && o.t_start.is_finite()) {
-        return invalid("the end time must be finite and not before the start time");
-    }
-    if !(o.output_interval > 0.0 && o.output_interval.is_finite()) {
-        return invalid("the output interval must be a positive number");
-    }
-    if matches!(o.integrator, Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite())) {
-        return invalid("the RK4 step must be a positive number");
+    if let Err(why) = o.check() {
+        return invalid(why);
     }
     let io = |t: f64| {
         move |e: std::io::Error| SimError {

@@ -14,6 +14,9 @@ pub enum StepError {
     StepSizeUnderflow { h: f64 },
     /// `max_steps` accepted steps did not reach the end time.
     TooManySteps { steps: u64 },
+    /// The step-size control cannot work with these options
+    /// ([`AdaptiveOptions::check`]).
+    InvalidOptions(&'static str),
 }
 
 impl From<SolverError> for StepError {
@@ -37,6 +40,7 @@ impl core::fmt::Display for StepError {
             StepError::Solver(e) => write!(f, "{e}"),
             StepError::StepSizeUnderflow { h } => write!(f, "step size {h:e} s fell below the minimum"),
             StepError::TooManySteps { steps } => write!(f, "the cap of {steps} steps was reached"),
+            StepError::InvalidOptions(why) => write!(f, "invalid step-size options: {why}"),
         }
     }
 }
@@ -149,6 +153,37 @@ pub struct AdaptiveOptions {
     pub factor_max: f64,
 }
 
+impl AdaptiveOptions {
+    /// Why the step-size control cannot work with these options, if it
+    /// cannot: tolerances must be non-negative and finite and not both zero
+    /// (the error norm would be 0/0), steps positive with h_min ≤ h_max,
+    /// the safety factor in (0, 1], factor_min in (0, 1), factor_max > 1.
+    pub fn check(&self) -> Result<(), &'static str> {
+        let tolerance = |x: f64| x >= 0.0 && x.is_finite();
+        if !(tolerance(self.rtol) && tolerance(self.atol)) {
+            return Err("rtol and atol must be non-negative numbers");
+        }
+        if self.rtol == 0.0 && self.atol == 0.0 {
+            return Err("rtol and atol cannot both be zero");
+        }
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        if !(positive(self.h_initial) && positive(self.h_min) && self.h_max >= self.h_min) {
+            return Err("h_initial and h_min must be positive numbers, h_max at least h_min");
+        }
+        if !(self.safety > 0.0 && self.safety <= 1.0) {
+            return Err("the safety factor must be in (0, 1]");
+        }
+        if !(self.factor_min > 0.0
+            && self.factor_min < 1.0
+            && self.factor_max > 1.0
+            && self.factor_max.is_finite())
+        {
+            return Err("factor_min must be in (0, 1) and factor_max a number above 1");
+        }
+        Ok(())
+    }
+}
+
 impl Default for AdaptiveOptions {
     fn default() -> Self {
         AdaptiveOptions {
@@ -236,6 +271,7 @@ impl<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> Adaptiv
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         let o = self.options;
+        o.check().map_err(StepError::InvalidOptions)?;
         let exponent = 1.0 / (self.tab.order_low as f64 + 1.0);
         loop {
             let remaining = t_stop - t;
@@ -262,7 +298,10 @@ impl<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> Adaptiv
                 Err(e) => return Err(StepError::Solver(e)),
             };
             let norm = y.error_norm(&y_new, &err, o.rtol, o.atol);
-            let factor = if norm == 0.0 {
+            let factor = if !norm.is_finite() {
+                // An error estimate that overflowed: reject and shrink.
+                o.factor_min
+            } else if norm == 0.0 {
                 o.factor_max
             } else {
                 (o.safety * libm::pow(norm, -exponent)).clamp(o.factor_min, o.factor_max)

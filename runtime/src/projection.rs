@@ -11,9 +11,40 @@ const RANK_TOL: f64 = 1e-12;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
-    /// Converged when max |p_i| ≤ `tolerance` (m, rad).
+    /// Converged when max |p_i| ≤ `tolerance` (m, rad), or when it is
+    /// below the rounding floor of p at q ([`rounding_floor`]), which is
+    /// larger where coordinates are large (unwrapped joint angles of
+    /// thousands of radians, far positions).
     pub tolerance: f64,
     pub max_iterations: u32,
+}
+
+impl NewtonOptions {
+    /// Why these options cannot converge, if they cannot: the tolerance
+    /// must be positive and finite.
+    pub fn check(&self) -> Result<(), &'static str> {
+        if self.tolerance > 0.0 && self.tolerance.is_finite() {
+            Ok(())
+        } else {
+            Err("the Newton tolerance must be a positive number")
+        }
+    }
+}
+
+/// The residual p(q) cannot be computed more accurately than the rounding of
+/// q itself carries through: a coordinate of magnitude |q| is known to
+/// ε|q|, which moves p by up to ε|q| times a row sum of A_c (p's rate along
+/// the speeds; the joint coordinates' rates are the speeds). Measured on
+/// the four-bar with crank and coupler angles unwrapped to ±4 000 rad
+/// (±40 000 rad), Newton stagnates at |p| = 1.2e-12 (7.7e-12), where this
+/// floor is 5.7e-12 (5.5e-11); at ordinary angles it is ~1e-15, far below
+/// any tolerance.
+pub fn rounding_floor<const NQ: usize, const NC: usize, const NU: usize>(
+    q: &SVector<f64, NQ>,
+    jacobian: &SMatrix<f64, NC, NU>,
+) -> f64 {
+    let row_sum = jacobian.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+    f64::EPSILON * q.amax().max(1.0) * row_sum
 }
 
 impl Default for NewtonOptions {
@@ -102,10 +133,14 @@ where
             report.converged = true;
             return Ok(report);
         }
+        let c = solver.constraints(q)?;
+        if report.residual <= rounding_floor(q, &c.jacobian) {
+            report.converged = true;
+            return Ok(report);
+        }
         if report.iterations >= options.max_iterations {
             return Ok(report);
         }
-        let c = solver.constraints(q)?;
         let a = masked(&c.jacobian, free);
         let y = metric(solver, q, &a, free, weighting)?;
         let (mu, rank) = solve_semidefinite(&(a * y), &c.residual, RANK_TOL);

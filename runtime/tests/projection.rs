@@ -246,3 +246,25 @@ fn the_chord_projection_reuses_a_c_along_a_path_and_meets_the_tolerance() {
     // Newton would build A_c at least twice a step (positions, speeds).
     assert!(chord.builds < 10, "{} builds of A_c in 50 steps", chord.builds);
 }
+
+#[test]
+fn newton_stops_at_the_rounding_floor_of_large_coordinates() {
+    // The circle x² + y² = R² at R = 1e5 m: p is computed from squares of
+    // 1e5, so it is known to no better than ~ε R² ≈ 2e-6 m² whatever q is,
+    // and a 1e-12 tolerance can never be met. Newton must stop where p is
+    // within its rounding floor ε |q| ‖A_c‖∞ (4.4e-6 here), converged, with
+    // q on the circle to that accuracy (|r − R| ≈ p / 2R ≈ 2e-11 m).
+    let c = Circle {
+        radius: 1e5,
+        second_circle: false,
+        gravity: 9.81,
+    };
+    let mut q = SVector::<f64, 2>::new(0.6e5 + 3.0, 0.8e5 - 2.0);
+    let free = SVector::<bool, 2>::repeat(true);
+    let report =
+        project_positions(&c, &mut q, &free, Weighting::Euclidean, &NewtonOptions::default()).unwrap();
+    let floor = flexloop_runtime::projection::rounding_floor(&q, &c.constraints(&q).unwrap().jacobian);
+    assert!(report.converged, "{report:?}");
+    assert!(report.residual <= floor, "{report:?} above the floor {floor:e}");
+    assert!((q.norm() - 1e5).abs() < 1e-10, "r − R = {:e}", q.norm() - 1e5);
+}

@@ -57,12 +57,13 @@ impl Cache {
             .map_err(|e| format!("error: cannot run the compiled solver {}: {e}", binary.display()))?;
         match status.code() {
             Some(0) => Ok(()),
-            // The solver binary has printed its error.
-            Some(_) => Err(String::new()),
+            // The solver binary has printed its error (or found its output closed).
+            Some(code) => Err(crate::output::Failure::Status(u8::try_from(code).unwrap_or(1))),
             None => Err(format!(
                 "error: the compiled solver of `{name}` ({}) was stopped: {status}",
                 binary.display()
-            )),
+            )
+            .into()),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The cargo project of one cached solver: the generated module and a
 //! `main` that hands it to [`crate::child::main`].
 
+use crate::output::write_atomic;
 use flexloop_codegen::Generated;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
@@ -86,15 +87,4 @@ fn key(digest: u64, source: &Path) -> u64 {
         meta.modified().ok().hash(&mut h);
     }
     h.finish()
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let fail = |e: std::io::Error| format!("error: cannot write {}: {e}", path.display());
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(fail)?;
-    }
-    let temporary = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&temporary, bytes).map_err(fail)?;
-    std::fs::rename(&temporary, path).map_err(fail)
 }
