@@ -54,8 +54,13 @@ impl Views {
     }
 }
 
-/// Every sampled value, by column.
-#[derive(Default)]
+/// The plots keep at most this many samples of a run (every stride-th, the
+/// stride doubling whenever the store fills) and the latest one, so that
+/// memory and the SVG stay bounded however long the run; the CSV keeps
+/// every sample. 4 096 is four per pixel column of the 1 000-pixel plots.
+const PLOT_SAMPLES: usize = 4096;
+
+/// The sampled values the plots show, by column.
 pub struct History {
     pub t: Vec<f64>,
     q: Vec<Vec<f64>>,
@@ -66,13 +71,52 @@ pub struct History {
     /// `simulate --nodes`: their names, and x, y, z of each by column.
     pub node_names: Vec<String>,
     node_positions: Vec<Vec<f64>>,
+    /// Every `stride`-th sample of the run is kept; `seen` were recorded.
+    stride: usize,
+    seen: usize,
+    /// The last stored sample is off the stride, kept only as the latest.
+    provisional: bool,
+}
+
+impl Default for History {
+    fn default() -> Self {
+        History {
+            t: Vec::new(),
+            q: Vec::new(),
+            lambda: Vec::new(),
+            loads: Vec::new(),
+            energy: Vec::new(),
+            position_drift: Vec::new(),
+            node_names: Vec::new(),
+            node_positions: Vec::new(),
+            stride: 1,
+            seen: 0,
+            provisional: false,
+        }
+    }
 }
 
 impl History {
+    fn columns_mut(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
+        [&mut self.t, &mut self.energy, &mut self.position_drift]
+            .into_iter()
+            .chain(self.q.iter_mut())
+            .chain(self.lambda.iter_mut())
+            .chain(self.loads.iter_mut())
+            .chain(self.node_positions.iter_mut())
+    }
+
     pub fn record<const NQ: usize, const NU: usize, const NC: usize, const NP: usize>(
         &mut self,
         s: &Sample<'_, NQ, NU, NC, NP>,
     ) {
+        if self.provisional {
+            let n = self.t.len() - 1;
+            self.columns_mut().for_each(|c| c.truncate(n));
+        }
+        let on_stride = self.seen % self.stride == 0;
+        self.seen += 1;
+        self.provisional = !on_stride;
         let push = |to: &mut Vec<Vec<f64>>, from: &[f64]| {
             to.resize_with(from.len(), Vec::new);
             to.iter_mut().zip(from).for_each(|(c, v)| c.push(*v));
@@ -85,6 +129,18 @@ impl History {
         self.position_drift.push(s.position_drift);
         let positions: Vec<f64> = s.nodes.iter().flat_map(|n| n.position.iter().copied()).collect();
         push(&mut self.node_positions, &positions);
+        if on_stride && self.t.len() > PLOT_SAMPLES {
+            // Stored sample k is sample k·stride of the run: keeping the
+            // even ones doubles the stride.
+            for c in self.columns_mut() {
+                let mut k = 0;
+                c.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+            }
+            self.stride *= 2;
+        }
     }
 
     /// Joint coordinates, modal coordinates, constraint forces,
@@ -294,5 +350,43 @@ impl History {
                 Some((self.t[k], lines))
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flexloop_runtime::{Derivatives, State};
+
+    #[test]
+    fn a_long_run_keeps_a_bounded_evenly_spaced_history_and_its_last_sample() {
+        let mut h = History::default();
+        let d = Derivatives::<1, 1, 0, 0> {
+            rate: State::zeros(),
+            lambda: nalgebra::SVector::zeros(),
+            prescribed_loads: nalgebra::SVector::zeros(),
+        };
+        let n = 100_003;
+        for k in 0..n {
+            let mut y = State::<1, 1>::zeros();
+            y.q[0] = k as f64;
+            h.record(&Sample {
+                t: k as f64,
+                state: &y,
+                derivatives: &d,
+                energy: 0.0,
+                position_drift: 0.0,
+                velocity_drift: 0.0,
+                nodes: &[],
+                loop_loads: &[],
+            });
+        }
+        // 100 003 samples: stride 32 (3 126 on it, then the last).
+        assert!(h.t.len() <= PLOT_SAMPLES + 1, "{}", h.t.len());
+        assert_eq!(h.stride, 32);
+        assert_eq!(*h.t.last().unwrap(), (n - 1) as f64);
+        let body = &h.t[..h.t.len() - 1];
+        assert!(body.iter().enumerate().all(|(i, t)| *t == (i * h.stride) as f64));
+        assert_eq!(h.q[0], h.t, "every column decimated alike");
     }
 }

@@ -7,6 +7,7 @@ pub mod child;
 mod choice;
 mod eval;
 mod history;
+mod interrupt;
 mod output;
 mod plot;
 mod schedule;

@@ -15,6 +15,7 @@ use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, S
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::SVector;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -108,6 +109,7 @@ pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
     options
         .check()
         .map_err(|why| format!("error: invalid options: {why}\n  = help: see `flexloop simulate --help`"))?;
+    crate::interrupt::catch();
     let mechanism = Mechanism::load(&args.file)?;
     let reference = Reference::new(mechanism.model.clone());
     let point = Point::start(&reference, &mechanism.names, args.state.as_deref())?;
@@ -333,12 +335,18 @@ struct Outcome {
 enum Failure {
     Setup(String),
     Stopped(String),
+    /// Ctrl-C or SIGTERM ended the run at `t`; `summary` is up to there.
+    Interrupted {
+        summary: Summary,
+        t: f64,
+    },
 }
 
 impl Failure {
     fn message(&self) -> String {
         match self {
             Failure::Setup(m) | Failure::Stopped(m) => m.clone(),
+            Failure::Interrupted { t, .. } => format!("error: interrupted at t = {t} s"),
         }
     }
 }
@@ -432,14 +440,24 @@ impl Run<'_> {
                 progress.set_position(((s.t - options.t_start) / span * 1000.0) as u64);
                 progress.set_message(format!("{:.3}", s.t));
                 history.record(s);
+                if crate::interrupt::interrupted() {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
             },
         );
         progress.finish_and_clear();
         // Kept after a failure too: the rows before it.
         csv.keep().map_err(Failure::Setup)?;
-        result
-            .map(|f| f.summary)
-            .map_err(|e| Failure::Stopped(format!("error: the simulation stopped {e}")))
+        match result {
+            Ok(f) if f.stopped_by_observer => Err(Failure::Interrupted {
+                summary: f.summary,
+                t: f.t,
+            }),
+            Ok(f) => Ok(f.summary),
+            Err(e) => Err(Failure::Stopped(format!("error: the simulation stopped {e}"))),
+        }
     }
 
     /// Plots a run (whatever was sampled, up to a failure too) and prints
@@ -448,10 +466,10 @@ impl Run<'_> {
         let (args, options) = (self.args, self.options);
         let plot = plot_path(args, output);
         let plotted = plot.as_ref().map(|path| -> Result<(), String> {
-            let status = if outcome.result.is_ok() {
-                "complete"
-            } else {
-                "stopped early"
+            let status = match outcome.result {
+                Ok(_) => "complete",
+                Err(Failure::Interrupted { .. }) => "interrupted",
+                Err(_) => "stopped early",
             };
             let name = args.file.file_name().unwrap_or_default().to_string_lossy();
             let title = format!("{name}: {solver} solver, {status}");
@@ -470,7 +488,7 @@ impl Run<'_> {
         match outcome.result {
             Ok(summary) => {
                 plotted.transpose()?;
-                let mut text = report(&summary, options, args, output);
+                let mut text = report(&summary, options, args, output, options.t_end);
                 if let Some(path) = &plot {
                     text.push_str(&format!("plot written to {}\n", path.display()));
                 }
@@ -486,6 +504,18 @@ impl Run<'_> {
             )
             .into()),
             Err(Failure::Setup(e)) => Err(e.into()),
+            Err(Failure::Interrupted { summary, t }) => {
+                let mut text = report(&summary, options, args, output, t);
+                if let (Some(path), Some(Ok(()))) = (&plot, plotted) {
+                    text.push_str(&format!("plot written to {}\n", path.display()));
+                }
+                crate::output::print(&text)?;
+                eprintln!(
+                    "interrupted at t = {t} s: {} holds every sample to there",
+                    output.display()
+                );
+                Err(crate::output::Failure::Status(crate::interrupt::STATUS))
+            }
         }
     }
 }
@@ -512,10 +542,10 @@ fn plot_path(args: &SimulateArgs, output: &Path) -> Option<PathBuf> {
     Some(args.plot.clone().unwrap_or_else(|| output.with_extension("svg")))
 }
 
-/// The end-of-run summary.
-fn report(s: &Summary, o: &Options, args: &SimulateArgs, output: &Path) -> String {
+/// The end-of-run summary of a run that reached `t`.
+fn report(s: &Summary, o: &Options, args: &SimulateArgs, output: &Path, t: f64) -> String {
     let wall = s.wall_time.as_secs_f64();
-    let simulated = o.t_end - o.t_start;
+    let simulated = t - o.t_start;
     let mut r = format!(
         "simulated {simulated} s with {:?} in {wall:.3} s wall time (real-time factor {:.1})\n",
         args.integrator,

@@ -232,3 +232,61 @@ fn modal_beam_errors_say_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn ctrl_c_keeps_the_rows_the_plot_and_the_summary() {
+    // SIGINT during a 1 000 s run: it ends at the next sample like at its end
+    // time (CSV flushed and renamed into place, plot written, summary
+    // printed, "interrupted at t = …"), exit 130 (128 + SIGINT).
+    let (csv, plot) = (temp("interrupted.csv"), temp("interrupted.svg"));
+    let mut child = command()
+        .args([
+            "simulate",
+            "mechanisms/four_bar.toml",
+            "--end",
+            "1000",
+            "--interval",
+            "0.01",
+        ])
+        .args(["-o", csv.to_str().unwrap(), "--plot", plot.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Rows are written under the CSV's temporary name while the run goes.
+    let partial = csv.with_file_name(format!(".interrupted.csv.partial-{}", child.id()));
+    let start = Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count()) < 3 {
+        assert!(start.elapsed() < Duration::from_secs(60), "no rows after 60 s");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at t = "), "{stderr}");
+    assert!(
+        stdout.contains("samples written to") && stdout.contains("plot written to"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last: f64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(text.lines().count() >= 3 && last < 1000.0, "{last}");
+    assert!(std::fs::read_to_string(&plot).unwrap().ends_with("</svg>\n"));
+    assert!(!partial.exists());
+}
