@@ -114,7 +114,7 @@ impl History {
             let n = self.t.len() - 1;
             self.columns_mut().for_each(|c| c.truncate(n));
         }
-        let on_stride = self.seen % self.stride == 0;
+        let on_stride = self.seen.is_multiple_of(self.stride);
         self.seen += 1;
         self.provisional = !on_stride;
         let push = |to: &mut Vec<Vec<f64>>, from: &[f64]| {
