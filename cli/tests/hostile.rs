@@ -239,7 +239,7 @@ fn ctrl_c_keeps_the_rows_the_plot_and_the_summary() {
     // time (CSV flushed and renamed into place, plot written, summary
     // printed, "interrupted at t = …"), exit 130 (128 + SIGINT).
     let (csv, plot) = (temp("interrupted.csv"), temp("interrupted.svg"));
-    let mut child = command()
+    let child = command()
         .args([
             "simulate",
             "mechanisms/four_bar.toml",
