@@ -25,6 +25,10 @@ const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
 /// Links of the peer benchmark's chains.
 const CHAINS: [usize; 4] = [8, 16, 32, 64];
 
+/// Links of the chains the generator bench checks and generates (their
+/// files only: compiling them is not what it measures).
+const GENERATOR_CHAINS: [usize; 2] = [200, 2000];
+
 /// The chain Pinocchio is timed on (`benches/peers/pinocchio_chain.cpp`):
 /// `n` links on spherical joints, each of mass 1 and length 1 along x,
 /// centre of mass (0.5, 0, 0), inertia about it diag(0.01, 1/12, 1/12).
@@ -59,13 +63,15 @@ fn chain(n: usize) -> String {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    for n in CHAINS {
+    for n in CHAINS.into_iter().chain(GENERATOR_CHAINS) {
         let file = out.join(format!("chain_{n}.toml"));
         let text = chain(n);
         if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
             std::fs::write(&file, text).expect("OUT_DIR is writable");
         }
-        flexloop_codegen::mechanism(&file).build();
+        if CHAINS.contains(&n) {
+            flexloop_codegen::mechanism(&file).build();
+        }
     }
     // The solvers bench (feature `ablation`) alone needs these.
     if std::env::var_os("CARGO_FEATURE_ABLATION").is_none() {

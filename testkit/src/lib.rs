@@ -12,6 +12,7 @@
 #[cfg(feature = "check")]
 pub mod check;
 mod generate;
+pub mod mutate;
 mod rng;
 mod text;
 

@@ -128,7 +128,8 @@ fn check(ck: &mut Checker, raw: &RawMechanism) -> Option<Model> {
         .map(|(b, j)| {
             let (joint, child) = joints[j].take()?;
             let b = b?;
-            debug_assert_eq!(table.body_id(&b.name), Some(child));
+            // Duplicate body names (already an error) map two bodies to one id.
+            debug_assert!(!ck.errors.is_empty() || table.body_id(&b.name) == Some(child));
             Some(Body {
                 name: b.name,
                 mass: b.mass,
