@@ -53,10 +53,7 @@ impl Source {
             location: Some(location),
             message: message.into(),
             help: None,
-            snippet: Some(Box::new(Snippet {
-                line_text: line_text.to_string(),
-                width: span_chars,
-            })),
+            snippet: Some(Box::new(Snippet::new(line_text, location.column - 1, span_chars))),
         }
     }
 }
@@ -75,10 +72,56 @@ pub struct Location {
     pub column: usize,
 }
 
+/// Longest source line shown whole; longer lines show a window of this
+/// many characters around the error.
+const SNIPPET_CHARS: usize = 100;
+
+/// The offending line (or a window of it) and where the carets go.
 #[derive(Debug, Clone, PartialEq)]
 struct Snippet {
-    line_text: String,
+    /// The text shown, with `…` where the line was cut.
+    text: String,
+    /// Characters of `text` before the first caret.
+    pad: usize,
+    /// Number of carets.
     width: usize,
+    /// Set when the line was cut: the 1-based column of the first caret.
+    column: Option<usize>,
+}
+
+impl Snippet {
+    /// `col` is the 0-based character column of the span, `width` its length.
+    fn new(line: &str, col: usize, width: usize) -> Self {
+        let len = line.chars().count();
+        if len <= SNIPPET_CHARS {
+            return Snippet {
+                text: line.to_string(),
+                pad: col,
+                width,
+                column: None,
+            };
+        }
+        // A window starting a little before the column.
+        let start = col
+            .saturating_sub(SNIPPET_CHARS / 4)
+            .min(len.saturating_sub(SNIPPET_CHARS));
+        let end = (start + SNIPPET_CHARS).min(len);
+        let mut text: String = line.chars().skip(start).take(end - start).collect();
+        let mut pad = col - start;
+        if start > 0 {
+            text.insert(0, '…');
+            pad += 1;
+        }
+        if end < len {
+            text.push('…');
+        }
+        Snippet {
+            text,
+            pad,
+            width: width.clamp(1, end.saturating_sub(col).max(1)),
+            column: Some(col + 1),
+        }
+    }
 }
 
 /// One error in a mechanism or modal-data file.
@@ -135,15 +178,12 @@ impl fmt::Display for Diagnostic {
         if let (Some(l), Some(s)) = (self.location, &self.snippet) {
             let gutter = l.line.to_string().len();
             writeln!(f, "{:gutter$} |", "")?;
-            writeln!(f, "{} | {}", l.line, s.line_text)?;
-            writeln!(
-                f,
-                "{:gutter$} | {:pad$}{}",
-                "",
-                "",
-                "^".repeat(s.width),
-                pad = l.column - 1
-            )?;
+            writeln!(f, "{} | {}", l.line, s.text)?;
+            write!(f, "{:gutter$} | {}{}", "", " ".repeat(s.pad), "^".repeat(s.width))?;
+            match s.column {
+                Some(c) => writeln!(f, " (column {c}; the line is cut to fit)")?,
+                None => writeln!(f)?,
+            }
         }
         if let Some(help) = &self.help {
             writeln!(f, "  = help: {help}")?;
@@ -198,5 +238,35 @@ mod tests {
         assert!(text.contains("       ^^^^^^^^^"), "{text}");
         assert!(text.contains("= help: normalize it"), "{text}");
         assert_eq!(d.short(), "m.toml:1:8: not a unit vector");
+    }
+
+    #[test]
+    fn long_lines_show_a_window_around_the_column() {
+        let line = format!("name = \"p\"{}x = 1", " ".repeat(70_000));
+        let s = Source::new("m.toml", format!("{line}\n"));
+        let at = line.find('x').unwrap();
+        let text = s.error(at..at + 1, "unexpected key").to_string();
+        assert!(text.contains("--> m.toml:1:70011"), "{text}");
+        assert!(text.contains("| …") && text.contains("x = 1"), "{text}");
+        assert!(
+            text.contains("^ (column 70011; the line is cut to fit)"),
+            "{text}"
+        );
+        assert!(text.len() < 400, "{} bytes:\n{text}", text.len());
+        // The caret sits under the `x`.
+        let lines: Vec<&str> = text.lines().collect();
+        let (src, caret) = (lines[3], lines[4]);
+        let col = |l: &str, c: char| l.chars().position(|x| x == c).unwrap();
+        assert_eq!(col(src, 'x'), col(caret, '^'), "{text}");
+    }
+
+    #[test]
+    fn a_long_span_is_cut_with_its_line() {
+        let line = format!("a = [{}]", "1, ".repeat(1000));
+        let s = Source::new("m.toml", line.clone());
+        let text = s.error(4..line.len(), "too long").to_string();
+        let caret = text.lines().nth(4).unwrap();
+        assert!(caret.matches('^').count() <= SNIPPET_CHARS, "{text}");
+        assert!(text.lines().nth(3).unwrap().ends_with('…'), "{text}");
     }
 }
