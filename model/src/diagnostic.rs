@@ -2,8 +2,53 @@
 //! and how to fix it.
 
 use std::fmt;
+use std::fs::File;
+use std::io::{self, Read};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+/// Largest mechanism or modal-data file read: 64 MiB.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Why a file could not be read as source text.
+#[derive(Debug)]
+pub enum ReadError {
+    Io(io::Error),
+    /// Longer than `limit` bytes (or endless).
+    TooLarge {
+        limit: u64,
+    },
+    /// Not UTF-8: the error located at the first invalid byte.
+    NotUtf8(Diagnostic),
+}
+
+impl ReadError {
+    /// How to fix it.
+    pub fn help(&self) -> &'static str {
+        match self {
+            ReadError::Io(_) => "check the path; it is relative to the current directory",
+            ReadError::TooLarge { .. } => {
+                "mechanism and modal files are at most 64 MiB: check that this is the right file"
+            }
+            ReadError::NotUtf8(_) => "save the file as UTF-8",
+        }
+    }
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "{e}"),
+            ReadError::TooLarge { limit } if limit % (1 << 20) == 0 => {
+                write!(f, "it is larger than {} MiB, the largest file read", limit >> 20)
+            }
+            ReadError::TooLarge { limit } => {
+                write!(f, "it is larger than {limit} bytes, the largest file read")
+            }
+            ReadError::NotUtf8(d) => write!(f, "{}", d.message),
+        }
+    }
+}
 
 /// A source text together with the path it was read from.
 #[derive(Debug, Clone)]
@@ -20,13 +65,41 @@ impl Source {
         }
     }
 
-    /// Reads a file; an unreadable file becomes a diagnostic without a location.
+    /// Reads a file of at most [`MAX_FILE_BYTES`]; an unreadable or too
+    /// large file becomes a diagnostic without a location, invalid UTF-8 one
+    /// at the first bad byte.
     pub fn read(path: &Path) -> Result<Self, Diagnostic> {
-        std::fs::read_to_string(path)
+        Self::read_limited(path, MAX_FILE_BYTES).map_err(|e| match e {
+            ReadError::NotUtf8(d) => d,
+            e => Diagnostic::without_location(path, format!("cannot read the file: {e}")).with_help(e.help()),
+        })
+    }
+
+    /// Reads at most `limit` bytes of UTF-8 text. Reading stops one byte
+    /// past the limit, so special files that never end (`/dev/zero`) fail too.
+    pub fn read_limited(path: &Path, limit: u64) -> Result<Self, ReadError> {
+        let file = File::open(path).map_err(ReadError::Io)?;
+        let mut bytes = Vec::new();
+        file.take(limit.saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(ReadError::Io)?;
+        if bytes.len() as u64 > limit {
+            return Err(ReadError::TooLarge { limit });
+        }
+        String::from_utf8(bytes)
             .map(|text| Source::new(path, text))
             .map_err(|e| {
-                Diagnostic::without_location(path, format!("cannot read the file: {e}"))
-                    .with_help("check the path; it is relative to the current directory")
+                let offset = e.utf8_error().valid_up_to();
+                let byte = e.as_bytes()[offset];
+                // The lossy text has the same bytes before `offset`, so the
+                // location and the shown line prefix are the file's.
+                let lossy = Source::new(path, String::from_utf8_lossy(e.as_bytes()).into_owned());
+                let Location { line, column } = lossy.locate(offset);
+                let d = lossy.error(
+                    offset..offset + 1,
+                    format!("the file is not UTF-8 text: byte {byte:#04x} at byte offset {offset} (line {line}, column {column})"),
+                );
+                ReadError::NotUtf8(d.with_help("save the file as UTF-8 (mechanism and modal files are UTF-8 TOML)"))
             })
     }
 
@@ -53,6 +126,7 @@ impl Source {
             location: Some(location),
             message: message.into(),
             help: None,
+            note: None,
             snippet: Some(Box::new(Snippet::new(line_text, location.column - 1, span_chars))),
         }
     }
@@ -134,6 +208,8 @@ pub struct Diagnostic {
     pub message: String,
     /// How to fix it.
     pub help: Option<String>,
+    /// Context: e.g. which body read the modal file the error is in.
+    pub note: Option<Box<str>>,
     snippet: Option<Box<Snippet>>,
 }
 
@@ -144,12 +220,18 @@ impl Diagnostic {
             location: None,
             message: message.into(),
             help: None,
+            note: None,
             snippet: None,
         }
     }
 
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
+        self
+    }
+
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.note = Some(note.into().into_boxed_str());
         self
     }
 
@@ -184,6 +266,9 @@ impl fmt::Display for Diagnostic {
                 Some(c) => writeln!(f, " (column {c}; the line is cut to fit)")?,
                 None => writeln!(f)?,
             }
+        }
+        if let Some(note) = &self.note {
+            writeln!(f, "  = note: {note}")?;
         }
         if let Some(help) = &self.help {
             writeln!(f, "  = help: {help}")?;

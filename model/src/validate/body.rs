@@ -3,7 +3,7 @@
 use super::check::Checker;
 use super::modal::modal_data;
 use super::names::check_name;
-use crate::diagnostic::Source;
+use crate::diagnostic::{MAX_FILE_BYTES, ReadError, Source};
 use crate::mechanism::{BodySource, Kinematics, MassProperties, Node, ORIGIN_NODE};
 use crate::modal::{BeamBody, BeamSpec, Direction, MassModelKind, ModalData, Section};
 use crate::schema::{RawBeam, RawBody, RawKinematics, RawNodes, RawSection, SectionShape};
@@ -435,8 +435,12 @@ fn modal_body(ck: &mut Checker, raw: &RawBody, dir: &Path) -> Option<BodyParts> 
     }
     let file = raw.modal_file.as_ref()?;
     let path = dir.join(file.get_ref());
-    let src = match std::fs::read_to_string(&path) {
-        Ok(text) => Source::new(&path, text),
+    let src = match Source::read_limited(&path, MAX_FILE_BYTES) {
+        Ok(src) => src,
+        Err(ReadError::NotUtf8(d)) => {
+            ck.errors.push(d.with_note(referenced_by(ck, raw, file)));
+            return None;
+        }
         Err(e) => {
             ck.error(
                 file.span(),
@@ -458,7 +462,21 @@ fn modal_body(ck: &mut Checker, raw: &RawBody, dir: &Path) -> Option<BodyParts> 
             None
         }
     };
-    ck.errors.append(&mut mck.errors);
+    let note = referenced_by(ck, raw, file);
+    ck.errors
+        .extend(mck.errors.into_iter().map(|d| d.with_note(note.clone())));
     let (mass, modal, nodes) = result?;
     Some((mass, modal, nodes, BodySource::Modal { file: Some(path) }))
+}
+
+/// The note on errors inside a modal file: which body read it, and where.
+fn referenced_by(ck: &Checker, raw: &RawBody, file: &Spanned<String>) -> String {
+    let at = ck.src.locate(file.span().start);
+    format!(
+        "modal data of body `{}` (modal_file at {}:{}:{})",
+        raw.name.get_ref(),
+        ck.src.path.display(),
+        at.line,
+        at.column
+    )
 }
