@@ -140,3 +140,232 @@ fn errors_in_a_modal_file_name_the_body_that_read_it() {
     assert_eq!(d.note.as_deref(), Some(note.as_str()));
     assert!(d.to_string().contains(&format!("  = note: {note}\n")), "{d}");
 }
+
+/// The pendulum with `from` replaced by `to` (which must occur once).
+fn edited(from: &str, to: &str) -> String {
+    let text = pendulum();
+    assert_eq!(text.matches(from).count(), 1, "`{from}`");
+    text.replace(from, to)
+}
+
+/// Loads the edited pendulum; its one error is at `line:column` and its
+/// message equals `message`.
+fn expect_error(from: &str, to: &str, line: usize, column: usize, message: &str) -> Diagnostic {
+    let (d, rendered) = one_error(&edited(from, to));
+    let loc = d.location.expect("located");
+    assert_eq!(
+        (loc.line, loc.column, d.message.as_str()),
+        (line, column, message),
+        "{rendered}"
+    );
+    d
+}
+
+#[test]
+fn fixed_length_vectors_refuse_extra_entries() {
+    let cases = [
+        (
+            "gravity = [0.0, 0.0, -9.81]",
+            "gravity = [0.0, 0.0, -9.81, \"x\"]",
+            4,
+            11,
+            "`gravity`: expected 3 numbers, found 4",
+        ),
+        (
+            "center_of_mass = [0.5, 0.0, 0.0]",
+            "center_of_mass = [0.5, 0.0, 0.0, 0.0]",
+            9,
+            18,
+            "`body.center_of_mass`: expected 3 numbers, found 4",
+        ),
+        (
+            "[5.0e-5, 0.083358, 0.083358]",
+            "[5.0e-5, 0.083358, 0.083358, 1.0]",
+            11,
+            21,
+            "`body.principal_inertia`: expected 3 numbers, found 4",
+        ),
+        (
+            "axis = [0.0, -1.0, 0.0]",
+            "axis = [0.0, -1.0, 0.0, 7]",
+            20,
+            8,
+            "`joint.axis`: expected 3 numbers, found 4",
+        ),
+        (
+            "tip = [1.0, 0.0, 0.0]",
+            "tip = [1.0, 0.0, 0.0, 0.0]",
+            12,
+            17,
+            "`body.nodes.tip`: expected 3 numbers, found 4",
+        ),
+        (
+            "[[body]]\n",
+            "[ground]\nnodes = { a = [1.0, 2.0, 3.0, 4.0] }\n\n[[body]]\n",
+            7,
+            15,
+            "`ground.nodes.a`: expected 3 numbers, found 4",
+        ),
+        (
+            "axis = [0.0, -1.0, 0.0]",
+            "axis = [0.0, -1.0, 0.0]\nrotation = { quaternion = [1.0, 0.0, 0.0, 0.0, 0.0] }",
+            21,
+            27,
+            "`joint.rotation.quaternion`: expected 4 numbers, found 5",
+        ),
+        (
+            "principal_inertia = [5.0e-5, 0.083358, 0.083358]",
+            "inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]",
+            11,
+            11,
+            "`body.inertia`: expected 3 rows, found 4",
+        ),
+        (
+            "principal_inertia = [5.0e-5, 0.083358, 0.083358]",
+            "inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]",
+            11,
+            29,
+            "`body.inertia`: expected 3 numbers, found 4",
+        ),
+    ];
+    for (from, to, line, column, message) in cases {
+        expect_error(from, to, line, column, message);
+    }
+}
+
+#[test]
+fn reserved_names_cannot_name_bodies_or_joints() {
+    let (d, rendered) = one_error(&pendulum().replace("\"rod\"", "\"origin\""));
+    let loc = d.location.unwrap();
+    assert_eq!((loc.line, loc.column), (7, 8), "{rendered}");
+    assert_eq!(d.message, "`origin` is reserved and cannot name a body");
+    assert!(
+        d.help
+            .unwrap()
+            .contains("choose another name, e.g. `origin_body`")
+    );
+    let d = expect_error(
+        "name = \"pin\"",
+        "name = \"ground\"",
+        15,
+        8,
+        "`ground` is reserved and cannot name a joint",
+    );
+    assert!(d.help.unwrap().contains("`ground` names the inertial frame"));
+}
+
+const INITIAL: &str = "initial = { coordinates = [-1.0471975511965976] }";
+
+#[test]
+fn a_joint_spring_is_a_table_not_a_positional_list() {
+    let d = expect_error(
+        INITIAL,
+        "spring = [100.0, 1.0, 0.0]",
+        21,
+        10,
+        "`joint.spring`: expected a table like `spring = { stiffness = k, damping = c, rest = θ₀ }`, found an array",
+    );
+    assert!(d.help.is_some());
+    // The documented forms: a number for every dof, or a list with one per dof.
+    for spring in [
+        "spring = { stiffness = 100.0, damping = 1, rest = 0.1 }",
+        "spring = { stiffness = [100.0], damping = [1.0], rest = [0.0] }",
+        "spring = { damping = 2 }",
+    ] {
+        load_str(&edited(INITIAL, spring), "m.toml").unwrap_or_else(|e| panic!("{spring}: {e}"));
+    }
+    // Any table-valued key refuses an array.
+    expect_error(
+        INITIAL,
+        "initial = [1.0]",
+        21,
+        11,
+        "`joint.initial`: expected a table like `initial = { coordinates = [...] }`, found an array",
+    );
+}
+
+#[test]
+fn format_errors_are_in_the_files_words() {
+    expect_error(
+        INITIAL,
+        "initial = 1979-05-27",
+        21,
+        11,
+        "`joint.initial`: a date/time is not a valid value here",
+    );
+    expect_error(
+        "mass = 1.0",
+        "mass = 07:32:00",
+        8,
+        8,
+        "`body.mass`: a date/time is not a valid value here",
+    );
+    expect_error(
+        "mass = 1.0",
+        "mass = \"1\"",
+        8,
+        8,
+        "`body.mass`: expected a number, found the string \"1\"",
+    );
+    expect_error(
+        INITIAL,
+        "actuated = 1",
+        21,
+        12,
+        "`joint.actuated`: expected `true` or `false`, found the whole number 1",
+    );
+    expect_error(
+        INITIAL,
+        "spring = { stiffness = \"x\" }",
+        21,
+        24,
+        "`joint.spring.stiffness`: expected a number or a list of numbers (one per dof), found the string \"x\"",
+    );
+    let beam = "nodes = { tip = [1.0, 0.0, 0.0] }\n[body.beam]\nlength = 1.0\nelements = 10.0\nmodes = 2\n\
+        density = 1.0\nyoungs_modulus = 1.0\nshear_modulus = 1.0\nsection = { shape = \"circle\", diameter = 0.1 }";
+    let d = expect_error(
+        "nodes = { tip = [1.0, 0.0, 0.0] }",
+        beam,
+        15,
+        12,
+        "`body.beam.elements`: expected a whole number, found the number 10.0",
+    );
+    assert_eq!(
+        d.help.as_deref(),
+        Some("write the number without a decimal point or exponent, e.g. `10`")
+    );
+}
+
+#[test]
+fn misspelt_fields_and_values_get_a_suggestion() {
+    let d = expect_error(
+        "kind = \"revolute\"",
+        "kind = \"revolut\"",
+        16,
+        8,
+        "`joint.kind`: unknown value \"revolut\"",
+    );
+    assert_eq!(
+        d.help.unwrap(),
+        "did you mean \"revolute\"? the values are: \"revolute\", \"hooke\", \"spherical\", \"slider\", \"free\", \"weld\""
+    );
+    let d = expect_error(
+        INITIAL,
+        "spring = { stifness = 1.0 }",
+        21,
+        12,
+        "unknown field `joint.spring.stifness`",
+    );
+    assert_eq!(
+        d.help.unwrap(),
+        "did you mean `stiffness`? the fields here are: `stiffness`, `damping`, `rest`"
+    );
+    let d = expect_error("mass = 1.0", "mas = 1.0", 8, 1, "unknown field `body.mas`");
+    assert!(
+        d.help
+            .unwrap()
+            .starts_with("did you mean `mass`? the fields here are: `name`, `mass`,")
+    );
+    let d = expect_error("gravity", "gravty", 4, 1, "unknown field `gravty`");
+    assert!(d.help.unwrap().starts_with("did you mean `gravity`?"));
+}

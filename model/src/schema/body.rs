@@ -1,19 +1,19 @@
-use super::{RawModal, RawNodes};
+use super::{Mat3, RawModal, RawNodes, Vec3};
 use crate::modal::{Direction, MassModelKind};
 use serde::Deserialize;
 use toml::Spanned;
 
 /// `[[body]]`: rigid (mass properties), beam (FE preprocessing) or modal data.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawBody {
     pub name: Spanned<String>,
     pub mass: Option<Spanned<f64>>,
-    pub center_of_mass: Option<Spanned<[f64; 3]>>,
+    pub center_of_mass: Option<Spanned<Vec3>>,
     /// Full inertia about the center of mass, body axes.
-    pub inertia: Option<Spanned<[[f64; 3]; 3]>>,
+    pub inertia: Option<Spanned<Mat3>>,
     /// Principal inertia about the center of mass along the body axes.
-    pub principal_inertia: Option<Spanned<[f64; 3]>>,
+    pub principal_inertia: Option<Spanned<Vec3>>,
     pub nodes: Option<Spanned<RawNodes>>,
     pub beam: Option<Spanned<RawBeam>>,
     /// `[[body.beams]]`: several beams clamped at the origin.
@@ -39,7 +39,7 @@ pub enum RawKinematics {
 
 /// `[body.initial]`: modal coordinates and modal speeds σ at t = 0.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawBodyInitial {
     pub modal: Option<Spanned<Vec<f64>>>,
     pub modal_speeds: Option<Spanned<Vec<f64>>>,
@@ -48,7 +48,7 @@ pub struct RawBodyInitial {
 /// `[body.beam]` (or each `[[body.beams]]`): a straight Euler–Bernoulli beam
 /// clamped at the body origin.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawBeam {
     pub length: Spanned<f64>,
     pub direction: Option<Spanned<Direction>>,
@@ -64,7 +64,7 @@ pub struct RawBeam {
 
 /// `section = { shape = "...", ... }`; which fields apply depends on `shape`.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawSection {
     pub shape: Spanned<SectionShape>,
     pub diameter: Option<Spanned<f64>>,

@@ -4,7 +4,7 @@ use toml::Spanned;
 
 /// `[[spring]]`: a point-to-point spring-damper between two nodes.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawSpring {
     pub name: Spanned<String>,
     pub a: Spanned<String>,
@@ -16,7 +16,7 @@ pub struct RawSpring {
 
 /// `[[load]]`: an external force and/or torque at a node, given as inputs.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct RawLoad {
     pub name: Spanned<String>,
     pub node: Spanned<String>,

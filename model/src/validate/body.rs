@@ -6,7 +6,7 @@ use super::names::check_name;
 use crate::diagnostic::{MAX_FILE_BYTES, ReadError, Source};
 use crate::mechanism::{BodySource, Kinematics, MassProperties, Node, ORIGIN_NODE};
 use crate::modal::{BeamBody, BeamSpec, Direction, MassModelKind, ModalData, Section};
-use crate::schema::{RawBeam, RawBody, RawKinematics, RawNodes, RawSection, SectionShape};
+use crate::schema::{RawBeam, RawBody, RawKinematics, RawNodes, RawSection, SectionShape, Vec3};
 use nalgebra::{DVector, Matrix3, Matrix3xX, Vector3};
 use std::ops::Range;
 use std::path::Path;
@@ -163,7 +163,7 @@ fn rigid_nodes(
     ck: &mut Checker,
     raw: &Option<Spanned<RawNodes>>,
     modes: usize,
-    mut shapes: impl FnMut(&mut Checker, &Spanned<[f64; 3]>) -> Option<Shapes>,
+    mut shapes: impl FnMut(&mut Checker, &Spanned<Vec3>) -> Option<Shapes>,
 ) -> Option<Vec<Node>> {
     let mut nodes = vec![Node::origin(modes)];
     let mut ok = true;

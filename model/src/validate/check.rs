@@ -2,6 +2,7 @@
 
 use crate::diagnostic::{Diagnostic, Source};
 use crate::modal::symmetric_eigen;
+use crate::schema::{Mat3, Vec3};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::ops::Range;
 use toml::Spanned;
@@ -106,13 +107,13 @@ impl<'s> Checker<'s> {
         false
     }
 
-    pub fn vector(&mut self, v: &Spanned<[f64; 3]>, what: &str) -> Option<Vector3<f64>> {
+    pub fn vector(&mut self, v: &Spanned<Vec3>, what: &str) -> Option<Vector3<f64>> {
         let a = v.get_ref();
-        self.all_finite(v.span(), a, what).then(|| Vector3::from(*a))
+        self.all_finite(v.span(), &a.0, what).then(|| Vector3::from(*a))
     }
 
     /// A unit vector, rounded to exact unit length.
-    pub fn unit(&mut self, v: &Spanned<[f64; 3]>, what: &str) -> Option<Vector3<f64>> {
+    pub fn unit(&mut self, v: &Spanned<Vec3>, what: &str) -> Option<Vector3<f64>> {
         let a = self.vector(v, what)?;
         let len = a.norm();
         if (len - 1.0).abs() <= AXIS_TOL {
@@ -135,7 +136,7 @@ impl<'s> Checker<'s> {
     }
 
     /// Unit vectors that are mutually orthogonal, each rounded to exact.
-    pub fn orthonormal(&mut self, list: &[Spanned<[f64; 3]>], what: &str) -> Option<Vec<Vector3<f64>>> {
+    pub fn orthonormal(&mut self, list: &[Spanned<Vec3>], what: &str) -> Option<Vec<Vector3<f64>>> {
         let units: Vec<Option<Vector3<f64>>> = list.iter().map(|v| self.unit(v, what)).collect();
         let mut out: Vec<Vector3<f64>> = Vec::with_capacity(list.len());
         for (v, u) in list.iter().zip(units) {
@@ -161,7 +162,7 @@ impl<'s> Checker<'s> {
         Some(out)
     }
 
-    pub fn matrix(&mut self, v: &Spanned<[[f64; 3]; 3]>, what: &str) -> Option<Matrix3<f64>> {
+    pub fn matrix(&mut self, v: &Spanned<Mat3>, what: &str) -> Option<Matrix3<f64>> {
         let rows = v.get_ref();
         let flat: Vec<f64> = rows.iter().flatten().copied().collect();
         self.all_finite(v.span(), &flat, what)

@@ -4,7 +4,7 @@ use super::check::Checker;
 use super::names::NodeTable;
 use super::rotation::rotation;
 use crate::mechanism::{LoopJoint, LoopKind};
-use crate::schema::{LoopKindName, RawLoop};
+use crate::schema::{LoopKindName, RawLoop, Vec3};
 use nalgebra::{Rotation3, Vector3};
 use toml::Spanned;
 
@@ -92,7 +92,7 @@ fn kind(ck: &mut Checker, raw: &RawLoop) -> Option<LoopKind> {
         LoopKindName::Components => {
             let clean = unused(ck, false, false, true);
             let list = |ck: &mut Checker,
-                        f: &Option<Spanned<Vec<Spanned<[f64; 3]>>>>,
+                        f: &Option<Spanned<Vec<Spanned<Vec3>>>>,
                         what: &str|
              -> Option<Vec<Vector3<f64>>> {
                 let Some(f) = f else { return Some(Vec::new()) };

@@ -8,19 +8,20 @@ mod joint;
 mod loops;
 mod modal;
 mod names;
+mod parse;
 mod rotation;
 mod tree;
 
 pub use check::AXIS_TOL;
 pub use names::{is_identifier, is_keyword};
 
-use crate::diagnostic::{Diagnostic, Diagnostics, Source};
+use crate::diagnostic::{Diagnostics, Source};
 use crate::mechanism::{Body, GroundNode, Model, ORIGIN_NODE};
 use crate::schema::{Named, RawMechanism};
 use check::Checker;
 use nalgebra::Vector3;
 use names::{Namespace, NodeTable};
-use serde::de::DeserializeOwned;
+pub(crate) use parse::parse;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -34,18 +35,6 @@ pub fn load(path: impl AsRef<Path>) -> Result<Model, Diagnostics> {
 /// relative modal-file paths.
 pub fn load_str(text: &str, path: impl Into<PathBuf>) -> Result<Model, Diagnostics> {
     check_source(&Source::new(path, text))
-}
-
-/// TOML syntax and value types; the first such error stops the parse.
-pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Diagnostic> {
-    toml::from_str(&src.text).map_err(|e| {
-        let message = e.message().trim().to_string();
-        let d = match e.span() {
-            Some(span) => src.error(span, message),
-            None => Diagnostic::without_location(&src.path, message),
-        };
-        d.with_help("mechanisms/README.md documents the file format: every table, field and value type")
-    })
 }
 
 fn check_source(src: &Source) -> Result<Model, Diagnostics> {

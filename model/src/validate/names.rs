@@ -78,11 +78,16 @@ impl Namespace {
             return false;
         }
         let n = name.get_ref();
-        if n == "ground" {
+        let reserved = match n.as_str() {
+            "ground" => Some("`ground` names the inertial frame in node references"),
+            ORIGIN_NODE => Some("`origin` names the implicit node at every body's origin (`body.origin`)"),
+            _ => None,
+        };
+        if let Some(why) = reserved {
             ck.error(
                 name.span(),
-                format!("`ground` is reserved and cannot name a {what}"),
-                "choose another name",
+                format!("`{n}` is reserved and cannot name a {what}"),
+                format!("{why}; choose another name, e.g. `{n}_{what}`"),
             );
             return false;
         }

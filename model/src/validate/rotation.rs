@@ -62,7 +62,7 @@ pub fn rotation(ck: &mut Checker, r: &Spanned<RawRotation>, what: &str) -> Optio
             q.span(),
             format!(
                 "quaternion {} is not a unit quaternion (norm {norm})",
-                fmt_list(v)
+                fmt_list(&v.0)
             ),
             "give [w, x, y, z] with w² + x² + y² + z² = 1",
         );

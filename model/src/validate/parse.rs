@@ -1,0 +1,216 @@
+//! TOML syntax and value types, with serde's and toml's messages put in the
+//! file's words: no Rust type names, "did you mean" for misspelt keys and
+//! values, and the key path the error is under.
+
+use super::names::suggest;
+use crate::diagnostic::{Diagnostic, Source};
+use serde::de::DeserializeOwned;
+
+const FORMAT_HELP: &str = "mechanisms/README.md documents the file format: every table, field and value type";
+
+/// Parses a whole file; the first syntax or type error stops the parse.
+pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Diagnostic> {
+    toml::from_str(&src.text).map_err(|e| {
+        let at = e.span().and_then(|s| src.text.get(s)).unwrap_or("");
+        let (message, help) = explain(e.message().trim(), at, key_path(&e).as_deref());
+        let d = match e.span() {
+            Some(span) => src.error(span, message),
+            None => Diagnostic::without_location(&src.path, message),
+        };
+        d.with_help(help.unwrap_or_else(|| FORMAT_HELP.to_string()))
+    })
+}
+
+/// The dotted keys leading to the error (`body.mass`). toml keeps them
+/// private but prints them as a last line "in `…`" when it has no input.
+fn key_path(e: &toml::de::Error) -> Option<String> {
+    let mut e = e.clone();
+    e.set_input(None);
+    let text = e.to_string();
+    let last = text.lines().last()?;
+    let path = last.strip_prefix("in `")?.strip_suffix('`')?;
+    Some(path.to_string())
+}
+
+/// The user's-words message, led by the key path, and a help where there is
+/// a better one than the format pointer.
+fn explain(message: &str, at: &str, key: Option<&str>) -> (String, Option<String>) {
+    let (what, help) = rephrase(message, at);
+    let message = match key {
+        // "unknown field `x`" is under the key path of its table.
+        Some(key) if what.starts_with("unknown field `") => {
+            what.replacen("unknown field `", &format!("unknown field `{key}."), 1)
+        }
+        Some(key) if !what.starts_with("duplicate key") => format!("`{key}`: {what}"),
+        _ => what,
+    };
+    (message, help)
+}
+
+/// serde's or toml's message in the file's words; `at` is the source text
+/// the error points at.
+fn rephrase(message: &str, at: &str) -> (String, Option<String>) {
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let (name, expected) = split_name(rest);
+        if name == "$__toml_private_datetime" {
+            return datetime();
+        }
+        let fields = backticked(expected);
+        let help = did_you_mean(name, &fields, "`", "the fields here are");
+        return (format!("unknown field `{name}`"), Some(help));
+    }
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        let (name, expected) = split_name(rest);
+        let values = backticked(expected);
+        let help = did_you_mean(name, &values, "\"", "the values are");
+        return (format!("unknown value \"{name}\""), Some(help));
+    }
+    if let Some(rest) = message.strip_prefix("invalid type: ") {
+        let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "another type"));
+        if is_datetime(at) {
+            return datetime();
+        }
+        let expected = expected_words(expected);
+        let help = (expected == "a whole number" && found.starts_with("floating point"))
+            .then(|| "write the number without a decimal point or exponent, e.g. `10`".to_string());
+        return (format!("expected {expected}, found {}", found_words(found)), help);
+    }
+    if message == "wanted string or table" {
+        // An enum-valued key given something other than a name.
+        return (
+            format!("expected a name in quotes, found `{at}`"),
+            Some(
+                "write one of the names mechanisms/README.md lists for this key, e.g. `kind = \"revolute\"`"
+                    .into(),
+            ),
+        );
+    }
+    if message == "duplicate key" {
+        return (
+            format!("duplicate key `{at}`: it is already set in this table"),
+            Some("give each key once".into()),
+        );
+    }
+    if let Some(rest) = message.strip_prefix("missing field `") {
+        let (name, _) = split_name(rest);
+        return (
+            format!("missing field `{name}`"),
+            Some(format!("add `{name} = ...`; {FORMAT_HELP}")),
+        );
+    }
+    (message.to_string(), None)
+}
+
+fn datetime() -> (String, Option<String>) {
+    (
+        "a date/time is not a valid value here".into(),
+        Some("mechanism files use numbers, strings, booleans, arrays and tables; quote the text if it is a name".into()),
+    )
+}
+
+/// TOML dates and times (`1979-05-27`, `07:32:00`, …); toml hands them to
+/// serde as a private one-key table.
+fn is_datetime(text: &str) -> bool {
+    text.parse::<toml::value::Datetime>().is_ok()
+}
+
+/// `name`, then what follows its closing backtick.
+fn split_name(rest: &str) -> (&str, &str) {
+    rest.split_once('`').unwrap_or((rest, ""))
+}
+
+/// The `quoted` names of "expected one of `a`, `b`" or "expected `a` or `b`".
+fn backticked(text: &str) -> Vec<&str> {
+    text.split('`').skip(1).step_by(2).collect()
+}
+
+fn did_you_mean(name: &str, candidates: &[&str], quote: &str, these: &str) -> String {
+    let list: Vec<String> = candidates.iter().map(|c| format!("{quote}{c}{quote}")).collect();
+    let list = if list.is_empty() {
+        "none".to_string()
+    } else {
+        list.join(", ")
+    };
+    match suggest(name, candidates.iter().copied()) {
+        Some(s) => format!("did you mean {quote}{s}{quote}? {these}: {list}"),
+        None => format!("{these}: {list}"),
+    }
+}
+
+/// serde's and the schema's expectations in the file's terms.
+fn expected_words(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number",
+        "i64" | "i32" | "u64" | "u32" | "usize" => "a whole number",
+        "a boolean" => "`true` or `false`",
+        "a sequence" => "an array",
+        "a map" => "a table",
+        other => other,
+    }
+    .to_string()
+}
+
+/// serde's `Unexpected` in the file's terms.
+fn found_words(found: &str) -> String {
+    let value = |prefix: &str| {
+        found
+            .strip_prefix(prefix)
+            .map(|v| v.trim_matches('`').to_string())
+    };
+    if let Some(v) = value("floating point ") {
+        format!("the number {v}")
+    } else if let Some(v) = value("integer ") {
+        format!("the whole number {v}")
+    } else if let Some(v) = value("boolean ") {
+        format!("`{v}`")
+    } else if let Some(v) = value("string ") {
+        format!("the string {v}")
+    } else {
+        match found {
+            "sequence" => "an array".into(),
+            "map" => "a table".into(),
+            other => other.into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serde_messages_in_the_files_words() {
+        let (m, h) = explain(
+            "unknown field `stifness`, expected one of `stiffness`, `damping`, `rest`",
+            "stifness",
+            Some("joint.spring"),
+        );
+        assert_eq!(m, "unknown field `joint.spring.stifness`");
+        assert_eq!(
+            h.unwrap(),
+            "did you mean `stiffness`? the fields here are: `stiffness`, `damping`, `rest`"
+        );
+        let (m, h) = explain(
+            "unknown variant `exat`, expected `exact` or `paper`",
+            "\"exat\"",
+            Some("body.kinematics"),
+        );
+        assert_eq!(m, "`body.kinematics`: unknown value \"exat\"");
+        assert_eq!(
+            h.unwrap(),
+            "did you mean \"exact\"? the values are: \"exact\", \"paper\""
+        );
+        let (m, h) = rephrase("invalid type: floating point `10.0`, expected i64", "10.0");
+        assert_eq!(m, "expected a whole number, found the number 10.0");
+        assert!(h.unwrap().contains("without a decimal point"));
+        let (m, _) = rephrase("invalid type: map, expected f64", "1979-05-27");
+        assert_eq!(m, "a date/time is not a valid value here");
+        let (m, _) = rephrase(
+            "unknown field `$__toml_private_datetime`, expected one of `a`",
+            "07:32:00",
+        );
+        assert_eq!(m, "a date/time is not a valid value here");
+        let (m, _) = rephrase("invalid type: string \"x\", expected f64", "\"x\"");
+        assert_eq!(m, "expected a number, found the string \"x\"");
+    }
+}
