@@ -369,3 +369,31 @@ fn misspelt_fields_and_values_get_a_suggestion() {
     let d = expect_error("gravity", "gravty", 4, 1, "unknown field `gravty`");
     assert!(d.help.unwrap().starts_with("did you mean `gravity`?"));
 }
+
+#[test]
+fn mass_properties_are_range_checked() {
+    const PRINCIPAL: &str = "principal_inertia = [5.0e-5, 0.083358, 0.083358]";
+    let d = expect_error(
+        PRINCIPAL,
+        "principal_inertia = [1e308, 1e308, 1e308]",
+        11,
+        21,
+        "principal_inertia has the entry 1e308, out of the range of mass properties (1e-100 to 1e100 in magnitude, or 0)",
+    );
+    assert!(d.help.unwrap().contains("SI units"));
+    expect_error(
+        "mass = 1.0",
+        "mass = 1e-320",
+        8,
+        8,
+        "mass has the entry 1e-320, out of the range of mass properties (1e-100 to 1e100 in magnitude, or 0)",
+    );
+    // Each value in range, the parallel-axes inertia about O out of it.
+    expect_error(
+        "mass = 1.0\ncenter_of_mass = [0.5, 0.0, 0.0]",
+        "mass = 1e90\ncenter_of_mass = [1e10, 0.0, 0.0]",
+        7,
+        8,
+        "the inertia about the body origin O (derived from mass, center of mass and inertia) has the entry 1e110, out of the range of mass properties (1e-100 to 1e100 in magnitude, or 0)",
+    );
+}

@@ -207,11 +207,14 @@ fn mass_properties(
     at: Range<usize>,
     context: &str,
 ) -> Option<MassProperties> {
-    let mass = ck
-        .require(&raw.mass, "mass", context, at.clone())
-        .and_then(|m| ck.positive(m, "mass"));
+    let mass = ck.require(&raw.mass, "mass", context, at.clone()).and_then(|m| {
+        ck.positive(m, "mass")
+            .filter(|x| ck.mass_property(m.span(), &[*x], "mass"))
+    });
     let com = match &raw.center_of_mass {
-        Some(c) => ck.vector(c, "center_of_mass"),
+        Some(c) => ck
+            .vector(c, "center_of_mass")
+            .filter(|v| ck.mass_property(c.span(), v.as_slice(), "center_of_mass")),
         None => Some(Vector3::zeros()),
     };
     let inertia = match (&raw.inertia, &raw.principal_inertia) {
@@ -225,20 +228,34 @@ fn mass_properties(
         }
         (Some(i), None) => ck
             .matrix(i, "inertia")
+            .filter(|m| ck.mass_property(i.span(), m.as_slice(), "inertia"))
             .and_then(|m| ck.inertia(i.span(), m, "inertia")),
         (None, Some(p)) => ck
             .vector(p, "principal_inertia")
+            .filter(|v| ck.mass_property(p.span(), v.as_slice(), "principal_inertia"))
             .and_then(|v| ck.inertia(p.span(), Matrix3::from_diagonal(&v), "principal_inertia")),
         (None, None) => {
             ck.error(
-                at,
+                at.clone(),
                 format!("{context} needs `inertia` (3×3) or `principal_inertia` (about the center of mass)"),
                 "add `principal_inertia = [Ixx, Iyy, Izz]`",
             );
             None
         }
     };
-    Some(MassProperties::from_center(mass?, com?, inertia?))
+    let props = MassProperties::from_center(mass?, com?, inertia?);
+    derived_in_range(ck, at, &props).then_some(props)
+}
+
+/// The inertia about O, derived from the center of mass by parallel axes
+/// (or from a beam's mesh), within the range of mass properties too.
+fn derived_in_range(ck: &mut Checker, at: Range<usize>, props: &MassProperties) -> bool {
+    let io = props.inertia_origin;
+    ck.mass_property(
+        at,
+        io.as_slice(),
+        "the inertia about the body origin O (derived from mass, center of mass and inertia)",
+    )
 }
 
 fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Option<BodyParts> {
@@ -295,12 +312,12 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Op
     for node in &mut nodes {
         node.shortening = body.node_shortening(&node.position);
     }
-    Some((
-        body.mass_properties(),
-        body.modal_data(),
-        nodes,
-        BodySource::Beam(specs),
-    ))
+    let props = body.mass_properties();
+    let all_beams = beams.first()?.span().start..beams.last()?.span().end;
+    if !derived_in_range(ck, all_beams, &props) {
+        return None;
+    }
+    Some((props, body.modal_data(), nodes, BodySource::Beam(specs)))
 }
 
 fn beam_spec(ck: &mut Checker, b: &Spanned<RawBeam>) -> Option<BeamSpec> {

@@ -12,6 +12,11 @@ use toml::Spanned;
 /// anything further off is an error, never silently normalized.
 pub const AXIS_TOL: f64 = 1e-9;
 
+/// Largest magnitude of a mass property (kg, m, kg·m²), and the smallest
+/// nonzero one: the solvers form products of three or four of them, which
+/// must stay finite.
+pub const MASS_PROPERTY_RANGE: (f64, f64) = (1e-100, 1e100);
+
 /// Relative tolerance on the symmetry of given matrices.
 pub const SYMMETRY_TOL: f64 = 1e-9;
 
@@ -103,6 +108,24 @@ impl<'s> Checker<'s> {
             span,
             format!("{what} must contain finite numbers, found {}", fmt_list(values)),
             "replace the `inf`/`nan` entries by finite numbers",
+        );
+        false
+    }
+
+    /// Mass-property numbers (entries of a mass, center of mass or inertia)
+    /// within [`MASS_PROPERTY_RANGE`], zero allowed.
+    pub fn mass_property(&mut self, span: Range<usize>, values: &[f64], what: &str) -> bool {
+        let (lo, hi) = MASS_PROPERTY_RANGE;
+        let Some(x) = values
+            .iter()
+            .find(|x| !(x.abs() <= hi && (**x == 0.0 || x.abs() >= lo)))
+        else {
+            return true;
+        };
+        self.error(
+            span,
+            format!("{what} has the entry {x:e}, out of the range of mass properties ({lo:e} to {hi:e} in magnitude, or 0)"),
+            "write the value in SI units (kg, m, kg·m²); the solvers multiply mass properties, which must stay finite",
         );
         false
     }
@@ -267,12 +290,23 @@ impl<'s> Checker<'s> {
             );
             return None;
         }
-        let sym = (&m + m.transpose()) * 0.5;
+        // Halves first: (A + Aᵀ)/2 overflows for entries near f64::MAX.
+        let sym = &m * 0.5 + m.transpose() * 0.5;
         if sym.nrows() == 0 {
             return Some(sym);
         }
-        // Entries are finite here (checked on reading), so the solver converges.
-        let min = symmetric_eigen(sym.clone()).map_or(f64::NAN, |e| e.eigenvalues.min());
+        let eigenvalues = symmetric_eigen(sym.clone()).map(|e| e.eigenvalues);
+        let Some(min) = eigenvalues
+            .filter(|e| e.iter().all(|x| x.is_finite()))
+            .map(|e| e.min())
+        else {
+            self.error(
+                span,
+                format!("{what} is too large to analyse: its eigenvalues overflow (largest entry {scale:e})"),
+                "check the units: values are in SI units (kg, m, s)",
+            );
+            return None;
+        };
         let ok = match definite {
             Definiteness::Positive => min > 1e-12 * scale,
             Definiteness::Semi => min >= -1e-12 * scale,
@@ -318,4 +352,25 @@ impl<'s> Checker<'s> {
 pub enum Definiteness {
     Positive,
     Semi,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symmetric_matrices_near_the_float_limit() {
+        let src = Source::new("m.toml", "k = 1\n");
+        let mut ck = Checker::new(&src);
+        // Symmetrizing as (A + Aᵀ)/2 overflowed to inf: "smallest eigenvalue NaN".
+        let m = DMatrix::from_element(1, 1, 1.7e308);
+        assert!(ck.symmetric(0..1, m, "stiffness", Definiteness::Semi).is_some());
+        let m = DMatrix::from_element(2, 2, 1e308);
+        assert!(ck.symmetric(0..1, m, "stiffness", Definiteness::Semi).is_none());
+        assert_eq!(ck.errors.len(), 1);
+        assert_eq!(
+            ck.errors[0].message,
+            "stiffness is too large to analyse: its eigenvalues overflow (largest entry 1e308)"
+        );
+    }
 }

@@ -16,9 +16,15 @@ pub const MAX_MODES: usize = 500;
 pub fn modal_data(ck: &mut Checker, m: &Spanned<RawModal>) -> Option<(MassProperties, ModalData, Vec<Node>)> {
     let raw = m.get_ref();
     let n = ck.count(&raw.modes, "modes", 0, MAX_MODES)?;
-    let mass = ck.positive(&raw.mass, "mass");
-    let com = ck.vector(&raw.center_of_mass, "center_of_mass");
-    let io = ck.matrix(&raw.inertia_origin, "inertia_origin");
+    let mass = ck
+        .positive(&raw.mass, "mass")
+        .filter(|m| ck.mass_property(raw.mass.span(), &[*m], "mass"));
+    let com = ck
+        .vector(&raw.center_of_mass, "center_of_mass")
+        .filter(|c| ck.mass_property(raw.center_of_mass.span(), c.as_slice(), "center_of_mass"));
+    let io = ck
+        .matrix(&raw.inertia_origin, "inertia_origin")
+        .filter(|m| ck.mass_property(raw.inertia_origin.span(), m.as_slice(), "inertia_origin"));
     let props = match (mass, com, io) {
         (Some(mass), Some(c), Some(io)) => {
             let p = MassProperties {
