@@ -397,3 +397,36 @@ fn mass_properties_are_range_checked() {
         "the inertia about the body origin O (derived from mass, center of mass and inertia) has the entry 1e110, out of the range of mass properties (1e-100 to 1e100 in magnitude, or 0)",
     );
 }
+
+#[test]
+fn format_errors_of_different_entries_are_reported_together() {
+    let text = edited("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0]")
+        .replace("mass = 1.0", "mass = \"heavy\"")
+        .replace("kind = \"revolute\"", "kind = \"revolut\"")
+        + "\n[[body]]\nname = \"bob\"\nmas = 1.0\n";
+    let errors = load_str(&text, "m.toml").unwrap_err().0;
+    let got: Vec<String> = errors.iter().map(|d| d.short()).collect();
+    assert_eq!(
+        got,
+        [
+            "m.toml:4:11: `gravity`: expected 3 numbers, found 2",
+            "m.toml:8:8: `body.mass`: expected a number, found the string \"heavy\"",
+            "m.toml:16:8: `joint.kind`: unknown value \"revolut\"",
+            "m.toml:25:1: unknown field `body.mas`",
+        ]
+    );
+}
+
+#[test]
+fn syntax_errors_are_reported_together() {
+    let text = edited("mass = 1.0", "mass = 1.0.0").replace("child = \"rod\"", "child = \"rod");
+    let errors = load_str(&text, "m.toml").unwrap_err().0;
+    let got: Vec<String> = errors.iter().map(|d| d.short()).collect();
+    assert_eq!(
+        got,
+        [
+            "m.toml:8:11: invalid float",
+            "m.toml:18:13: invalid basic string, expected `\"`"
+        ]
+    );
+}

@@ -474,8 +474,8 @@ fn modal_body(ck: &mut Checker, raw: &RawBody, dir: &Path) -> Option<BodyParts> 
     let mut mck = Checker::new(&src);
     let result = match parsed {
         Ok(raw_modal) => modal_data(&mut mck, &Spanned::new(0..0, raw_modal)),
-        Err(d) => {
-            mck.errors.push(d);
+        Err(mut errors) => {
+            mck.errors.append(&mut errors);
             None
         }
     };

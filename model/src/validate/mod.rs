@@ -38,7 +38,7 @@ pub fn load_str(text: &str, path: impl Into<PathBuf>) -> Result<Model, Diagnosti
 }
 
 fn check_source(src: &Source) -> Result<Model, Diagnostics> {
-    let raw: RawMechanism = parse(src)?;
+    let raw: RawMechanism = parse(src).map_err(Diagnostics)?;
     let mut ck = Checker::new(src);
     let model = check(&mut ck, &raw);
     match model {

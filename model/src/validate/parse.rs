@@ -5,20 +5,116 @@
 use super::names::suggest;
 use crate::diagnostic::{Diagnostic, Source};
 use serde::de::DeserializeOwned;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 const FORMAT_HELP: &str = "mechanisms/README.md documents the file format: every table, field and value type";
 
-/// Parses a whole file; the first syntax or type error stops the parse.
-pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Diagnostic> {
-    toml::from_str(&src.text).map_err(|e| {
-        let at = e.span().and_then(|s| src.text.get(s)).unwrap_or("");
-        let (message, help) = explain(e.message().trim(), at, key_path(&e).as_deref());
-        let d = match e.span() {
-            Some(span) => src.error(span, message),
-            None => Diagnostic::without_location(&src.path, message),
+/// Most format errors reported from one file.
+const MAX_FORMAT_ERRORS: usize = 20;
+
+/// Parses a whole file, with every syntax error or else every value-type
+/// error (up to [`MAX_FORMAT_ERRORS`]), in the order found.
+///
+/// serde stops at the first type error, so after each one the top-level
+/// entry holding it (a key, or one `[[body]]` …) is dropped and the rest
+/// is read again: errors in different entries are all found, a second
+/// error inside the same entry is not.
+pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Vec<Diagnostic>> {
+    let (root, syntax) = DeTable::parse_recoverable(&src.text);
+    if !syntax.is_empty() {
+        return Err(syntax
+            .iter()
+            .take(MAX_FORMAT_ERRORS)
+            .map(|e| diagnose(src, e))
+            .collect());
+    }
+    let span = root.span();
+    let mut root = root.into_inner();
+    let mut errors = Vec::new();
+    loop {
+        let de = toml::de::Deserializer::from(Spanned::new(span.clone(), root.clone()));
+        match T::deserialize(de) {
+            Ok(value) if errors.is_empty() => return Ok(value),
+            Ok(_) => return Err(in_file_order(errors)),
+            Err(e) => {
+                let d = diagnose(src, &e);
+                // The same error again: the entry dropped was not its own.
+                if errors.contains(&d) {
+                    return Err(in_file_order(errors));
+                }
+                errors.push(d);
+                let dropped = e.span().is_some_and(|s| drop_entry_at(&mut root, s.start));
+                if !dropped || errors.len() == MAX_FORMAT_ERRORS {
+                    return Err(in_file_order(errors));
+                }
+            }
+        }
+    }
+}
+
+/// Removes the top-level entry, or element of an array of tables, that the
+/// byte `offset` lies in; false when there is none. An array-of-tables
+/// element's span is its `[[header]]` only, so the entry is the one that
+/// starts last before `offset` (entries start in source order: top-level
+/// keys, then tables).
+fn drop_entry_at(root: &mut DeTable, offset: usize) -> bool {
+    let mut owner: Option<(usize, Spanned<toml::de::DeString>, Option<usize>)> = None;
+    for (k, v) in root.iter() {
+        let tables = match v.get_ref() {
+            DeValue::Array(items) => items
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.get_ref().is_table())
+                .collect(),
+            _ => Vec::new(),
         };
-        d.with_help(help.unwrap_or_else(|| FORMAT_HELP.to_string()))
-    })
+        // An array of tables' key span lies inside its first header.
+        let key = tables.is_empty().then_some((k.span().start, None));
+        let starts = key
+            .into_iter()
+            .chain(tables.iter().map(|(i, e)| (e.span().start, Some(*i))));
+        for (start, element) in starts {
+            if start <= offset && owner.as_ref().is_none_or(|o| start > o.0) {
+                owner = Some((start, k.clone(), element));
+            }
+        }
+    }
+    let Some((_, key, element)) = owner else {
+        return false;
+    };
+    match (element, root.get_mut(&key)) {
+        (Some(at), Some(value)) => {
+            let DeValue::Array(items) = value.get_ref() else {
+                return false;
+            };
+            let rest = items
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != at)
+                .map(|(_, e)| e.clone())
+                .collect();
+            *value.get_mut() = DeValue::Array(rest);
+            true
+        }
+        _ => root.remove(&key).is_some(),
+    }
+}
+
+fn in_file_order(mut errors: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    errors.sort_by_key(|d| d.location.map(|l| (l.line, l.column)));
+    errors
+}
+
+/// One located diagnostic in the file's words.
+fn diagnose(src: &Source, e: &toml::de::Error) -> Diagnostic {
+    let at = e.span().and_then(|s| src.text.get(s)).unwrap_or("");
+    let (message, help) = explain(e.message().trim(), at, key_path(e).as_deref());
+    let d = match e.span() {
+        Some(span) => src.error(span, message),
+        None => Diagnostic::without_location(&src.path, message),
+    };
+    d.with_help(help.unwrap_or_else(|| FORMAT_HELP.to_string()))
 }
 
 /// The dotted keys leading to the error (`body.mass`). toml keeps them
@@ -98,7 +194,8 @@ fn rephrase(message: &str, at: &str) -> (String, Option<String>) {
             Some(format!("add `{name} = ...`; {FORMAT_HELP}")),
         );
     }
-    (message.to_string(), None)
+    // toml's syntax errors: "invalid float, expected nothing".
+    (message.trim_end_matches(", expected nothing").to_string(), None)
 }
 
 fn datetime() -> (String, Option<String>) {
