@@ -171,6 +171,23 @@ fn rephrase(message: &str, at: &str) -> (String, Option<String>) {
             .then(|| "write the number without a decimal point or exponent, e.g. `10`".to_string());
         return (format!("expected {expected}, found {}", found_words(found)), help);
     }
+    // schema::Fixed: "expected 3 numbers, found 4".
+    if let Some((expected, found)) = message
+        .strip_prefix("expected ")
+        .and_then(|m| m.split_once(", found "))
+        && let Some((n, _)) = expected.split_once(' ')
+        && let (Ok(n), Ok(found)) = (n.parse::<usize>(), found.parse::<usize>())
+    {
+        let fix = if found > n {
+            "remove the extra entries"
+        } else {
+            "add the missing entries"
+        };
+        return (
+            message.to_string(),
+            Some(format!("{fix}: give exactly {expected}")),
+        );
+    }
     if message == "wanted string or table" {
         // An enum-valued key given something other than a name.
         return (
@@ -309,5 +326,8 @@ mod tests {
         assert_eq!(m, "a date/time is not a valid value here");
         let (m, _) = rephrase("invalid type: string \"x\", expected f64", "\"x\"");
         assert_eq!(m, "expected a number, found the string \"x\"");
+        let (m, h) = rephrase("expected 3 numbers, found 4", "[1, 2, 3, 4]");
+        assert_eq!(m, "expected 3 numbers, found 4");
+        assert_eq!(h.unwrap(), "remove the extra entries: give exactly 3 numbers");
     }
 }
