@@ -14,7 +14,7 @@ const FORMAT_HELP: &str = "mechanisms/README.md documents the file format: every
 const MAX_FORMAT_ERRORS: usize = 20;
 
 /// Parses a whole file, with every syntax error or else every value-type
-/// error (up to [`MAX_FORMAT_ERRORS`]), in the order found.
+/// error (up to [`MAX_FORMAT_ERRORS`]), in file order.
 ///
 /// serde stops at the first type error, so after each one the top-level
 /// entry holding it (a key, or one `[[body]]` …) is dropped and the rest
