@@ -2,6 +2,7 @@
 
 use crate::diagnostic::{Diagnostic, Source};
 use crate::modal::symmetric_eigen;
+use crate::schema::{Mat3, Vec3};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::ops::Range;
 use toml::Spanned;
@@ -10,6 +11,11 @@ use toml::Spanned;
 /// close is rounded to exact (what ten significant digits can express);
 /// anything further off is an error, never silently normalized.
 pub const AXIS_TOL: f64 = 1e-9;
+
+/// Largest magnitude of a mass property (kg, m, kg·m²), and the smallest
+/// nonzero one: the solvers form products of three or four of them, which
+/// must stay finite.
+pub const MASS_PROPERTY_RANGE: (f64, f64) = (1e-100, 1e100);
 
 /// Relative tolerance on the symmetry of given matrices.
 pub const SYMMETRY_TOL: f64 = 1e-9;
@@ -106,13 +112,31 @@ impl<'s> Checker<'s> {
         false
     }
 
-    pub fn vector(&mut self, v: &Spanned<[f64; 3]>, what: &str) -> Option<Vector3<f64>> {
+    /// Mass-property numbers (entries of a mass, center of mass or inertia)
+    /// within [`MASS_PROPERTY_RANGE`], zero allowed.
+    pub fn mass_property(&mut self, span: Range<usize>, values: &[f64], what: &str) -> bool {
+        let (lo, hi) = MASS_PROPERTY_RANGE;
+        let Some(x) = values
+            .iter()
+            .find(|x| !(x.abs() <= hi && (**x == 0.0 || x.abs() >= lo)))
+        else {
+            return true;
+        };
+        self.error(
+            span,
+            format!("{what} has the entry {x:e}, out of the range of mass properties ({lo:e} to {hi:e} in magnitude, or 0)"),
+            "write the value in SI units (kg, m, kg·m²); the solvers multiply mass properties, which must stay finite",
+        );
+        false
+    }
+
+    pub fn vector(&mut self, v: &Spanned<Vec3>, what: &str) -> Option<Vector3<f64>> {
         let a = v.get_ref();
-        self.all_finite(v.span(), a, what).then(|| Vector3::from(*a))
+        self.all_finite(v.span(), &a.0, what).then(|| Vector3::from(*a))
     }
 
     /// A unit vector, rounded to exact unit length.
-    pub fn unit(&mut self, v: &Spanned<[f64; 3]>, what: &str) -> Option<Vector3<f64>> {
+    pub fn unit(&mut self, v: &Spanned<Vec3>, what: &str) -> Option<Vector3<f64>> {
         let a = self.vector(v, what)?;
         let len = a.norm();
         if (len - 1.0).abs() <= AXIS_TOL {
@@ -135,7 +159,7 @@ impl<'s> Checker<'s> {
     }
 
     /// Unit vectors that are mutually orthogonal, each rounded to exact.
-    pub fn orthonormal(&mut self, list: &[Spanned<[f64; 3]>], what: &str) -> Option<Vec<Vector3<f64>>> {
+    pub fn orthonormal(&mut self, list: &[Spanned<Vec3>], what: &str) -> Option<Vec<Vector3<f64>>> {
         let units: Vec<Option<Vector3<f64>>> = list.iter().map(|v| self.unit(v, what)).collect();
         let mut out: Vec<Vector3<f64>> = Vec::with_capacity(list.len());
         for (v, u) in list.iter().zip(units) {
@@ -161,7 +185,7 @@ impl<'s> Checker<'s> {
         Some(out)
     }
 
-    pub fn matrix(&mut self, v: &Spanned<[[f64; 3]; 3]>, what: &str) -> Option<Matrix3<f64>> {
+    pub fn matrix(&mut self, v: &Spanned<Mat3>, what: &str) -> Option<Matrix3<f64>> {
         let rows = v.get_ref();
         let flat: Vec<f64> = rows.iter().flatten().copied().collect();
         self.all_finite(v.span(), &flat, what)
@@ -266,12 +290,23 @@ impl<'s> Checker<'s> {
             );
             return None;
         }
-        let sym = (&m + m.transpose()) * 0.5;
+        // Halves first: (A + Aᵀ)/2 overflows for entries near f64::MAX.
+        let sym = &m * 0.5 + m.transpose() * 0.5;
         if sym.nrows() == 0 {
             return Some(sym);
         }
-        // Entries are finite here (checked on reading), so the solver converges.
-        let min = symmetric_eigen(sym.clone()).map_or(f64::NAN, |e| e.eigenvalues.min());
+        let eigenvalues = symmetric_eigen(sym.clone()).map(|e| e.eigenvalues);
+        let Some(min) = eigenvalues
+            .filter(|e| e.iter().all(|x| x.is_finite()))
+            .map(|e| e.min())
+        else {
+            self.error(
+                span,
+                format!("{what} is too large to analyse: its eigenvalues overflow (largest entry {scale:e})"),
+                "check the units: values are in SI units (kg, m, s)",
+            );
+            return None;
+        };
         let ok = match definite {
             Definiteness::Positive => min > 1e-12 * scale,
             Definiteness::Semi => min >= -1e-12 * scale,
@@ -317,4 +352,25 @@ impl<'s> Checker<'s> {
 pub enum Definiteness {
     Positive,
     Semi,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symmetric_matrices_near_the_float_limit() {
+        let src = Source::new("m.toml", "k = 1\n");
+        let mut ck = Checker::new(&src);
+        // Symmetrizing as (A + Aᵀ)/2 overflowed to inf: "smallest eigenvalue NaN".
+        let m = DMatrix::from_element(1, 1, 1.7e308);
+        assert!(ck.symmetric(0..1, m, "stiffness", Definiteness::Semi).is_some());
+        let m = DMatrix::from_element(2, 2, 1e308);
+        assert!(ck.symmetric(0..1, m, "stiffness", Definiteness::Semi).is_none());
+        assert_eq!(ck.errors.len(), 1);
+        assert_eq!(
+            ck.errors[0].message,
+            "stiffness is too large to analyse: its eigenvalues overflow (largest entry 1e308)"
+        );
+    }
 }
