@@ -55,6 +55,9 @@ impl fmt::Display for ReadError {
 pub struct Source {
     pub path: PathBuf,
     pub text: String,
+    /// Byte offsets of the line starts, computed at the first `locate`, so
+    /// that locating every entity of a large file stays linear.
+    line_starts: std::sync::OnceLock<Vec<usize>>,
 }
 
 impl Source {
@@ -62,6 +65,7 @@ impl Source {
         Source {
             path: path.into(),
             text: text.into(),
+            line_starts: std::sync::OnceLock::new(),
         }
     }
 
@@ -106,9 +110,14 @@ impl Source {
     /// 1-based line and column (in characters) of a byte offset.
     pub fn locate(&self, offset: usize) -> Location {
         let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let starts = self.line_starts.get_or_init(|| {
+            std::iter::once(0)
+                .chain(self.text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect()
+        });
+        // The last line start at or before the offset.
+        let line = starts.partition_point(|&s| s <= offset);
+        let line_start = starts[line - 1];
         let column = self.text[line_start..offset].chars().count() + 1;
         Location { line, column }
     }

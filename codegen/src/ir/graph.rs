@@ -12,7 +12,8 @@
 //! are opaque: no rule sees through them.
 
 use flexloop_runtime::SolverError;
-use std::collections::{BTreeMap, HashMap};
+use rustc_hash::FxHashMap;
+use std::collections::BTreeMap;
 
 /// A node of the graph.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -332,7 +333,7 @@ pub struct Graph {
     pub specialize: bool,
     pub compact: bool,
     ops: Vec<Op>,
-    index: HashMap<Op, Id>,
+    index: FxHashMap<Op, Id>,
     region_of: Vec<u32>,
     name_of: Vec<Option<NameRef>>,
     pub regions: Vec<Region>,
@@ -351,7 +352,7 @@ impl Graph {
             specialize: settings.specialize,
             compact: settings.compact,
             ops: Vec::new(),
-            index: HashMap::new(),
+            index: FxHashMap::default(),
             region_of: Vec::new(),
             name_of: Vec::new(),
             regions: vec![Region {
