@@ -268,6 +268,7 @@ impl Visit for Job<'_> {
             views: &self.views,
             columns,
             joint_speeds: self.reference.plan().layout.joint_speed_mask(),
+            conservative: conservative(self.reference.model(), &self.point, self.schedule.is_some()),
         };
         let reference = || {
             FixedSize::<NQ, NU, NC, NI, NP>::new(self.reference)
@@ -322,6 +323,8 @@ struct Run<'a> {
     columns: Columns,
     /// The speeds assembly changes (the joint ones; modal speeds stay given).
     joint_speeds: Vec<bool>,
+    /// No input, prescribed dof or damper does work: energy is conserved.
+    conservative: bool,
 }
 
 /// What one run leaves: its summary (or why it failed) and its samples.
@@ -401,8 +404,28 @@ impl Run<'_> {
                     report.residual, report.iterations
                 ));
             }
+            self.note_large_correction(&point.q, state.q.as_slice());
         }
         Ok((state, inputs, Pending::create(output)?))
+    }
+
+    /// Says which coordinate assembly moved most, when it moved one by more
+    /// than 0.01 (rad or m): a loop can close in more than one way, and
+    /// Newton from a far start may land on another branch.
+    fn note_large_correction(&self, given: &[f64], assembled: &[f64]) {
+        let moved = given.iter().zip(assembled).map(|(a, b)| (b - a).abs());
+        let Some((k, change)) = moved.enumerate().max_by(|a, b| a.1.total_cmp(&b.1)) else {
+            return;
+        };
+        if change > 0.01 {
+            let name = self.columns.coordinates.get(k).map_or("?", String::as_str);
+            eprintln!(
+                "note: closing the loops moved `{name}` by {change:.4} (from {:.6} to {:.6}), the \
+                 largest change\n  = help: if this is not the configuration you meant (a loop may \
+                 close in more than one way), start nearer it with --state",
+                given[k], assembled[k]
+            );
+        }
     }
 
     fn integrate_into<
@@ -488,7 +511,7 @@ impl Run<'_> {
         match outcome.result {
             Ok(summary) => {
                 plotted.transpose()?;
-                let mut text = report(&summary, options, args, output, options.t_end);
+                let mut text = report(&summary, options, args, output, options.t_end, self.conservative);
                 if let Some(path) = &plot {
                     text.push_str(&format!("plot written to {}\n", path.display()));
                 }
@@ -505,7 +528,7 @@ impl Run<'_> {
             .into()),
             Err(Failure::Setup(e)) => Err(e.into()),
             Err(Failure::Interrupted { summary, t }) => {
-                let mut text = report(&summary, options, args, output, t);
+                let mut text = report(&summary, options, args, output, t, self.conservative);
                 if let (Some(path), Some(Ok(()))) = (&plot, plotted) {
                     text.push_str(&format!("plot written to {}\n", path.display()));
                 }
@@ -542,8 +565,36 @@ fn plot_path(args: &SimulateArgs, output: &Path) -> Option<PathBuf> {
     Some(args.plot.clone().unwrap_or_else(|| output.with_extension("svg")))
 }
 
-/// The end-of-run summary of a run that reached `t`.
-fn report(s: &Summary, o: &Options, args: &SimulateArgs, output: &Path, t: f64) -> String {
+/// Whether nothing in a run does work on the mechanism: every input zero
+/// and none scheduled, no prescribed dof, no damping in joint springs,
+/// point springs or modal data.
+fn conservative(model: &flexloop_model::Model, point: &Point, scheduled: bool) -> bool {
+    let joints = model.bodies.iter().map(|b| &b.joint);
+    let joint_damping = joints.clone().any(|j| {
+        j.spring
+            .as_ref()
+            .is_some_and(|s| s.damping.iter().any(|c| *c != 0.0))
+    });
+    let prescribed = joints.clone().any(|j| !j.prescribed.is_empty());
+    let modal_damping = model
+        .bodies
+        .iter()
+        .any(|b| b.modal.damping.iter().any(|c| *c != 0.0));
+    let spring_damping = model.springs.iter().any(|s| s.damping != 0.0);
+    let driven = scheduled || point.inputs.iter().any(|x| *x != 0.0);
+    !(joint_damping || prescribed || modal_damping || spring_damping || driven)
+}
+
+/// The end-of-run summary of a run that reached `t`; `conservative`: no
+/// input or damper does work in it ([`conservative`]).
+fn report(
+    s: &Summary,
+    o: &Options,
+    args: &SimulateArgs,
+    output: &Path,
+    t: f64,
+    conservative: bool,
+) -> String {
     let wall = s.wall_time.as_secs_f64();
     let simulated = t - o.t_start;
     let mut r = format!(
@@ -559,8 +610,14 @@ fn report(s: &Summary, o: &Options, args: &SimulateArgs, output: &Path, t: f64) 
         "max constraint drift {:.3e} (position), {:.3e} (velocity)\n",
         s.max_position_drift, s.max_velocity_drift
     );
+    // Where inputs or dampers do work the change is theirs, not a drift.
+    let change = if conservative {
+        "max drift"
+    } else {
+        "max change (inputs and damping do work)"
+    };
     r += &format!(
-        "energy {:.9e} J -> {:.9e} J, max drift {:.3e} J\n",
+        "energy {:.9e} J -> {:.9e} J, {change} {:.3e} J\n",
         s.energy_start, s.energy_end, s.max_energy_drift
     );
     r += &format!("{} samples written to {}\n", s.samples, output.display());

@@ -40,9 +40,40 @@ impl Point {
             prescribed_accelerations: vec![0.0; names.prescribed.len()],
         };
         match state {
-            Some(path) => point.read(path, names),
+            Some(path) => {
+                point
+                    .read(path, names)?
+                    .unit_quaternions(path, &reference.plan().layout.quaternions, names)
+            }
             None => Ok(point),
         }
+    }
+
+    /// The state file's orientation quaternions made unit (with a note when
+    /// one was not, to 1e-9); a zero or non-finite one is an error naming
+    /// its joint.
+    fn unit_quaternions(mut self, path: &Path, offsets: &[usize], names: &SlotNames) -> Result<Self, String> {
+        for &k in offsets {
+            let joint = names.coordinates[k].trim_end_matches(".qw");
+            let q = &mut self.q[k..k + 4];
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Err(format!(
+                    "error: {}: the orientation quaternion of joint `{joint}` ({joint}.qw … .qz) is \
+                     {q:?}, which gives no orientation\n  = help: give [1, 0, 0, 0] for the joint's \
+                     initial orientation, or any nonzero quaternion",
+                    path.display()
+                ));
+            }
+            if (norm - 1.0).abs() > 1e-9 {
+                eprintln!(
+                    "note: {}: the quaternion of joint `{joint}` has norm {norm}; it is divided by it",
+                    path.display()
+                );
+                q.iter_mut().for_each(|x| *x /= norm);
+            }
+        }
+        Ok(self)
     }
 
     /// The point at a compiled solver's sizes. The lengths were checked

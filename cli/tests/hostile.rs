@@ -290,3 +290,90 @@ fn ctrl_c_keeps_the_rows_the_plot_and_the_summary() {
     assert!(std::fs::read_to_string(&plot).unwrap().ends_with("</svg>\n"));
     assert!(!partial.exists());
 }
+
+#[test]
+fn state_file_quaternions_are_made_unit_or_refused_naming_the_joint() {
+    // multiloop_0 starts with the joint `ball1`'s quaternion in q[0..4].
+    let initial: serde_json::Value =
+        serde_json::from_slice(&flexloop(&["eval", "mechanisms/multiloop_0.toml"]).stdout).unwrap();
+    let q: Vec<f64> = serde_json::from_value(initial["q"].clone()).unwrap();
+    let with = |head: [f64; 4], name: &str| {
+        let mut q = q.clone();
+        q[..4].copy_from_slice(&head);
+        let path = temp(name);
+        std::fs::write(&path, serde_json::json!({ "q": q }).to_string()).unwrap();
+        path
+    };
+    // Norm √5: divided by it, with a note; the evaluated point is unit.
+    let long = with([2.0, 0.0, 0.0, 1.0], "q-long.json");
+    let out = flexloop(&[
+        "eval",
+        "mechanisms/multiloop_0.toml",
+        "--state",
+        long.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the quaternion of joint `ball1` has norm 2.236"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let head: Vec<f64> = serde_json::from_value(v["q"].clone()).unwrap();
+    let expect = [2.0 / 5f64.sqrt(), 0.0, 0.0, 1.0 / 5f64.sqrt()];
+    assert!(
+        head.iter().zip(expect).all(|(a, b)| (a - b).abs() < 1e-15),
+        "{:?}",
+        &head[..4]
+    );
+    // Zero: refused, naming the joint.
+    let zero = with([0.0; 4], "q-zero.json");
+    let stderr = refused(&flexloop(&[
+        "simulate",
+        "mechanisms/multiloop_0.toml",
+        "--state",
+        zero.to_str().unwrap(),
+    ]));
+    assert!(
+        stderr.contains("quaternion of joint `ball1`") && stderr.contains("gives no orientation"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_far_assembly_is_reported_with_the_coordinate_it_moved() {
+    // The four-bar's rocker started 1 rad off its closed angle: Newton
+    // closes the loop and says which coordinate it moved, by how much.
+    let initial: serde_json::Value =
+        serde_json::from_slice(&flexloop(&["eval", "mechanisms/four_bar.toml"]).stdout).unwrap();
+    let mut q: Vec<f64> = serde_json::from_value(initial["q"].clone()).unwrap();
+    q[2] += 1.0;
+    let state = temp("rocker-off.json");
+    std::fs::write(&state, serde_json::json!({ "q": q }).to_string()).unwrap();
+    let csv = temp("rocker-off.csv");
+    let out = flexloop(&[
+        "simulate",
+        "mechanisms/four_bar.toml",
+        "--state",
+        state.to_str().unwrap(),
+        "--end",
+        "0.01",
+        "--no-plot",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("note: closing the loops moved `"), "{stderr}");
+    // The bundled start is closed already: no note.
+    let out = flexloop(&[
+        "simulate",
+        "mechanisms/four_bar.toml",
+        "--end",
+        "0.01",
+        "--no-plot",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("note:"));
+}

@@ -155,6 +155,14 @@ fn conservative_mechanisms_keep_their_energy() {
         assert!(drift <= 1e-7 * e0.abs(), "{name}: energy drift {drift:e} of {e0}");
         assert!(summary.contains("max drift"), "{summary}");
     }
+    // The slider-crank's gas spring is damped: its energy change is the
+    // damper's work, and the summary says so instead of calling it drift.
+    let out = temp("slider-crank-energy.csv");
+    let summary = simulate("mechanisms/slider_crank.toml", "generated", &out, &["--no-plot"]);
+    assert!(
+        summary.contains("max change (inputs and damping do work)"),
+        "{summary}"
+    );
 }
 
 #[test]
