@@ -50,7 +50,8 @@ pub struct SimulateArgs {
     /// Newton tolerance of those projections, max |p(q)| (m, rad).
     #[arg(long, default_value_t = 1e-12)]
     newton_tol: f64,
-    /// Newton iterations allowed per projection.
+    /// Newton iterations allowed per projection (the assembly of the
+    /// initial state onto the loops gets at least 50).
     #[arg(long, default_value_t = 10)]
     newton_iterations: u32,
     /// JSON initial state (as for `eval`; its inputs hold unless --inputs
@@ -388,9 +389,9 @@ impl Run<'_> {
         let (mut state, inputs) = point.fixed::<NQ, NU, NI, NP>()?;
         if NC > 0 {
             // Assembly starts from a rough state: more iterations than a
-            // projection during the run needs.
+            // projection during the run needs (at least 50).
             let newton = NewtonOptions {
-                max_iterations: 50,
+                max_iterations: options.projection.newton.max_iterations.max(50),
                 ..options.projection.newton
             };
             let free = SVector::<bool, NU>::from_fn(|i, _| self.joint_speeds.get(i).copied().unwrap_or(true));
