@@ -195,6 +195,19 @@ where
     Ok(worst)
 }
 
+/// A count and the name of each entry (nodes, loops) of one solver.
+type Named<'a> = (usize, &'a dyn Fn(usize) -> Option<&'a str>);
+
+/// The names of `want`, when `got` has the same ones; else an `Err`.
+fn same_names(what: &str, got: Named<'_>, want: Named<'_>) -> Result<Vec<String>, String> {
+    let list = |(n, name): Named<'_>| (0..n).map(|i| name(i).map(str::to_owned)).collect::<Vec<_>>();
+    let (g, w) = (list(got), list(want));
+    if g != w {
+        return Err(format!("{what} lists {g:?} and {w:?} differ"));
+    }
+    Ok(w.into_iter().map(Option::unwrap_or_default).collect())
+}
+
 /// The largest difference between the loop loads `solver` and `fixed`
 /// report at q for the same λ, relative to max(1, ‖λ‖∞): they are sums of
 /// node-frame columns times λ, so their round-off is that of the node
@@ -218,15 +231,12 @@ where
     S: Solver<NQ, NU, NC, NI, NP>,
     R: Solver<NQ, NU, NC, NI, NP>,
 {
-    let n = fixed.loop_count();
-    let names = |s: &dyn Fn(usize) -> Option<String>| (0..n).map(s).collect::<Vec<_>>();
-    let (got_names, want_names) = (
-        names(&|i| solver.loop_name(i).map(str::to_owned)),
-        names(&|i| fixed.loop_name(i).map(str::to_owned)),
-    );
-    if solver.loop_count() != n || got_names != want_names {
-        return Err(format!("loop lists {got_names:?} and {want_names:?} differ"));
-    }
+    let want_names = same_names(
+        "loop",
+        (solver.loop_count(), &|i| solver.loop_name(i)),
+        (fixed.loop_count(), &|i| fixed.loop_name(i)),
+    )?;
+    let n = want_names.len();
     let (mut got, mut want) = (vec![LoopLoad::ZERO; n], vec![LoopLoad::ZERO; n]);
     solver
         .loop_loads(q, lambda, &mut got)
@@ -261,15 +271,12 @@ where
     S: Solver<NQ, NU, NC, NI, NP>,
     R: Solver<NQ, NU, NC, NI, NP>,
 {
-    let n = fixed.node_count();
-    let names = |s: &dyn Fn(usize) -> Option<String>| (0..n).map(s).collect::<Vec<_>>();
-    let (got_names, want_names) = (
-        names(&|i| solver.node_name(i).map(str::to_owned)),
-        names(&|i| fixed.node_name(i).map(str::to_owned)),
-    );
-    if solver.node_count() != n || got_names != want_names {
-        return Err(format!("node lists {got_names:?} and {want_names:?} differ"));
-    }
+    let want_names = same_names(
+        "node",
+        (solver.node_count(), &|i| solver.node_name(i)),
+        (fixed.node_count(), &|i| fixed.node_name(i)),
+    )?;
+    let n = want_names.len();
     let (mut got, mut want) = (vec![NodeState::ZERO; n], vec![NodeState::ZERO; n]);
     solver.nodes(state, &mut got).map_err(|e| e.to_string())?;
     fixed
