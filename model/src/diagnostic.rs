@@ -82,6 +82,16 @@ impl Source {
     /// Reads at most `limit` bytes of UTF-8 text. Reading stops one byte
     /// past the limit, so special files that never end (`/dev/zero`) fail too.
     pub fn read_limited(path: &Path, limit: u64) -> Result<Self, ReadError> {
+        // Opening a named pipe blocks until a writer comes, maybe never.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if std::fs::metadata(path).is_ok_and(|m| m.file_type().is_fifo()) {
+                return Err(ReadError::Io(std::io::Error::other(
+                    "it is a named pipe (FIFO), which may never open or end; save the text to a regular file",
+                )));
+            }
+        }
         let file = File::open(path).map_err(ReadError::Io)?;
         let mut bytes = Vec::new();
         file.take(limit.saturating_add(1))

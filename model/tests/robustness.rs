@@ -73,6 +73,30 @@ fn an_endless_file_is_refused_at_the_size_limit() {
     );
 }
 
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_is_refused_without_waiting_for_a_writer() {
+    // Opening a FIFO with no writer blocks forever; the loader must refuse
+    // it at once. Loaded on a thread so that a regression fails, not hangs.
+    let fifo = scratch("pipe").join("m.toml");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let (send, receive) = std::sync::mpsc::channel();
+    let path = fifo.clone();
+    std::thread::spawn(move || send.send(load(&path).map(|_| ()).unwrap_err().0[0].message.clone()));
+    let message = receive
+        .recv_timeout(std::time::Duration::from_secs(10))
+        .expect("the loader waited for a writer");
+    assert!(message.contains("it is a named pipe (FIFO)"), "{message}");
+    let _ = std::fs::remove_file(&fifo);
+}
+
 #[test]
 fn the_size_limit_counts_bytes() {
     use flexloop_model::diagnostic::ReadError;
