@@ -23,6 +23,11 @@ pub fn command() -> Command {
     // built and run, not its speed, and the first build (the runtime,
     // reference, plotting and argument crates) takes half the time.
     c.env("CARGO_PROFILE_RELEASE_OPT_LEVEL", "0");
+    // The cache builds the CLI library without its `bundled` feature, the
+    // only build of that configuration: denying warnings makes the tests
+    // fail on code that is dead or unused only there (the workspace clippy
+    // lints everything else the library holds).
+    c.env("RUSTFLAGS", "-D warnings");
     c
 }
 
