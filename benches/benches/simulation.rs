@@ -35,6 +35,7 @@ fn options(span: f64) -> Options {
                 max_iterations: 10,
             },
             weighting: Weighting::Euclidean,
+            ..Projection::default()
         },
     }
 }

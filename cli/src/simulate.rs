@@ -11,10 +11,11 @@ use crate::state_file::Point;
 use flexloop_model::Plan;
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::compiled::{Compiled, Visit};
-use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection, Summary};
-use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
+use flexloop_runtime::driver::{self, Columns, Corrected, Integrator, Options, Projection, Summary};
+use flexloop_runtime::{
+    AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble, joint_mask,
+};
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::SVector;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -47,6 +48,10 @@ pub struct SimulateArgs {
     /// Project onto the loop constraints after every N-th step (0: never).
     #[arg(long, default_value_t = 1)]
     project_every: u32,
+    /// Which speeds and coordinates those projections correct: the joints
+    /// (modal ones stay as integrated), or all of them.
+    #[arg(long, value_enum, default_value_t = Through::Joints)]
+    project_through: Through,
     /// Newton tolerance of those projections, max |p(q)| (m, rad).
     #[arg(long, default_value_t = 1e-12)]
     newton_tol: f64,
@@ -92,6 +97,17 @@ pub struct SimulateArgs {
     /// the prescribed-dof loads (else λ) of both together.
     #[arg(long)]
     compare: bool,
+}
+
+/// `--project-through`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Through {
+    /// The joint speeds and coordinates: on the paper's flexible-body
+    /// kinematics p(q) drifts under A_c U = 0, and corrections through the
+    /// modal coordinates turn that drift into strain energy.
+    Joints,
+    /// Every speed and coordinate, by the smallest change.
+    All,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -224,6 +240,10 @@ fn options(args: &SimulateArgs) -> Options {
                 max_iterations: args.newton_iterations,
             },
             weighting: Weighting::Euclidean,
+            corrected: match args.project_through {
+                Through::Joints => Corrected::Joints,
+                Through::All => Corrected::All,
+            },
         },
     }
 }
@@ -268,7 +288,6 @@ impl Visit for Job<'_> {
             schedule: self.schedule.as_ref(),
             views: &self.views,
             columns,
-            joint_speeds: self.reference.plan().layout.joint_speed_mask(),
             conservative: conservative(self.reference.model(), &self.point, self.schedule.is_some()),
         };
         let reference = || {
@@ -322,8 +341,6 @@ struct Run<'a> {
     schedule: Option<&'a Schedule>,
     views: &'a Views,
     columns: Columns,
-    /// The speeds assembly changes (the joint ones; modal speeds stay given).
-    joint_speeds: Vec<bool>,
     /// No input, prescribed dof or damper does work: energy is conserved.
     conservative: bool,
 }
@@ -394,7 +411,8 @@ impl Run<'_> {
                 max_iterations: options.projection.newton.max_iterations.max(50),
                 ..options.projection.newton
             };
-            let free = SVector::<bool, NU>::from_fn(|i, _| self.joint_speeds.get(i).copied().unwrap_or(true));
+            // The joints close the loops; the modal speeds stay as given.
+            let free = joint_mask(solver.joint_speeds());
             let (report, _) = assemble(solver, &mut state, &free, Weighting::Euclidean, &newton)
                 .map_err(|e| format!("error: cannot assemble the initial state onto the loops: {e}"))?;
             if !report.converged {

@@ -11,6 +11,8 @@ pub struct FixedSize<const NQ: usize, const NU: usize, const NC: usize, const NI
     reference: Reference,
     /// `SlotNames::nodes`.
     node_names: Vec<String>,
+    /// `Layout::joint_speed_mask`.
+    joint_speeds: Vec<bool>,
 }
 
 /// The mechanism's sizes differ from the adapter's constants.
@@ -37,6 +39,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
         }
         let node_names = flexloop_model::SlotNames::new(reference.model(), reference.plan()).nodes;
         Ok(FixedSize {
+            joint_speeds: l.joint_speed_mask(),
             reference,
             node_names,
         })
@@ -69,6 +72,10 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
 {
     fn quaternions(&self) -> &[usize] {
         &self.reference.plan().layout.quaternions
+    }
+
+    fn joint_speeds(&self) -> &[bool] {
+        &self.joint_speeds
     }
 
     fn derivatives(

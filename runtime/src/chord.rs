@@ -7,11 +7,12 @@
 //!
 //! Corrections are those of [`project_positions`](crate::project_positions)
 //! and [`project_velocities`](crate::project_velocities) in the Euclidean
-//! metric, δU = −Aᵀ(AAᵀ)⁻¹r, with the stored A.
+//! metric, δU = −Aᵀ(AAᵀ)⁻¹r, with the stored A and its columns of held
+//! speeds zeroed ([`Chord::holding`]).
 
 use crate::State;
 use crate::linalg::solve_semidefinite;
-use crate::projection::{NewtonOptions, rounding_floor};
+use crate::projection::{NewtonOptions, closing_mask, floor_at, masked, max_row_sum};
 use crate::solver::{Solver, SolverError};
 use nalgebra::{SMatrix, SVector};
 
@@ -35,7 +36,12 @@ pub struct ChordReport {
 /// The stored A_c and where it was built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chord<const NC: usize, const NU: usize> {
+    /// A_c with the columns of held speeds zeroed.
     a: SMatrix<f64, NC, NU>,
+    /// max row sum of the whole A_c: the scale of p's rounding floor.
+    row_sum: f64,
+    /// The speeds corrections may change, and the coordinates they drive.
+    free: SVector<bool, NU>,
     /// A_c holds at all (false before the first build).
     valid: bool,
     /// A_c was built at the current q.
@@ -45,17 +51,29 @@ pub struct Chord<const NC: usize, const NU: usize> {
 }
 
 impl<const NC: usize, const NU: usize> Default for Chord<NC, NU> {
+    /// Corrections through every speed.
     fn default() -> Self {
+        Chord::holding(SVector::repeat(true))
+    }
+}
+
+impl<const NC: usize, const NU: usize> Chord<NC, NU> {
+    /// Corrections through the speeds marked `true` in `free` alone (and the
+    /// coordinates they drive), e.g. the joint speeds, so a projection
+    /// leaves the modal coordinates and speeds as integrated; through every
+    /// speed where those cannot close the loops ([`closing_mask`], checked
+    /// at each build of A_c).
+    pub fn holding(free: SVector<bool, NU>) -> Self {
         Chord {
             a: SMatrix::zeros(),
+            row_sum: 0.0,
+            free,
             valid: false,
             fresh: false,
             builds: 0,
         }
     }
-}
 
-impl<const NC: usize, const NU: usize> Chord<NC, NU> {
     /// Brings q onto p(q) = 0 (to `options.tolerance`, or the rounding
     /// floor of p where coordinates are large) and U onto
     /// A_c U = 0 (to the same number), each in at most
@@ -119,7 +137,7 @@ impl<const NC: usize, const NU: usize> Chord<NC, NU> {
     /// build, the tolerance).
     fn tolerance<const NQ: usize>(&self, tol: f64, q: &SVector<f64, NQ>) -> f64 {
         if self.builds > 0 {
-            tol.max(rounding_floor(q, &self.a))
+            tol.max(floor_at(q, self.row_sum))
         } else {
             tol
         }
@@ -136,7 +154,9 @@ impl<const NC: usize, const NU: usize> Chord<NC, NU> {
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         if !self.valid {
-            self.a = solver.constraints(q)?.jacobian;
+            let a = solver.constraints(q)?.jacobian;
+            self.row_sum = max_row_sum(&a);
+            self.a = masked(&a, &closing_mask(&a, &self.free));
             self.valid = true;
             self.fresh = true;
             self.builds += 1;

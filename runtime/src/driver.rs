@@ -6,7 +6,7 @@
 use crate::State;
 use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
-use crate::projection::{NewtonOptions, Weighting, project_positions, project_velocities};
+use crate::projection::{NewtonOptions, Weighting, joint_mask, project_positions, project_velocities};
 use crate::solver::{Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 use crate::tableau::RK4;
 use core::ops::ControlFlow;
@@ -37,6 +37,25 @@ pub struct Projection {
     pub every: u32,
     pub newton: NewtonOptions,
     pub weighting: Weighting,
+    /// Which speeds the Euclidean projection corrects (the mass-weighted
+    /// one corrects all, weighted by the inertia).
+    pub corrected: Corrected,
+}
+
+/// The speeds (and the coordinates they drive) that a projection during a
+/// run may change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corrected {
+    /// The joint speeds and coordinates ([`Solver::joint_speeds`]): the
+    /// modal coordinates and speeds stay as integrated. The default: on
+    /// the paper's kinematics the velocity field of a flexible body is not
+    /// the rate of its deflected positions (it drops the part of ω × φq
+    /// outside the modes), so A_c U = 0 lets p(q) drift and corrections
+    /// through the modal coordinates feed that drift into strain energy
+    /// (whirling_chain_4: 1.7e-4 J in 60 s through every speed).
+    Joints,
+    /// Every speed, by the minimum-norm change.
+    All,
 }
 
 impl Default for Integrator {
@@ -47,12 +66,14 @@ impl Default for Integrator {
 }
 
 impl Default for Projection {
-    /// After every step, to 1e-12 by Newton (10 iterations), Euclidean.
+    /// After every step, to 1e-12 by Newton (10 iterations), Euclidean,
+    /// through the joints.
     fn default() -> Self {
         Projection {
             every: 1,
             newton: NewtonOptions::default(),
             weighting: Weighting::Euclidean,
+            corrected: Corrected::Joints,
         }
     }
 }
@@ -408,7 +429,10 @@ where
         _ => 0.0,
     };
     let all_free = SVector::<bool, NU>::repeat(true);
-    let mut chord = Chord::<NC, NU>::default();
+    let mut chord = Chord::<NC, NU>::holding(match o.projection.corrected {
+        Corrected::Joints => joint_mask(solver.joint_speeds()),
+        Corrected::All => all_free,
+    });
     let mut y = initial;
     let mut t = o.t_start;
     let mut steps: u64 = 0;
@@ -465,9 +489,11 @@ where
             // Advance to the next output time.
             k += 1;
             let t_next = (o.t_start + k as f64 * o.output_interval).min(o.t_end);
+            let first_step = steps;
             while t < t_next {
                 t = match &mut adaptive {
-                    Some(a) if steps >= a.options.max_steps => {
+                    Some(a) if steps - first_step >= a.options.max_steps => {
+                        let steps = steps - first_step;
                         return Err(fail(t, SimErrorKind::Step(StepError::TooManySteps { steps })));
                     }
                     Some(a) => a

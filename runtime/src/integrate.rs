@@ -12,7 +12,8 @@ pub enum StepError {
     Solver(SolverError),
     /// The error control asked for a step below `h_min`.
     StepSizeUnderflow { h: f64 },
-    /// `max_steps` accepted steps did not reach the end time.
+    /// `max_steps` accepted steps did not reach the end time (of the call,
+    /// or the next sample of a run).
     TooManySteps { steps: u64 },
     /// The step-size control cannot work with these options
     /// ([`AdaptiveOptions::check`]).
@@ -39,7 +40,12 @@ impl core::fmt::Display for StepError {
         match self {
             StepError::Solver(e) => write!(f, "{e}"),
             StepError::StepSizeUnderflow { h } => write!(f, "step size {h:e} s fell below the minimum"),
-            StepError::TooManySteps { steps } => write!(f, "the cap of {steps} steps was reached"),
+            StepError::TooManySteps { steps } => {
+                write!(
+                    f,
+                    "the cap of {steps} steps was reached before the next output or end time"
+                )
+            }
             StepError::InvalidOptions(why) => write!(f, "invalid step-size options: {why}"),
         }
     }
@@ -144,7 +150,9 @@ pub struct AdaptiveOptions {
     pub h_initial: f64,
     pub h_min: f64,
     pub h_max: f64,
-    /// Cap on accepted steps in one `integrate` call or `driver::simulate` run.
+    /// Cap on accepted steps in one `integrate` call, and between two
+    /// samples of a `driver::simulate` run (so a run of any length is
+    /// bounded without being cut short).
     pub max_steps: u64,
     /// Safety factor on the optimal step.
     pub safety: f64,

@@ -32,7 +32,8 @@ pub mod tableau;
 pub use chord::{Chord, ChordReport};
 pub use integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 pub use projection::{
-    NewtonOptions, NewtonReport, Weighting, assemble, project_positions, project_velocities,
+    NewtonOptions, NewtonReport, Weighting, assemble, closing_mask, joint_mask, project_positions,
+    project_velocities,
 };
 pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 pub use state::State;

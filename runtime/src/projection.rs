@@ -43,7 +43,16 @@ pub fn rounding_floor<const NQ: usize, const NC: usize, const NU: usize>(
     q: &SVector<f64, NQ>,
     jacobian: &SMatrix<f64, NC, NU>,
 ) -> f64 {
-    let row_sum = jacobian.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+    floor_at(q, max_row_sum(jacobian))
+}
+
+/// max_i Σ_j |A_ij|, the scale of [`rounding_floor`].
+pub(crate) fn max_row_sum<const NC: usize, const NU: usize>(a: &SMatrix<f64, NC, NU>) -> f64 {
+    a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max)
+}
+
+/// [`rounding_floor`] from the row sum of A_c.
+pub(crate) fn floor_at<const NQ: usize>(q: &SVector<f64, NQ>, row_sum: f64) -> f64 {
     f64::EPSILON * q.amax().max(1.0) * row_sum
 }
 
@@ -77,8 +86,28 @@ pub enum Weighting {
     Mass,
 }
 
+/// The mask of `joint_speeds` ([`Solver::joint_speeds`]) as a vector:
+/// `true` for a joint speed (every speed when the slice is empty).
+pub fn joint_mask<const NU: usize>(joint_speeds: &[bool]) -> SVector<bool, NU> {
+    SVector::from_fn(|i, _| joint_speeds.get(i).copied().unwrap_or(true))
+}
+
+/// `free`, unless holding the other speeds loses rank in A_c (a loop the
+/// free speeds cannot close, e.g. one whose path has no joint): then every
+/// speed.
+pub fn closing_mask<const NC: usize, const NU: usize>(
+    a: &SMatrix<f64, NC, NU>,
+    free: &SVector<bool, NU>,
+) -> SVector<bool, NU> {
+    let zero = SVector::<f64, NC>::zeros();
+    let m = masked(a, free);
+    let (_, held) = solve_semidefinite(&(m * m.transpose()), &zero, RANK_TOL);
+    let (_, all) = solve_semidefinite(&(a * a.transpose()), &zero, RANK_TOL);
+    if held < all { SVector::repeat(true) } else { *free }
+}
+
 /// A_c with the columns of held speeds zeroed: those speeds get no correction.
-fn masked<const NC: usize, const NU: usize>(
+pub(crate) fn masked<const NC: usize, const NU: usize>(
     a: &SMatrix<f64, NC, NU>,
     free: &SVector<bool, NU>,
 ) -> SMatrix<f64, NC, NU> {

@@ -150,6 +150,14 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
     /// Offsets in q of the unit quaternions `[w, x, y, z]`.
     fn quaternions(&self) -> &[usize];
 
+    /// `true` for the joint speeds, `false` for the modal ones, indexed like
+    /// U (a generated solver's `JOINT_SPEEDS`); empty when every speed is a
+    /// joint speed. Projections during a run correct the joints alone by
+    /// default (`driver::Corrected`).
+    fn joint_speeds(&self) -> &[bool] {
+        &[]
+    }
+
     /// q̇ = W(q) U and U̇, λ and the prescribed-dof loads.
     fn derivatives(
         &self,

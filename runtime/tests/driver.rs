@@ -20,6 +20,7 @@ fn options(t_end: f64, integrator: Integrator, every: u32) -> Options {
             every,
             newton: NewtonOptions::default(),
             weighting: Weighting::Euclidean,
+            ..Projection::default()
         },
     }
 }

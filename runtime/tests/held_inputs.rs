@@ -4,10 +4,8 @@
 mod common;
 
 use common::{Oscillator, PushedMass, no_inputs};
-use flexloop_runtime::driver::{Columns, Integrator, Options, Projection, SimErrorKind, simulate};
-use flexloop_runtime::{
-    Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, State, StepError, Weighting,
-};
+use flexloop_runtime::driver::{Columns, Integrator, Options, Projection, SimError, SimErrorKind, simulate};
+use flexloop_runtime::{Adaptive, AdaptiveOptions, Embedded, Inputs, State, StepError};
 use nalgebra::{SVector, Vector1};
 
 #[test]
@@ -41,10 +39,9 @@ fn a_held_input_changed_between_steps_is_used_at_once() {
     assert_eq!(a.stats.rejected, 0);
 }
 
-#[test]
-fn a_run_stops_at_its_step_cap_with_a_typed_error() {
-    // An oscillator at ω = 2 over 10 s takes hundreds of steps at rtol
-    // 1e-10; a cap of 20 must stop it.
+/// The oscillator at ω = 2 for 10 s at rtol 1e-10, sampled every second,
+/// with `max_steps` accepted steps allowed between two samples.
+fn capped_oscillator_run(max_steps: u64) -> Result<u64, SimError> {
     let options = Options {
         t_start: 0.0,
         t_end: 10.0,
@@ -52,13 +49,12 @@ fn a_run_stops_at_its_step_cap_with_a_typed_error() {
         integrator: Integrator::DormandPrince(AdaptiveOptions {
             rtol: 1e-10,
             atol: 1e-12,
-            max_steps: 20,
+            max_steps,
             ..AdaptiveOptions::default()
         }),
         projection: Projection {
             every: 0,
-            newton: NewtonOptions::default(),
-            weighting: Weighting::Euclidean,
+            ..Projection::default()
         },
     };
     let y0 = State {
@@ -66,7 +62,7 @@ fn a_run_stops_at_its_step_cap_with_a_typed_error() {
         u: Vector1::new(0.0),
     };
     let mut out = Vec::new();
-    let err = simulate(
+    let run = simulate(
         &Oscillator { omega: 2.0 },
         y0,
         no_inputs(),
@@ -74,8 +70,20 @@ fn a_run_stops_at_its_step_cap_with_a_typed_error() {
         &Columns::numbered(1, 1, 0, 0),
         &mut out,
         |_| {},
-    )
-    .unwrap_err();
+    )?;
+    Ok(run.summary.stats.accepted)
+}
+
+#[test]
+fn the_step_cap_bounds_each_sample_interval_not_the_run() {
+    // Uncapped, the run takes hundreds of steps, ~a tenth of them per
+    // one-second sample interval.
+    let total = capped_oscillator_run(u64::MAX).unwrap();
+    assert!(total > 200, "{total} steps");
+    // A cap of a fifth of the total between samples lets it finish…
+    assert_eq!(capped_oscillator_run(total / 5).unwrap(), total);
+    // …and one of 20 stops it, with a typed error before the end.
+    let err = capped_oscillator_run(20).unwrap_err();
     assert!(
         matches!(
             err.kind,

@@ -6,7 +6,8 @@ mod common;
 use common::{Circle, TwoCircles};
 use flexloop_reference::{FixedSize, Reference};
 use flexloop_runtime::{
-    NewtonOptions, Solver, State, Weighting, assemble, project_positions, project_velocities,
+    Chord, NewtonOptions, Solver, State, Weighting, assemble, closing_mask, joint_mask, project_positions,
+    project_velocities,
 };
 use nalgebra::{DMatrix, DVector, SVector, Vector2};
 use std::path::Path;
@@ -245,6 +246,69 @@ fn the_chord_projection_reuses_a_c_along_a_path_and_meets_the_tolerance() {
     }
     // Newton would build A_c at least twice a step (positions, speeds).
     assert!(chord.builds < 10, "{} builds of A_c in 50 steps", chord.builds);
+}
+
+#[test]
+fn a_chord_holding_the_modal_speeds_closes_a_flexible_loop_through_the_joints() {
+    // The whirling chain: five flexible links on spherical joints, the
+    // last pinned to ground (3 rows). Drift of 1e-6 in every coordinate
+    // and speed, modal ones included, as steps leave it.
+    let solver = FixedSize::<40, 35, 3, 0, 0>::new(reference("mechanisms/whirling_chain_4.toml")).unwrap();
+    let layout = &solver.reference().plan().layout;
+    let modal_q: Vec<usize> = layout
+        .bodies
+        .iter()
+        .flat_map(|b| b.modal_coordinates.clone())
+        .collect();
+    let modal_u: Vec<usize> = layout
+        .bodies
+        .iter()
+        .flat_map(|b| b.modal_speeds.clone())
+        .collect();
+    assert_eq!((modal_q.len(), modal_u.len()), (20, 20));
+    let free = joint_mask::<35>(solver.joint_speeds());
+    assert_eq!(free.iter().filter(|f| !**f).count(), 20);
+    let opts = NewtonOptions::default();
+    let mut rng = Rng(5);
+    let mut start = initial::<40, 35>(solver.reference());
+    start.q += SVector::from_fn(|_, _| rng.uniform(1e-6));
+    start.u += SVector::from_fn(|_, _| rng.uniform(1e-6));
+    start.normalize_quaternions(solver.quaternions());
+    let (mut held, mut all) = (start, start);
+    let r = Chord::holding(free).project(&solver, &mut held, &opts).unwrap();
+    assert!(r.converged && r.changed, "{r:?}");
+    Chord::default().project(&solver, &mut all, &opts).unwrap();
+    for (s, name) in [(&held, "joints"), (&all, "all")] {
+        let c = solver.constraints(&s.q).unwrap();
+        assert!(c.residual.amax() <= 1e-12, "{name}: p {:e}", c.residual.amax());
+        assert!((c.jacobian * s.u).amax() <= 1e-12, "{name}: A_c U");
+    }
+    // Bit for bit: the modal coordinates and speeds are not touched (and
+    // the minimum-norm projection through every speed does move them).
+    assert!(modal_q.iter().all(|&i| held.q[i] == start.q[i]));
+    assert!(modal_u.iter().all(|&i| held.u[i] == start.u[i]));
+    assert!(modal_q.iter().any(|&i| all.q[i] != start.q[i]));
+    assert!(modal_u.iter().any(|&i| all.u[i] != start.u[i]));
+}
+
+#[test]
+fn speeds_that_cannot_close_the_loops_are_not_held() {
+    // The four-bar's two rows: the coupler and rocker close them with the
+    // crank held; the crank alone cannot, and then every speed is free.
+    let solver = FixedSize::<3, 3, 2, 1, 0>::new(reference("mechanisms/four_bar.toml")).unwrap();
+    let a = solver
+        .constraints(&initial::<3, 3>(solver.reference()).q)
+        .unwrap()
+        .jacobian;
+    let without_crank = SVector::from([false, true, true]);
+    assert_eq!(closing_mask(&a, &without_crank), without_crank);
+    assert_eq!(
+        closing_mask(&a, &SVector::from([true, false, false])),
+        SVector::<bool, 3>::repeat(true)
+    );
+    // A rigid mechanism's solver marks no speed modal: every speed is a joint's.
+    assert!(solver.joint_speeds().iter().all(|j| *j));
+    assert_eq!(joint_mask::<3>(&[]), SVector::<bool, 3>::repeat(true));
 }
 
 #[test]

@@ -329,7 +329,8 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         out,
         "/// `true` for the joint speeds, `false` for the modal ones: the mask of\n\
          /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the\n\
-         /// joint rates consistent with the loops and keeps the modal speeds given.\n\
+         /// joint rates consistent with the loops and keeps the modal speeds given,\n\
+         /// and of the driver's projections during a run (`Solver::joint_speeds`).\n\
          pub const JOINT_SPEEDS: [bool; NU] = [{}];",
         joint.join(", ")
     );

@@ -98,6 +98,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          if finite(&m) {{ Ok(m) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\
          impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {{\n\
          fn quaternions(&self) -> &[usize] {{ &QUATERNIONS }}\n\
+         fn joint_speeds(&self) -> &[bool] {{ &JOINT_SPEEDS }}\n\
          fn derivatives(&self, state: &State, inputs: &Inputs) -> Result<Derivatives, SolverError> {{\n\
          if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n\
          {}\

@@ -34,7 +34,8 @@ pub mod double_pendulum {
     pub const QUATERNIONS: [usize; 0] = [];
     /// `true` for the joint speeds, `false` for the modal ones: the mask of
     /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the
-    /// joint rates consistent with the loops and keeps the modal speeds given.
+    /// joint rates consistent with the loops and keeps the modal speeds given,
+    /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [true, true];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 56;
@@ -42,7 +43,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x423b98c8514dd1ce;
+    pub const DIGEST: u64 = 0xf773c9a4dbf116f6;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -77,6 +78,9 @@ pub mod double_pendulum {
     impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {
         fn quaternions(&self) -> &[usize] {
             &QUATERNIONS
+        }
+        fn joint_speeds(&self) -> &[bool] {
+            &JOINT_SPEEDS
         }
         fn derivatives(
             &self,

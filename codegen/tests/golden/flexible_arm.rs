@@ -34,7 +34,8 @@ pub mod flexible_arm {
     pub const QUATERNIONS: [usize; 0] = [];
     /// `true` for the joint speeds, `false` for the modal ones: the mask of
     /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the
-    /// joint rates consistent with the loops and keeps the modal speeds given.
+    /// joint rates consistent with the loops and keeps the modal speeds given,
+    /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [true, false, false, false, false];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 40;
@@ -42,7 +43,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xb0bfe40f64cffc5d;
+    pub const DIGEST: u64 = 0xc3ccb8187df2e11f;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -94,6 +95,9 @@ pub mod flexible_arm {
     impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {
         fn quaternions(&self) -> &[usize] {
             &QUATERNIONS
+        }
+        fn joint_speeds(&self) -> &[bool] {
+            &JOINT_SPEEDS
         }
         fn derivatives(
             &self,

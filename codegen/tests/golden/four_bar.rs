@@ -34,7 +34,8 @@ pub mod four_bar {
     pub const QUATERNIONS: [usize; 0] = [];
     /// `true` for the joint speeds, `false` for the modal ones: the mask of
     /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the
-    /// joint rates consistent with the loops and keeps the modal speeds given.
+    /// joint rates consistent with the loops and keeps the modal speeds given,
+    /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [true, true, true];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 200;
@@ -42,7 +43,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xb9201009cfccae68;
+    pub const DIGEST: u64 = 0x840d7b47ed66abd4;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -93,6 +94,9 @@ pub mod four_bar {
     impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {
         fn quaternions(&self) -> &[usize] {
             &QUATERNIONS
+        }
+        fn joint_speeds(&self) -> &[bool] {
+            &JOINT_SPEEDS
         }
         fn derivatives(
             &self,

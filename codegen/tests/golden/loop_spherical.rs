@@ -34,7 +34,8 @@ pub mod loop_spherical {
     pub const QUATERNIONS: [usize; 3] = [0, 4, 8];
     /// `true` for the joint speeds, `false` for the modal ones: the mask of
     /// `flexloop_runtime::assemble` (`&JOINT_SPEEDS.into()`) that makes the
-    /// joint rates consistent with the loops and keeps the modal speeds given.
+    /// joint rates consistent with the loops and keeps the modal speeds given,
+    /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [
         true, true, true, true, true, true, true, true, true,
     ];
@@ -44,7 +45,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x262a24768810a09c;
+    pub const DIGEST: u64 = 0xd0d1b05e6e46cfa4;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -128,6 +129,9 @@ pub mod loop_spherical {
     impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {
         fn quaternions(&self) -> &[usize] {
             &QUATERNIONS
+        }
+        fn joint_speeds(&self) -> &[bool] {
+            &JOINT_SPEEDS
         }
         fn derivatives(
             &self,

@@ -5,6 +5,7 @@
 
 use crate::common::reference;
 use flexloop_generated::{four_bar, satellite_boom};
+use flexloop_runtime::driver::{self, Columns, Corrected, Options, Projection};
 use flexloop_runtime::{
     Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
     project_positions, project_velocities,
@@ -264,4 +265,48 @@ fn joint_speeds_assemble_a_vibrating_multiloop_keeping_its_modal_speeds() {
     }
     // The vibration enters A_c U: the joint rates had to change to close it.
     assert!((y.u - before.u).amax() > 1e-6);
+}
+
+/// Max |E(t) − E(0)| of the whirling chain (conservative: no gravity, no
+/// damping) over 0.1 s of the driver's default run (Dormand–Prince, a
+/// projection after every step) with the projections correcting `corrected`.
+fn whirling_chain_energy_drift(corrected: Corrected) -> f64 {
+    use flexloop_generated::whirling_chain_4 as m;
+    let options = Options {
+        t_end: 0.1,
+        output_interval: 0.1,
+        projection: Projection {
+            corrected,
+            ..Projection::default()
+        },
+        ..Options::default()
+    };
+    let columns = Columns::numbered(m::NQ, m::NU, m::NC, m::NP);
+    let run = driver::simulate(
+        &m::Solver,
+        m::INITIAL,
+        no_inputs,
+        &options,
+        &columns,
+        &mut std::io::sink(),
+        |_: &driver::Sample<'_, { m::NQ }, { m::NU }, { m::NC }, { m::NP }>| (),
+    )
+    .unwrap();
+    run.summary.max_energy_drift
+}
+
+/// On the paper's kinematics the velocity field of a flexible link drops
+/// the part of ω × φq outside its modes, so A_c U = 0 does not hold p(q) =
+/// 0 exactly (unprojected, the pin drifts ~1e-4 m in 2 s while the energy
+/// holds to 7e-11 J). Projections through the joints move the energy only
+/// through M(q) (measured 2.3e-10 J at 0.1 s, 1e-8 J at 0.2 s, 1.8e-6 J in
+/// 60 s); through the modal coordinates they feed the drift into strain
+/// energy (2.5e-5 J at 0.1 s, and a 1000 s run gained 77 % and stopped).
+/// Bounds: 13× and 1/10 of the drifts measured at 0.1 s.
+#[test]
+fn projections_through_the_joints_keep_a_flexible_loops_energy() {
+    let joints = whirling_chain_energy_drift(Corrected::Joints);
+    let all = whirling_chain_energy_drift(Corrected::All);
+    assert!(joints < 3e-9, "{joints:e} J through the joints");
+    assert!(all > 2.5e-6, "{all:e} J through every speed");
 }
