@@ -74,7 +74,9 @@ fn temporary(path: &Path) -> PathBuf {
 pub struct Pending {
     path: PathBuf,
     temporary: PathBuf,
-    writer: BufWriter<File>,
+    /// `None` once kept: the file is closed before it is renamed (Windows
+    /// cannot rename an open file).
+    writer: Option<BufWriter<File>>,
 }
 
 impl Pending {
@@ -85,19 +87,33 @@ impl Pending {
         Ok(Pending {
             path: path.to_owned(),
             temporary,
-            writer: BufWriter::new(file),
+            writer: Some(BufWriter::new(file)),
         })
     }
 
-    pub fn writer(&mut self) -> &mut BufWriter<File> {
-        &mut self.writer
-    }
-
-    /// Flushes the file and renames it into place.
+    /// Flushes the file, closes it and renames it into place.
     pub fn keep(mut self) -> Result<(), String> {
         let fail = |e: std::io::Error| format!("error: cannot write {}: {e}", self.path.display());
-        self.writer.flush().map_err(fail)?;
+        if let Some(writer) = self.writer.take() {
+            writer.into_inner().map_err(|e| fail(e.into_error()))?;
+        }
         std::fs::rename(&self.temporary, &self.path).map_err(fail)
+    }
+
+    fn open(&mut self) -> std::io::Result<&mut BufWriter<File>> {
+        self.writer
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("the file was already kept"))
+    }
+}
+
+impl Write for Pending {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.open()?.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.open()?.flush()
     }
 }
 

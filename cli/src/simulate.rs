@@ -477,7 +477,7 @@ impl Run<'_> {
             |t, _| self.schedule.map_or(inputs, |s| s.at(t, inputs)),
             options,
             columns,
-            csv.writer(),
+            &mut csv,
             |s| {
                 progress.set_position(((s.t - options.t_start) / span * 1000.0) as u64);
                 progress.set_message(format!("{:.3}", s.t));

@@ -6,22 +6,27 @@ mod common;
 
 use common::{command, flexloop};
 use std::path::{Path, PathBuf};
-use std::process::{Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn temp(name: &str) -> PathBuf {
     common::temp("hostile", name)
 }
 
-/// Runs `flexloop args`, killed after `limit` (a hang is a failure, not a
-/// stuck test run).
-fn bounded(args: &[&str], limit: Duration) -> Output {
-    let mut child = command()
+/// `flexloop args` started with its output piped to this test.
+fn spawn(args: &[&str]) -> Child {
+    command()
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .unwrap();
+        .unwrap()
+}
+
+/// Runs `flexloop args`, killed after `limit` (a hang is a failure, not a
+/// stuck test run).
+fn bounded(args: &[&str], limit: Duration) -> Output {
+    let mut child = spawn(args);
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > limit {
@@ -47,12 +52,7 @@ fn a_closed_pipe_ends_the_command_quietly() {
     // more than a pipe buffer) is written. Exit 141 (128 + SIGPIPE), as a
     // shell reports a command the signal ended, and nothing on stderr but
     // the generator's own report, which is written after the source.
-    let mut child = command()
-        .args(["generate", "mechanisms/multiloop_4.toml"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&["generate", "mechanisms/multiloop_4.toml"]);
     drop(child.stdout.take());
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -239,20 +239,18 @@ fn ctrl_c_keeps_the_rows_the_plot_and_the_summary() {
     // time (CSV flushed and renamed into place, plot written, summary
     // printed, "interrupted at t = …"), exit 130 (128 + SIGINT).
     let (csv, plot) = (temp("interrupted.csv"), temp("interrupted.svg"));
-    let child = command()
-        .args([
-            "simulate",
-            "mechanisms/four_bar.toml",
-            "--end",
-            "1000",
-            "--interval",
-            "0.01",
-        ])
-        .args(["-o", csv.to_str().unwrap(), "--plot", plot.to_str().unwrap()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn(&[
+        "simulate",
+        "mechanisms/four_bar.toml",
+        "--end",
+        "1000",
+        "--interval",
+        "0.01",
+        "-o",
+        csv.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
     // Rows are written under the CSV's temporary name while the run goes.
     let partial = csv.with_file_name(format!(".interrupted.csv.partial-{}", child.id()));
     let start = Instant::now();
