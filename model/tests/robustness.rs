@@ -454,3 +454,34 @@ fn syntax_errors_are_reported_together() {
         ]
     );
 }
+
+#[test]
+fn format_errors_inside_one_entry_are_reported_together() {
+    // Four errors in the one [[body]] (a required key among them, whose
+    // removal must not be reported as missing) and two in an inline table
+    // of the [[joint]].
+    let text = edited("name = \"rod\"", "name = 7")
+        .replace("mass = 1.0", "mass = \"heavy\"")
+        .replace("center_of_mass = [0.5, 0.0, 0.0]", "center_of_mass = [0.5, 0.0]")
+        .replace("nodes = { tip = [1.0, 0.0, 0.0] }", "nodes = { tip = [1.0, 0.0, 0.0] }\ncolour = 1")
+        .replace(
+            "initial = { coordinates = [-1.0471975511965976] }",
+            "initial = { coordinates = \"up\", sped = [0.0] }",
+        )
+        // A second body really without its name: that one is reported.
+        + "\n[[body]]\nmass = 1.0\n";
+    let errors = load_str(&text, "m.toml").unwrap_err().0;
+    let got: Vec<String> = errors.iter().map(|d| d.short()).collect();
+    assert_eq!(
+        got,
+        [
+            "m.toml:7:8: `body.name`: expected a string, found the whole number 7",
+            "m.toml:8:8: `body.mass`: expected a number, found the string \"heavy\"",
+            "m.toml:9:18: `body.center_of_mass`: expected 3 numbers, found 2",
+            "m.toml:13:1: unknown field `body.colour`",
+            "m.toml:22:27: `joint.initial.coordinates`: expected an array, found the string \"up\"",
+            "m.toml:22:33: unknown field `joint.initial.sped`",
+            "m.toml:24:1: `body`: missing field `name`",
+        ]
+    );
+}

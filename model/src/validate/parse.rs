@@ -16,10 +16,12 @@ const MAX_FORMAT_ERRORS: usize = 20;
 /// Parses a whole file, with every syntax error or else every value-type
 /// error (up to [`MAX_FORMAT_ERRORS`]), in file order.
 ///
-/// serde stops at the first type error, so after each one the top-level
-/// entry holding it (a key, or one `[[body]]` …) is dropped and the rest
-/// is read again: errors in different entries are all found, a second
-/// error inside the same entry is not.
+/// serde stops at the first type error, so after each one the key holding
+/// it (the innermost: `mass` inside one `[[body]]`) is dropped and the
+/// rest is read again, so every key's error is found. A required key
+/// dropped so comes back as "missing field": that error is not the
+/// file's, and the top-level entry holding it (a key, or one `[[body]]` …)
+/// is dropped instead.
 pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Vec<Diagnostic>> {
     let (root, syntax) = DeTable::parse_recoverable(&src.text);
     if !syntax.is_empty() {
@@ -32,35 +34,62 @@ pub(crate) fn parse<T: DeserializeOwned>(src: &Source) -> Result<T, Vec<Diagnost
     let span = root.span();
     let mut root = root.into_inner();
     let mut errors = Vec::new();
+    // (key, start of its top-level entry) of every key dropped.
+    let mut dropped: Vec<(String, usize)> = Vec::new();
     loop {
         let de = toml::de::Deserializer::from(Spanned::new(span.clone(), root.clone()));
-        match T::deserialize(de) {
+        let e = match T::deserialize(de) {
             Ok(value) if errors.is_empty() => return Ok(value),
             Ok(_) => return Err(in_file_order(errors)),
-            Err(e) => {
-                let d = diagnose(src, &e);
-                // The same error again: the entry dropped was not its own.
-                if errors.contains(&d) {
-                    return Err(in_file_order(errors));
-                }
-                errors.push(d);
-                let dropped = e.span().is_some_and(|s| drop_entry_at(&mut root, s.start));
-                if !dropped || errors.len() == MAX_FORMAT_ERRORS {
-                    return Err(in_file_order(errors));
-                }
+            Err(e) => e,
+        };
+        let Some(offset) = e.span().map(|s| s.start) else {
+            errors.push(diagnose(src, &e));
+            return Err(in_file_order(errors));
+        };
+        let entry = owner(&root, offset).map(|o| o.start);
+        let missing = e
+            .message()
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next());
+        if let (Some(key), Some(entry)) = (missing, entry)
+            && dropped.iter().any(|(k, at)| k == key && *at == entry)
+        {
+            if !drop_entry(&mut root, offset) {
+                return Err(in_file_order(errors));
             }
+            continue;
+        }
+        let d = diagnose(src, &e);
+        // The same error again: what was dropped was not its own.
+        if errors.contains(&d) {
+            return Err(in_file_order(errors));
+        }
+        errors.push(d);
+        match (drop_innermost(&mut root, offset), entry) {
+            (Some(key), Some(entry)) if errors.len() < MAX_FORMAT_ERRORS => dropped.push((key, entry)),
+            _ => return Err(in_file_order(errors)),
         }
     }
 }
 
-/// Removes the top-level entry, or element of an array of tables, that the
-/// byte `offset` lies in; false when there is none. An array-of-tables
+/// The entry of a table that byte `offset` lies in.
+struct Owner<'i> {
+    /// Where the entry starts in the file.
+    start: usize,
+    key: Spanned<toml::de::DeString<'i>>,
+    /// The element, when the entry is an array of tables.
+    element: Option<usize>,
+}
+
+/// The entry of `table`, or element of an array of tables, that byte
+/// `offset` lies in; `None` when there is none. An array-of-tables
 /// element's span is its `[[header]]` only, so the entry is the one that
-/// starts last before `offset` (entries start in source order: top-level
-/// keys, then tables).
-fn drop_entry_at(root: &mut DeTable, offset: usize) -> bool {
-    let mut owner: Option<(usize, Spanned<toml::de::DeString>, Option<usize>)> = None;
-    for (k, v) in root.iter() {
+/// starts last before `offset` (entries start in source order: keys, then
+/// tables).
+fn owner<'i>(table: &DeTable<'i>, offset: usize) -> Option<Owner<'i>> {
+    let mut owner: Option<Owner> = None;
+    for (k, v) in table.iter() {
         let tables = match v.get_ref() {
             DeValue::Array(items) => items
                 .iter()
@@ -75,15 +104,47 @@ fn drop_entry_at(root: &mut DeTable, offset: usize) -> bool {
             .into_iter()
             .chain(tables.iter().map(|(i, e)| (e.span().start, Some(*i))));
         for (start, element) in starts {
-            if start <= offset && owner.as_ref().is_none_or(|o| start > o.0) {
-                owner = Some((start, k.clone(), element));
+            if start <= offset && owner.as_ref().is_none_or(|o| start > o.start) {
+                owner = Some(Owner {
+                    start,
+                    key: k.clone(),
+                    element,
+                });
             }
         }
     }
-    let Some((_, key, element)) = owner else {
-        return false;
-    };
-    match (element, root.get_mut(&key)) {
+    owner
+}
+
+/// Removes the top-level entry that byte `offset` lies in; false when there
+/// is none.
+fn drop_entry(root: &mut DeTable, offset: usize) -> bool {
+    owner(root, offset).is_some_and(|o| remove(root, &o))
+}
+
+/// Removes the innermost key (or array-of-tables element) that byte
+/// `offset` lies in, and returns its name; `None` when there is none.
+fn drop_innermost(table: &mut DeTable<'_>, offset: usize) -> Option<String> {
+    let o = owner(table, offset)?;
+    let inner = table.get_mut(&o.key).and_then(|value| {
+        let value = match (o.element, value.get_mut()) {
+            (Some(at), DeValue::Array(items)) => items.get_mut(at)?.get_mut(),
+            (_, value) => value,
+        };
+        match value {
+            DeValue::Table(t) => drop_innermost(t, offset),
+            _ => None,
+        }
+    });
+    match inner {
+        Some(name) => Some(name),
+        None => remove(table, &o).then(|| o.key.get_ref().to_string()),
+    }
+}
+
+/// Removes an entry (or its element) from `table`.
+fn remove<'i>(table: &mut DeTable<'i>, o: &Owner<'i>) -> bool {
+    match (o.element, table.get_mut(&o.key)) {
         (Some(at), Some(value)) => {
             let DeValue::Array(items) = value.get_ref() else {
                 return false;
@@ -97,7 +158,7 @@ fn drop_entry_at(root: &mut DeTable, offset: usize) -> bool {
             *value.get_mut() = DeValue::Array(rest);
             true
         }
-        _ => root.remove(&key).is_some(),
+        _ => table.remove(&o.key).is_some(),
     }
 }
 
