@@ -21,7 +21,7 @@ struct Cli {
 enum Command {
     /// Validate a mechanism file and print its summary (or every error in it).
     Check {
-        /// Mechanism file (TOML).
+        /// Mechanism file (TOML, or URDF by its `.urdf` extension).
         file: PathBuf,
     },
     /// Generate the solver source of a mechanism (what a build script does).
@@ -32,11 +32,24 @@ enum Command {
     Eval(crate::eval::EvalArgs),
     /// Print the benchmark table (times and ratios) from criterion's output.
     BenchReport(crate::bench_report::BenchReportArgs),
+    /// Convert a robot description into a mechanism file.
+    Import {
+        #[command(subcommand)]
+        what: ImportCommand,
+    },
     /// Compute modal data.
     Modal {
         #[command(subcommand)]
         what: ModalCommand,
     },
+}
+
+#[derive(Subcommand)]
+enum ImportCommand {
+    /// A URDF file (links, joints, inertials; visuals and collisions are
+    /// ignored). `check`, `simulate`, `eval` and `generate` also read a
+    /// `.urdf` file directly, through the same conversion.
+    Urdf(crate::import::UrdfArgs),
 }
 
 #[derive(Subcommand)]
@@ -55,6 +68,9 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => crate::simulate::run(&args, &Installed::new(&args.cache)),
         Command::Eval(args) => crate::eval::run(&args, &Installed::new(&args.cache)),
         Command::BenchReport(args) => crate::bench_report::run(&args),
+        Command::Import {
+            what: ImportCommand::Urdf(args),
+        } => crate::import::run(&args),
         Command::Modal {
             what: ModalCommand::Beam(args),
         } => crate::modal_beam::run(&args),

@@ -24,6 +24,8 @@ mod command;
 #[cfg(feature = "bundled")]
 mod generate;
 #[cfg(feature = "bundled")]
+mod import;
+#[cfg(feature = "bundled")]
 mod installed;
 #[cfg(feature = "bundled")]
 mod modal_beam;

@@ -61,6 +61,7 @@ pub mod modal;
 pub mod schema;
 pub mod slots;
 pub mod topology;
+pub mod urdf;
 mod validate;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Location, Source};

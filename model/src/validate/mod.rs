@@ -25,10 +25,25 @@ pub(crate) use parse::parse;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
-/// Reads and checks a mechanism file.
+/// Reads and checks a mechanism file; a `.urdf` file is imported first
+/// ([`crate::urdf`]).
 pub fn load(path: impl AsRef<Path>) -> Result<Model, Diagnostics> {
     let src = Source::read(path.as_ref())?;
-    check_source(&src)
+    if !path
+        .as_ref()
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+    {
+        return check_source(&src);
+    }
+    let imported = crate::urdf::import(&src)?;
+    check_source(&Source::new(&src.path, imported.toml)).map_err(|Diagnostics(errors)| {
+        let note = format!(
+            "the position is in the mechanism file imported from the URDF; `flexloop import urdf {}` writes it",
+            src.path.display()
+        );
+        Diagnostics(errors.into_iter().map(|d| d.with_note(note.clone())).collect())
+    })
 }
 
 /// Checks mechanism text; `path` names it in diagnostics and anchors
