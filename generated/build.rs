@@ -1,5 +1,5 @@
 //! Generates a solver for every bundled mechanism (the library's modules),
-//! for the test mechanisms of the reference crate, and dense ablation builds
+//! for the test mechanisms of the reference crate and the URDF robots, and dense ablation builds
 //! of a few (both for the tests in `tests/`).
 
 use std::path::Path;
@@ -21,7 +21,7 @@ const BUNDLED: [&str; 14] = [
     "solar_sail",
 ];
 
-const TEST: [&str; 12] = [
+const TEST: [&str; 13] = [
     "zoo_rigid",
     "zoo_flexible",
     "loop_spherical",
@@ -34,7 +34,11 @@ const TEST: [&str; 12] = [
     "loop_hooke_flexible",
     "loop_weld_flexible",
     "loop_components_flexible",
+    "ur5_flexible_forearm",
 ];
+
+/// Robot descriptions read through the URDF import (`mechanisms/urdf/`).
+const URDF: [&str; 2] = ["ur5", "panda"];
 
 /// Mechanisms also built without structure exploitation (ablation).
 const DENSE: [&str; 5] = [
@@ -49,6 +53,9 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for m in BUNDLED {
         flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml"))).build();
+    }
+    for m in URDF {
+        flexloop_codegen::mechanism(root.join(format!("mechanisms/urdf/{m}.urdf"))).build();
     }
     let data = root.join("reference/tests/data");
     for m in TEST {
