@@ -141,3 +141,52 @@ fn check_says_which_kinematics_each_flexible_body_runs() {
         "{stiffened}"
     );
 }
+
+#[test]
+fn a_urdf_file_is_checked_directly_and_imports_to_the_same_mechanism() {
+    // The Panda of mechanisms/urdf: 7 revolute arm joints, the hand welded
+    // to the flange, two finger slides.
+    let c = counts(&flexloop(&["check", "mechanisms/urdf/panda.urdf"]));
+    assert_eq!(c["bodies"], "10 (10 rigid, 0 flexible)");
+    assert_eq!(c["joints"], "10 (revolute 7, slider 2, weld 1)");
+    assert_eq!(c["inputs"], "9");
+    // `import urdf -o` writes a mechanism file `check` reads to the same report.
+    let dir = common::temp("check", "");
+    let toml = dir.join("panda.toml");
+    let out = flexloop(&[
+        "import",
+        "urdf",
+        "mechanisms/urdf/panda.urdf",
+        "-o",
+        toml.to_str().unwrap(),
+    ]);
+    let notes = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{notes}");
+    assert!(
+        notes.contains("note: joint `panda_finger_joint2`: <mimic> dropped"),
+        "{notes}"
+    );
+    let direct = counts(&flexloop(&["check", "mechanisms/urdf/panda.urdf"]));
+    let mut written = counts(&flexloop(&["check", toml.to_str().unwrap()]));
+    written.insert("file".into(), direct["file"].clone());
+    assert_eq!(written, direct);
+    // The URDF itself is never the output.
+    let out = flexloop(&[
+        "import",
+        "urdf",
+        "mechanisms/urdf/panda.urdf",
+        "-o",
+        "mechanisms/urdf/panda.urdf",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    // A broken URDF names its line.
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, "<robot name=\"r\">\n  <link name=\"a\"/>\n  <joint name=\"j\" type=\"revolute\">\n    <parent link=\"a\"/>\n    <child link=\"b\"/>\n  </joint>\n</robot>\n").unwrap();
+    let out = flexloop(&["check", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("bad.urdf:5:5") && err.contains("joint `j` names link `b`, which is not in the file"),
+        "{err}"
+    );
+}
