@@ -71,6 +71,7 @@ def robot(name, rng):
         states.append(
             {
                 "q": q.tolist(),
+                "v": v.tolist(),
                 "u": u,
                 "tau": tau.tolist(),
                 "udot": udot,

@@ -13,6 +13,8 @@
 pub mod check;
 mod generate;
 pub mod mutate;
+#[cfg(feature = "check")]
+pub mod pinocchio;
 mod rng;
 mod text;
 
