@@ -2,7 +2,7 @@
 //! `flexloop-generated`): the test mechanisms with every joint kind and a
 //! flexible Hooke loop, the dense ablation of each (with feature
 //! `ablation`, for the solvers bench), and the peer benchmark's rigid
-//! spherical chains (`benches/peers`), generated into OUT_DIR.
+//! spherical chains and URDF robots (`benches/peers`), generated into OUT_DIR.
 
 use std::path::Path;
 
@@ -21,6 +21,9 @@ const BUNDLED: [&str; 12] = [
     "solar_sail",
 ];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
+
+/// The peer benchmark's robots, read through the URDF import (`mechanisms/urdf/`).
+const ROBOTS: [&str; 2] = ["ur5", "panda"];
 
 /// Links of the peer benchmark's chains.
 const CHAINS: [usize; 4] = [8, 16, 32, 64];
@@ -72,6 +75,9 @@ fn main() {
         if CHAINS.contains(&n) {
             flexloop_codegen::mechanism(&file).build();
         }
+    }
+    for m in ROBOTS {
+        flexloop_codegen::mechanism(root.join(format!("mechanisms/urdf/{m}.urdf"))).build();
     }
     // The solvers bench (feature `ablation`) alone needs these.
     if std::env::var_os("CARGO_FEATURE_ABLATION").is_none() {

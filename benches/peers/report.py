@@ -28,3 +28,17 @@ for n in (8, 16, 32, 64):
 print("\nAccuracy at one random state per chain (max |ΔU̇| / max |U̇|):")
 for n in sorted(accuracy):
     print(f"  {n} links: {accuracy[n]}")
+
+robots = []
+for name in ("pinocchio_robots_1.txt", "pinocchio_robots_2.txt"):
+    with open(os.path.join(work, name)) as f:
+        robots.append({r: (float(a), float(d)) for r, a, d in (l.split() for l in f if l.strip())})
+print(f"\nURDF robots (mechanisms/urdf), one derivatives call at the same state, median\n")
+print("| robot | flexloop | Pinocchio aba (LOCAL) | crba + Cholesky + nle | flexloop / aba | flexloop / dense |")
+print("|---|---:|---:|---:|---:|---:|")
+for robot in ("ur5", "panda"):
+    est = os.path.join(work, "target", "criterion", "robots", "generated", robot, "new", "estimates.json")
+    with open(est) as f:
+        ours = json.load(f)["median"]["point_estimate"]
+    aba, dense = (sum(r[robot][k] for r in robots) / len(robots) for k in range(2))
+    print(f"| {robot} | {ours:.0f} ns | {aba:.0f} ns | {dense:.0f} ns | {ours / aba:.2f} | {ours / dense:.2f} |")

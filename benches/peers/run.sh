@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The peer benchmark (README.md here): flexloop's generated `derivatives`
 # against Pinocchio's `aba` on rigid chains of 8, 16, 32 and 64 spherical
-# links, measured side by side in one run. Not part of CI.
+# links and on the URDF robots of mechanisms/urdf (UR5, Panda), measured
+# side by side in one run. Not part of CI.
 #
 #   benches/peers/run.sh [ROUNDS]
 #
@@ -37,9 +38,23 @@ g++ -std=c++17 -O3 -march=native -DNDEBUG -w \
     -I"$prefix/include" -I"$prefix/include/eigen3" \
     benches/peers/pinocchio_chain.cpp -o "$work/pinocchio_chain"
 
+echo "== building the Pinocchio URDF timing program"
+g++ -std=c++17 -O3 -march=native -DNDEBUG -w \
+    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+    -I"$prefix/include" -I"$prefix/include/eigen3" \
+    benches/peers/pinocchio_urdf.cpp -o "$work/pinocchio_urdf"
+# Pinocchio's model of each robot, by its URDF parser, with the state.
+robots=()
+for robot in ur5 panda; do
+    "$work/venv/bin/python" benches/peers/urdf_model.py "mechanisms/urdf/$robot.urdf" "$robot" \
+        mechanisms/urdf/pinocchio_aba.json > "$work/$robot.model"
+    robots+=("$robot" "$work/$robot.model")
+done
+
 echo "== building flexloop's chain bench (-C target-cpu=native)"
 export CARGO_TARGET_DIR="$work/target"
-RUSTFLAGS="-C target-cpu=native" cargo bench -q -p flexloop-benches --bench chains --no-run
+RUSTFLAGS="-C target-cpu=native" cargo bench -q -p flexloop-benches --bench chains --bench robots --no-run
 
 echo "== timing: Pinocchio, flexloop, Pinocchio"
 "$work/pinocchio_chain" "$rounds" "$work/states.txt" > "$work/pinocchio_1.txt"
@@ -47,5 +62,9 @@ FLEXLOOP_PINOCCHIO_STATES="$work/states.txt" RUSTFLAGS="-C target-cpu=native" \
     cargo bench -q -p flexloop-benches --bench chains -- --warm-up-time 1 --measurement-time 3 \
     2>&1 | tee "$work/flexloop.txt" | grep -E "accuracy|time:"
 "$work/pinocchio_chain" "$rounds" "$work/states_2.txt" > "$work/pinocchio_2.txt"
+"$work/pinocchio_urdf" "$rounds" "${robots[@]}" > "$work/pinocchio_robots_1.txt"
+RUSTFLAGS="-C target-cpu=native" cargo bench -q -p flexloop-benches --bench robots -- \
+    --warm-up-time 1 --measurement-time 3 2>&1 | grep -E "time:"
+"$work/pinocchio_urdf" "$rounds" "${robots[@]}" > "$work/pinocchio_robots_2.txt"
 
 "$work/venv/bin/python" benches/peers/report.py "$work" "$version"
