@@ -32,18 +32,14 @@ echo "== building the Pinocchio $version timing program (g++ -O3 -march=native)"
 # Pinocchio's CMake targets define these for its boost::variant of joints;
 # PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION is left undefined, so `aba` is
 # compiled here, with -march=native, and not taken from the library.
-g++ -std=c++17 -O3 -march=native -DNDEBUG -w \
-    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
-    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
-    -I"$prefix/include" -I"$prefix/include/eigen3" \
-    benches/peers/pinocchio_chain.cpp -o "$work/pinocchio_chain"
+cxx=(g++ -std=c++17 -O3 -march=native -DNDEBUG -w
+    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
+    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12
+    -I"$prefix/include" -I"$prefix/include/eigen3")
+"${cxx[@]}" benches/peers/pinocchio_chain.cpp -o "$work/pinocchio_chain"
 
 echo "== building the Pinocchio URDF timing program"
-g++ -std=c++17 -O3 -march=native -DNDEBUG -w \
-    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
-    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
-    -I"$prefix/include" -I"$prefix/include/eigen3" \
-    benches/peers/pinocchio_urdf.cpp -o "$work/pinocchio_urdf"
+"${cxx[@]}" benches/peers/pinocchio_urdf.cpp -o "$work/pinocchio_urdf"
 # Pinocchio's model of each robot, by its URDF parser, with the state.
 robots=()
 for robot in ur5 panda; do
