@@ -65,15 +65,7 @@ int main(int argc, char **argv) {
       aba(model, data, q, v, tau, Convention::WORLD);
       sink = sink + data.ddq[0];
     });
-    // The standard dense route: M by CRBA, bias by RNEA, a Cholesky solve.
-    Eigen::VectorXd ddq(model.nv);
-    double dense = median_ns(rounds, [&] {
-      crba(model, data, q, Convention::WORLD);
-      data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
-      nonLinearEffects(model, data, q, v);
-      ddq = data.M.llt().solve(tau - data.nle);
-      sink = sink + ddq[0];
-    });
+    double dense = dense_ns(rounds, model, data, q, v, tau);
     std::printf("%d %.3f %.3f %.3f\n", n, local, world, dense);
     // The accuracy state, in flexloop's layout: accelerations of both
     // conventions.

@@ -117,14 +117,7 @@ int main(int argc, char **argv) {
       aba(model, data, q, v, tau, Convention::LOCAL);
       sink = sink + data.ddq[0];
     });
-    Eigen::VectorXd ddq(model.nv);
-    double dense = median_ns(rounds, [&] {
-      crba(model, data, q, Convention::WORLD);
-      data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
-      nonLinearEffects(model, data, q, v);
-      ddq = data.M.llt().solve(tau - data.nle);
-      sink = sink + ddq[0];
-    });
+    double dense = dense_ns(rounds, model, data, q, v, tau);
     std::printf("%s %.3f %.3f\n", argv[a], local, dense);
   }
   return 0;

@@ -1,6 +1,10 @@
 // Timing shared by the peer benchmark's Pinocchio programs.
 #pragma once
 
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -25,4 +29,19 @@ template <typename F> static double median_ns(int rounds, F f) {
   }
   std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
   return t[t.size() / 2];
+}
+
+// Median nanoseconds per call of the standard dense route: M by CRBA, bias
+// by RNEA, a Cholesky solve.
+static double dense_ns(int rounds, const pinocchio::Model &model, pinocchio::Data &data, const Eigen::VectorXd &q,
+                       const Eigen::VectorXd &v, const Eigen::VectorXd &tau) {
+  volatile double sink = 0;
+  Eigen::VectorXd ddq(model.nv);
+  return median_ns(rounds, [&] {
+    pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
+    data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+    pinocchio::nonLinearEffects(model, data, q, v);
+    ddq = data.M.llt().solve(tau - data.nle);
+    sink = sink + ddq[0];
+  });
 }

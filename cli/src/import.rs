@@ -15,20 +15,25 @@ pub struct UrdfArgs {
 }
 
 pub fn run(args: &UrdfArgs) -> crate::Outcome {
-    let src = Source::read(&args.file).map_err(|d| d.to_string())?;
-    let imported = flexloop_model::urdf::import(&src).map_err(|e| e.to_string())?;
-    // The result must load: its own errors (an inertia that is not
-    // positive definite, say) are the URDF's, reported now.
-    if let Err(e) = flexloop_model::load(&args.file) {
-        return Err(e.to_string().into());
+    if args
+        .output
+        .as_deref()
+        .is_some_and(|out| same_file(out, &args.file))
+    {
+        return Err(format!(
+            "error: the output {} is the URDF file itself",
+            args.file.display()
+        )
+        .into());
     }
+    let src = Source::read(&args.file).map_err(|d| d.to_string())?;
+    // Checked as a mechanism file too: its errors (an inertia that is not
+    // positive definite, say) are the URDF's, reported now.
+    let (_, imported) = flexloop_model::load_urdf(&src).map_err(|e| e.to_string())?;
     for note in &imported.notes {
         eprintln!("note: {note}");
     }
     match &args.output {
-        Some(out) if same_file(out, &args.file) => {
-            Err(format!("error: the output {} is the URDF file itself", out.display()).into())
-        }
         Some(out) => {
             write_atomic(out, imported.toml.as_bytes())?;
             eprintln!("wrote {}", out.display());

@@ -71,4 +71,4 @@ pub use mechanism::{
 };
 pub use slots::SlotNames;
 pub use topology::Plan;
-pub use validate::{AXIS_TOL, is_identifier, is_keyword, load, load_str};
+pub use validate::{AXIS_TOL, is_identifier, is_keyword, load, load_str, load_urdf};

@@ -138,12 +138,9 @@ impl<'a> Converter<'a> {
 
     fn run(mut self) -> Result<Imported, Vec<Diagnostic>> {
         let links: HashMap<&str, usize> = self.links();
-        let children = self.tree(&links);
-        let root = self.root(&links);
-        if !self.errors.is_empty() {
-            return Err(self.errors);
-        }
-        let Some(root) = root else {
+        let (children, has_parent) = self.tree(&links);
+        let root = self.root(&has_parent);
+        let Some(root) = root.filter(|_| self.errors.is_empty()) else {
             return Err(self.errors);
         };
         // Depth first from the root (each link's joints in file order), as
@@ -200,8 +197,9 @@ impl<'a> Converter<'a> {
         links
     }
 
-    /// The joints out of each link; unknown links and a second parent are errors.
-    fn tree(&mut self, links: &HashMap<&str, usize>) -> HashMap<usize, Vec<usize>> {
+    /// The joints out of each link, and which links have a parent joint;
+    /// unknown links and a second parent are errors.
+    fn tree(&mut self, links: &HashMap<&str, usize>) -> (HashMap<usize, Vec<usize>>, Vec<bool>) {
         let mut children: HashMap<usize, Vec<usize>> = HashMap::new();
         let mut parent_of: HashMap<usize, &str> = HashMap::new();
         for (j, joint) in self.robot.joints.iter().enumerate() {
@@ -238,20 +236,15 @@ impl<'a> Converter<'a> {
             }
             children.entry(parent).or_default().push(j);
         }
-        children
+        let has_parent = (0..self.robot.links.len())
+            .map(|i| parent_of.contains_key(&i))
+            .collect();
+        (children, has_parent)
     }
 
     /// The one link that is no joint's child.
-    fn root(&mut self, links: &HashMap<&str, usize>) -> Option<usize> {
-        let is_child: Vec<bool> = (0..self.robot.links.len())
-            .map(|i| {
-                self.robot
-                    .joints
-                    .iter()
-                    .any(|j| links.get(j.child.0.as_str()) == Some(&i))
-            })
-            .collect();
-        let roots: Vec<usize> = (0..self.robot.links.len()).filter(|&i| !is_child[i]).collect();
+    fn root(&mut self, has_parent: &[bool]) -> Option<usize> {
+        let roots: Vec<usize> = (0..has_parent.len()).filter(|&i| !has_parent[i]).collect();
         match roots.as_slice() {
             [root] => Some(*root),
             [] => {

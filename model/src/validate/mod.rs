@@ -29,21 +29,32 @@ use toml::Spanned;
 /// ([`crate::urdf`]).
 pub fn load(path: impl AsRef<Path>) -> Result<Model, Diagnostics> {
     let src = Source::read(path.as_ref())?;
-    if !path
+    if path
         .as_ref()
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
     {
-        return check_source(&src);
+        return load_urdf(&src).map(|(model, _)| model);
     }
-    let imported = crate::urdf::import(&src)?;
-    check_source(&Source::new(&src.path, imported.toml)).map_err(|Diagnostics(errors)| {
-        let note = format!(
-            "the position is in the mechanism file imported from the URDF; `flexloop import urdf {}` writes it",
-            src.path.display()
-        );
-        Diagnostics(errors.into_iter().map(|d| d.with_note(note.clone())).collect())
-    })
+    check_source(&src)
+}
+
+/// A URDF robot imported ([`crate::urdf::import`]) and checked like a
+/// mechanism file, with the imported text.
+pub fn load_urdf(src: &Source) -> Result<(Model, crate::urdf::Imported), Diagnostics> {
+    let imported = crate::urdf::import(src)?;
+    match check_source(&Source::new(&src.path, imported.toml.as_str())) {
+        Ok(model) => Ok((model, imported)),
+        Err(Diagnostics(errors)) => {
+            let note = format!(
+                "the position is in the mechanism file imported from the URDF; `flexloop import urdf {}` writes it",
+                src.path.display()
+            );
+            Err(Diagnostics(
+                errors.into_iter().map(|d| d.with_note(note.clone())).collect(),
+            ))
+        }
+    }
 }
 
 /// Checks mechanism text; `path` names it in diagnostics and anchors
