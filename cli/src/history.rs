@@ -365,6 +365,7 @@ mod tests {
             rate: State::zeros(),
             lambda: nalgebra::SVector::zeros(),
             prescribed_loads: nalgebra::SVector::zeros(),
+            rank: 0,
         };
         let n = 100_003;
         for k in 0..n {

@@ -30,6 +30,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 ("qdot", o.qdot.clone()),
                 ("udot", o.udot.clone()),
                 ("lambda", o.lambda.clone()),
+                ("rank", o.rank.clone()),
                 ("prescribed_loads", o.prescribed_loads.clone()),
             ],
             given: &[Q, U, Inputs, Prescribed],

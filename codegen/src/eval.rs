@@ -51,6 +51,8 @@ pub struct Evaluation {
     pub udot: DVector<f64>,
     pub lambda: DVector<f64>,
     pub prescribed_loads: DVector<f64>,
+    /// The numerical rank of the loop system (Eq. 115).
+    pub rank: usize,
     pub energy: f64,
     /// p(q) and A_c U.
     pub residual: DVector<f64>,
@@ -105,6 +107,7 @@ impl Evaluator {
             udot: vector(&v, &o.udot),
             lambda: vector(&v, &o.lambda),
             prescribed_loads: vector(&v, &o.prescribed_loads),
+            rank: v.get(o.rank.s()) as usize,
             energy: v.get(o.energy.s()),
             residual: vector(&v, &o.residual),
             velocity_residual: vector(&v, &o.velocity_residual),

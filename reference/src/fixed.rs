@@ -98,6 +98,10 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
             },
             lambda: SVector::from_column_slice(e.lambda.as_slice()),
             prescribed_loads: SVector::from_column_slice(e.prescribed_loads.as_slice()),
+            // The prescribed dofs' selection rows are independent of each
+            // other and of the loops' free columns, so the loops' own rank
+            // is the rest (the rank of the generated solvers' 𝒜).
+            rank: e.constraint_rank - NP,
         })
     }
 

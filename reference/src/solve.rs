@@ -2,11 +2,8 @@
 //! prescribed dofs), A_c U̇ = −Ȧ_c U, solved densely.
 
 use crate::error::Error;
+use flexloop_runtime::linalg;
 use nalgebra::{DMatrix, DVector};
-
-/// Relative pivot threshold below which a constraint direction is taken as
-/// dependent on the others.
-const RANK_TOL: f64 = 1e-10;
 
 pub struct Solution {
     pub udot: DVector<f64>,
@@ -23,8 +20,9 @@ pub struct Solution {
 /// the relative-rate rows of the prescribed dofs). With M = LLᵀ (Cholesky),
 /// U̇ = M⁻¹(F + Hᵀμ) and (G M⁻¹ Hᵀ) μ = b − G M⁻¹ F. That small system is
 /// solved by Gaussian elimination with complete pivoting, which reveals its
-/// rank: redundant constraints leave pivots at round-off level, their
-/// multipliers are set to zero, and U̇ is still the unique solution.
+/// rank: redundant constraints leave pivots at round-off level, their rows
+/// are dropped, μ is the minimum-norm solution of the rest, and U̇ is still
+/// the unique solution.
 /// (nalgebra's SVD was tried first and loses accuracy on some of these
 /// well-conditioned matrices; see its issue #1172.)
 pub fn solve(
@@ -46,10 +44,7 @@ pub fn solve(
     let minv_ht = chol.solve(&h.transpose());
     let s = g * &minv_ht;
     let rhs = b - g * &minv_f;
-    if s.iter().chain(rhs.iter()).any(|x| !x.is_finite()) {
-        return Err(Error::NonFiniteResult);
-    }
-    let (mu, rank) = complete_pivoting(s, rhs);
+let (mu, rank) = minimum_norm(s, rhs).ok_or(Error::NonFiniteResult)?;
     finite(Solution {
         udot: minv_f + minv_ht * &mu,
         multipliers: mu,
@@ -57,57 +52,18 @@ pub fn solve(
     })
 }
 
-/// x with S x = r by Gaussian elimination with complete pivoting; pivots
-/// below RANK_TOL times the first end the elimination (the remaining
-/// unknowns are zero). Returns x and the rank.
-fn complete_pivoting(mut s: DMatrix<f64>, mut r: DVector<f64>) -> (DVector<f64>, usize) {
+/// The minimum-norm x of S x = r and S's rank, by the runtime's
+/// rank-revealing elimination (complete pivoting, relative threshold
+/// `flexloop_runtime::linalg::RANK_TOLERANCE`): the generated solvers solve
+/// their loop system with the same routine, so redundant rows are dropped
+/// and λ chosen alike. `None` when an entry is not finite.
+fn minimum_norm(s: DMatrix<f64>, r: DVector<f64>) -> Option<(DVector<f64>, usize)> {
     let n = s.nrows();
-    let mut cols: Vec<usize> = (0..n).collect();
-    let mut rank = 0;
-    let mut first = 0.0;
-    for k in 0..n {
-        let (mut pi, mut pj, mut best) = (k, k, 0.0);
-        for i in k..n {
-            for j in k..n {
-                if s[(i, j)].abs() > best {
-                    (pi, pj, best) = (i, j, s[(i, j)].abs());
-                }
-            }
-        }
-        if k == 0 {
-            first = best;
-        }
-        if best <= RANK_TOL * first || best == 0.0 {
-            break;
-        }
-        s.swap_rows(k, pi);
-        r.swap_rows(k, pi);
-        s.swap_columns(k, pj);
-        cols.swap(k, pj);
-        for i in k + 1..n {
-            let f = s[(i, k)] / s[(k, k)];
-            if f != 0.0 {
-                for j in k..n {
-                    s[(i, j)] -= f * s[(k, j)];
-                }
-                r[i] -= f * r[k];
-            }
-        }
-        rank = k + 1;
-    }
-    let mut y = DVector::zeros(n);
-    for i in (0..rank).rev() {
-        let mut v = r[i];
-        for j in i + 1..rank {
-            v -= s[(i, j)] * y[j];
-        }
-        y[i] = v / s[(i, i)];
-    }
-    let mut x = DVector::zeros(n);
-    for (k, &c) in cols.iter().enumerate() {
-        x[c] = y[k];
-    }
-    (x, rank)
+    // Row-major for the slice routine.
+    let mut a: Vec<f64> = s.transpose().as_slice().to_vec();
+    let mut x: Vec<f64> = r.as_slice().to_vec();
+    let rank = linalg::rank_revealing_solve_in_place(&mut a, n, &mut x, 1, &mut vec![0; n])?;
+    Some((DVector::from_vec(x), rank))
 }
 
 fn finite(s: Solution) -> Result<Solution, Error> {

@@ -70,8 +70,8 @@ pub fn solve_semidefinite<const N: usize>(
 /// Solves A X = B in place by LU with partial pivoting: `a` is n×n and `b`
 /// n×m, both row-major; on success `b` holds X. False (and the buffers
 /// overwritten) when a pivot is zero or not finite, or the lengths do not
-/// match. Generated solvers call it through [`solve`] and [`inverse`];
-/// the generator's interpreter calls it directly, so both round alike.
+/// match. Generated solvers call it through [`inverse`]; the generator's
+/// interpreter calls it directly, so both round alike.
 pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bool {
     if a.len() != n * n || b.len() != n * m {
         return false;
@@ -116,6 +116,191 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
         }
     }
     true
+}
+
+/// Relative pivot threshold of [`rank_revealing_solve_in_place`]: a pivot
+/// at or below `RANK_TOLERANCE` times the first (the largest entry of A)
+/// ends the elimination. The loop system 𝒜 = A_c M⁻¹ A_cᵀ is quadratic in
+/// A_c, so this drops directions whose singular value in A_c falls below
+/// ~1e-5 of the largest: far above the round-off of a redundant row
+/// (~1e-16 relative), far below any row a mechanism needs.
+pub const RANK_TOLERANCE: f64 = 1e-10;
+
+/// Solves A X = B in place for the minimum-norm X, revealing A's rank:
+/// Gaussian elimination with complete pivoting stops at the first pivot at
+/// or below [`RANK_TOLERANCE`] times the first; the equations left over are
+/// taken as implied by the others (redundant constraints) and dropped.
+/// Of the solutions of the kept equations, U₁₁ y₁ + U₁₂ y₂ = c₁, the one of
+/// least ‖y‖ has y₁ = d − T y₂ with T = U₁₁⁻¹U₁₂, d = U₁₁⁻¹c₁ and
+/// (TᵀT + I) y₂ = Tᵀd (positive definite, pivots ≥ 1, so it cannot fail).
+///
+/// `a` is n×n and `b` n×m, both row-major, `swaps` has n entries (scratch:
+/// the column exchanges). On success `b` holds X and the rank is returned.
+/// `None` (buffers overwritten) when an entry is not finite or a length does
+/// not match. Generated solvers call it through [`solve_rank_revealing`];
+/// the generator's interpreter and the reference call it directly, so all
+/// three round alike. O(n³) work, no allocation.
+pub fn rank_revealing_solve_in_place(
+    a: &mut [f64],
+    n: usize,
+    b: &mut [f64],
+    m: usize,
+    swaps: &mut [usize],
+) -> Option<usize> {
+    if a.len() != n * n || b.len() != n * m || swaps.len() != n {
+        return None;
+    }
+    if !a.iter().chain(b.iter()).all(|x| x.is_finite()) {
+        return None;
+    }
+    let first = a.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
+    let mut rank = 0;
+    for k in 0..n {
+        swaps[k] = k;
+    }
+    for k in 0..n {
+        let (mut pi, mut pj, mut best) = (k, k, 0.0);
+        for i in k..n {
+            for j in k..n {
+                if a[i * n + j].abs() > best {
+                    (pi, pj, best) = (i, j, a[i * n + j].abs());
+                }
+            }
+        }
+        if best <= RANK_TOLERANCE * first || best == 0.0 {
+            break;
+        }
+        if pi != k {
+            for j in 0..n {
+                a.swap(pi * n + j, k * n + j);
+            }
+            for j in 0..m {
+                b.swap(pi * m + j, k * m + j);
+            }
+        }
+        if pj != k {
+            for i in 0..n {
+                a.swap(i * n + pj, i * n + k);
+            }
+        }
+        swaps[k] = pj;
+        let pivot = a[k * n + k];
+        for i in k + 1..n {
+            let f = a[i * n + k] / pivot;
+            if f != 0.0 {
+                for j in k + 1..n {
+                    a[i * n + j] -= f * a[k * n + j];
+                }
+                for j in 0..m {
+                    b[i * m + j] -= f * b[k * m + j];
+                }
+            }
+        }
+        rank = k + 1;
+    }
+    let r = rank;
+    // d = U₁₁⁻¹c₁ (in b's first r rows) and T = U₁₁⁻¹U₁₂ (in a's upper
+    // right block), bottom row first.
+    for i in (0..r).rev() {
+        let pivot = a[i * n + i];
+        for c in 0..m {
+            let mut v = b[i * m + c];
+            for j in i + 1..r {
+                v -= a[i * n + j] * b[j * m + c];
+            }
+            b[i * m + c] = v / pivot;
+        }
+        for c in r..n {
+            let mut v = a[i * n + c];
+            for j in i + 1..r {
+                v -= a[i * n + j] * a[j * n + c];
+            }
+            a[i * n + c] = v / pivot;
+        }
+    }
+    if r < n {
+        // G = TᵀT + I in a's lower right block, z = Tᵀd in b's last rows.
+        for p in r..n {
+            for q in r..=p {
+                let mut v = if p == q { 1.0 } else { 0.0 };
+                for i in 0..r {
+                    v += a[i * n + p] * a[i * n + q];
+                }
+                a[p * n + q] = v;
+            }
+            for c in 0..m {
+                let mut v = 0.0;
+                for i in 0..r {
+                    v += a[i * n + p] * b[i * m + c];
+                }
+                b[p * m + c] = v;
+            }
+        }
+        // G = L Lᵀ (lower triangle, in place), then y₂ = G⁻¹z.
+        for j in r..n {
+            let mut d = a[j * n + j];
+            for k in r..j {
+                d -= a[j * n + k] * a[j * n + k];
+            }
+            let d = libm::sqrt(d);
+            a[j * n + j] = d;
+            for i in j + 1..n {
+                let mut v = a[i * n + j];
+                for k in r..j {
+                    v -= a[i * n + k] * a[j * n + k];
+                }
+                a[i * n + j] = v / d;
+            }
+        }
+        for c in 0..m {
+            for i in r..n {
+                let mut v = b[i * m + c];
+                for k in r..i {
+                    v -= a[i * n + k] * b[k * m + c];
+                }
+                b[i * m + c] = v / a[i * n + i];
+            }
+            for i in (r..n).rev() {
+                let mut v = b[i * m + c];
+                for k in i + 1..n {
+                    v -= a[k * n + i] * b[k * m + c];
+                }
+                b[i * m + c] = v / a[i * n + i];
+            }
+            // y₁ = d − T y₂.
+            for i in 0..r {
+                let mut v = b[i * m + c];
+                for p in r..n {
+                    v -= a[i * n + p] * b[p * m + c];
+                }
+                b[i * m + c] = v;
+            }
+        }
+    }
+    // X = Q Y: undo the column exchanges, last first.
+    for k in (0..r).rev() {
+        let p = swaps[k];
+        if p != k {
+            for c in 0..m {
+                b.swap(k * m + c, p * m + c);
+            }
+        }
+    }
+    Some(rank)
+}
+
+/// The minimum-norm A⁻¹ B of the loop system (Eq. 115) for A N×N and B
+/// N×M (rows) by [`rank_revealing_solve_in_place`], with the rank as an
+/// f64 (an exact integer: the generated graph's one scalar type); `None`
+/// when an entry is not finite.
+pub fn solve_rank_revealing<const N: usize, const M: usize>(
+    mut a: [[f64; N]; N],
+    mut b: [[f64; M]; N],
+) -> Option<([[f64; M]; N], f64)> {
+    let mut swaps = [0usize; N];
+    let rank =
+        rank_revealing_solve_in_place(a.as_flattened_mut(), N, b.as_flattened_mut(), M, &mut swaps)?;
+    Some((b, rank as f64))
 }
 
 /// A⁻¹ B for A N×N and B N×M (rows), or `None` when A is singular.
@@ -332,6 +517,53 @@ mod tests {
         let b = s * nalgebra::SVector::<f64, 6>::from([1.0, -2.0, 0.5, 0.3, -0.7, 2.0]);
         let (x, _) = solve_semidefinite(&s, &b, 1e-12);
         assert!((s * x - b).amax() < 1e-12 * b.amax(), "{}", (s * x - b).amax());
+    }
+
+    /// x and rank of A x = b by the rank-revealing routine.
+    fn rank_revealing<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> (SVector<f64, N>, usize) {
+        // Aᵀ column-major is A row-major.
+        let (mut rows, mut x) = (a.transpose(), *b);
+        let rank = rank_revealing_solve_in_place(rows.as_mut_slice(), N, x.as_mut_slice(), 1, &mut [0; N]).unwrap();
+        (x, rank)
+    }
+
+    #[test]
+    fn rank_revealing_solve_gives_the_minimum_norm_solution_and_the_rank() {
+        // Full rank, unsymmetric: the exact solution.
+        let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64) + (i == j) as u8 as f64);
+        let b = SVector::<f64, 4>::from([1.0, -2.0, 0.5, 3.0]);
+        let (x, rank) = rank_revealing(&a, &b);
+        assert_eq!(rank, 4);
+        assert!((a * x - b).amax() < 1e-14, "{}", (a * x - b).amax());
+        // Symmetric semidefinite of rank 4 (a loop system with two redundant
+        // rows), consistent b: the pseudo-inverse's solution. The SVD of
+        // this well-separated spectrum (nonzero singular values ≥ 0.3) is
+        // accurate to ~1e-15, so 1e-12 relative is a tight bar.
+        let j = SMatrix::<f64, 6, 4>::from_fn(|i, k| ((i * 7 + k * 3) % 5) as f64 - 2.0 + 0.1 * (i + k) as f64);
+        let s = j * j.transpose();
+        let b = s * SVector::<f64, 6>::from([1.0, -2.0, 0.5, 0.3, -0.7, 2.0]);
+        let (x, rank) = rank_revealing(&s, &b);
+        assert_eq!(rank, 4);
+        let pinv = s.pseudo_inverse(1e-9).unwrap() * b;
+        assert!((x - pinv).amax() < 1e-12 * pinv.amax(), "{}", (x - pinv).amax());
+        // Unsymmetric of rank 3 (prescribed motion makes 𝒜 unsymmetric): x
+        // solves the system and has no component in A's null space.
+        let l = SMatrix::<f64, 5, 3>::from_fn(|i, k| (i as f64 + 1.0).powi(k as i32) / 3.0);
+        let r = SMatrix::<f64, 3, 5>::from_fn(|i, k| ((i * 3 + k * k) % 5) as f64 - 1.5);
+        let a = l * r;
+        let b = a * SVector::<f64, 5>::from([0.3, -1.0, 2.0, 0.7, 0.1]);
+        let (x, rank) = rank_revealing(&a, &b);
+        assert_eq!(rank, 3);
+        assert!((a * x - b).amax() < 1e-12 * b.amax());
+        let null = a.svd(false, true).v_t.unwrap().rows(3, 2).into_owned();
+        let along = null * x;
+        assert!(along.amax() < 1e-12 * x.amax(), "{along}");
+        // Zero: rank 0, x = 0. Not finite, or lengths that do not match: None.
+        let (x, rank) = rank_revealing(&SMatrix::<f64, 3, 3>::zeros(), &SVector::from([1.0, 0.0, 0.0]));
+        assert_eq!((rank, x.amax()), (0, 0.0));
+        let mut nan = [1.0, f64::NAN, 0.0, 1.0];
+        assert_eq!(rank_revealing_solve_in_place(&mut nan, 2, &mut [1.0, 1.0], 1, &mut [0; 2]), None);
+        assert_eq!(rank_revealing_solve_in_place(&mut [1.0; 4], 2, &mut [1.0], 1, &mut [0; 2]), None);
     }
 
     #[test]

@@ -19,8 +19,6 @@ pub enum SolverError {
     DegenerateSpring,
     /// The equations produced a non-finite result.
     NonFiniteResult,
-    /// The loop constraints are redundant or singular at this configuration.
-    SingularConstraints,
 }
 
 impl core::error::Error for SolverError {}
@@ -36,9 +34,6 @@ impl core::fmt::Display for SolverError {
             SolverError::ZeroQuaternion => "a quaternion is zero",
             SolverError::DegenerateSpring => "a spring has zero length",
             SolverError::NonFiniteResult => "the equations gave a non-finite result",
-            SolverError::SingularConstraints => {
-                "the loop constraints are redundant or singular at this configuration"
-            }
         })
     }
 }
@@ -69,6 +64,10 @@ pub struct Derivatives<const NQ: usize, const NU: usize, const NC: usize, const 
     pub lambda: SVector<f64, NC>,
     /// Loads that hold the prescribed dofs.
     pub prescribed_loads: SVector<f64, NP>,
+    /// The numerical rank of the loop system 𝒜 λ = r (Eq. 115): NC when
+    /// the constraint rows are independent, less when some are implied by
+    /// the others (their λ is then the minimum-norm one; U̇ is unique).
+    pub rank: usize,
 }
 
 /// The position constraints p(q) and the velocity-constraint matrix A_c(q).

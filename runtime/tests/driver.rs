@@ -261,6 +261,7 @@ impl Solver<2, 2, 2, 0, 0> for StillTwoCircles {
             rate: State::zeros(),
             lambda: SVector::zeros(),
             prescribed_loads: SVector::zeros(),
+            rank: 0,
         })
     }
     fn rate_matrix(&self, q: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {

@@ -8,7 +8,6 @@ use super::kinematics::Kinematics;
 use super::loops::true_omega;
 use crate::ir::{Mat, Pass, linalg, region};
 use flexloop_model::NodeRef;
-use flexloop_runtime::SolverError;
 use std::collections::BTreeSet;
 
 /// S applied to the rotation rows of a 6-row matrix.
@@ -85,8 +84,8 @@ fn accelerations_in_lambda(ctx: &Ctx, a: &BodyArt, parent: Option<&(Mat, Mat)>) 
     }
 }
 
-/// The λ pass: λ from 𝒜 λ = r.
-pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Mat {
+/// The λ pass: λ from 𝒜 λ = r, and 𝒜's numerical rank (1×1).
+pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> (Mat, Mat) {
     let (model, plan) = (ctx.model, ctx.plan);
     let m = plan.layout.constraint_rows;
     let reach: BTreeSet<usize> = (0..model.loops.len())
@@ -131,10 +130,14 @@ pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> Mat {
     }
     let amat = Mat::vstack(&a_rows.iter().collect::<Vec<_>>()).name("loops", "constraint_matrix", "Eq. 115");
     let rvec = Mat::vstack(&r_rows.iter().collect::<Vec<_>>()).name("loops", "constraint_rhs", "Eq. 115");
-    // 𝒜 = A_c M⁻¹ A_cᵀ in effect; prescribed motion makes it unsymmetric,
-    // so a runtime LU with partial pivoting solves it.
+    // 𝒜 = A_c M⁻¹ A_cᵀ in effect; prescribed motion makes it unsymmetric.
+    // Redundant rows (a planar linkage closed by a revolute loop, Bricard's
+    // linkage) make it singular: the rank-revealing solve drops the rows
+    // implied by the others and returns the minimum-norm λ; U̇ is unique.
     // Held: U̇ is differentiated with respect to λ (M⁻¹A_cᵀ = ∂U̇/∂λ).
-    linalg::solve(&amat, &rvec, SolverError::SingularConstraints)
-        .held()
-        .name("loops", "lambda", "Eq. 115")
+    let (lambda, rank) = linalg::solve_rank_revealing(&amat, &rvec);
+    (
+        lambda.held().name("loops", "lambda", "Eq. 115"),
+        rank.name("loops", "rank", "Eq. 115"),
+    )
 }

@@ -46,6 +46,8 @@ pub struct Outputs {
     pub qdot: Mat,
     pub udot: Mat,
     pub lambda: Mat,
+    /// The numerical rank of the loop system 𝒜 (Eq. 115), 1×1.
+    pub rank: Mat,
     pub prescribed_loads: Mat,
     pub energy: Mat,
     /// p(q) and A_c(q) U.
@@ -83,6 +85,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         let closure = loops::closure(&ctx, &kin);
         let art = articulated::articulated(&ctx, &kin);
         let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
+        let (lambda, rank) = lambda.unzip();
         let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
         let energy = energy::energy(&ctx, &kin);
         let nodes = named_nodes(&ctx, &mut kin);
@@ -101,6 +104,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
             qdot: kin.qdot,
             udot: acc.udot,
             lambda: lambda.unwrap_or_else(|| Mat::zeros(0, 1)),
+            rank: rank.unwrap_or_else(|| Mat::zeros(1, 1)),
             prescribed_loads: acc.prescribed_loads,
             energy,
             nodes,

@@ -94,9 +94,10 @@ pub fn call(f: Func, a: &[f64]) -> Result<Vec<f64>, SolverError> {
         Func::Solve { n, m } => {
             let (n, m) = (n as usize, m as usize);
             let (mut lhs, mut rhs) = (a[..n * n].to_vec(), a[n * n..].to_vec());
-            linalg::lu_solve_in_place(&mut lhs, n, &mut rhs, m)
-                .then_some(rhs)
-                .ok_or(SolverError::SingularConstraints)
+            let rank = linalg::rank_revealing_solve_in_place(&mut lhs, n, &mut rhs, m, &mut vec![0; n])
+                .ok_or(SolverError::NonFiniteResult)?;
+            rhs.push(rank as f64);
+            Ok(rhs)
         }
         Func::DenseFactor { n } => {
             let n = n as usize;

@@ -90,7 +90,8 @@ pub enum Func {
     /// The Rodrigues coefficients of s = |θ|² (series near 0):
     /// (sin t/t, (1 − cos t)/t², their derivatives in s, (1 − sin t/t)/t²).
     Rodrigues,
-    /// x = A⁻¹ B for A n×n (row-major), B n×m: LU with partial pivoting.
+    /// The minimum-norm x of A x = B for A n×n (row-major), B n×m, then
+    /// A's numerical rank: complete pivoting (`linalg::solve_rank_revealing`).
     Solve { n: u16, m: u16 },
     /// A⁻¹ for A n×n: LU with partial pivoting.
     Inverse { n: u16 },
@@ -111,7 +112,7 @@ impl Func {
         match self {
             Func::SinCos => 2,
             Func::Rodrigues => 5,
-            Func::Solve { n, m } => n as usize * m as usize,
+            Func::Solve { n, m } => n as usize * m as usize + 1,
             Func::Inverse { n } => n as usize * n as usize,
             Func::DenseFactor { n } => n as usize * (n as usize + 1),
             Func::DenseSolveLower { n, m } => n as usize * m as usize,
@@ -154,7 +155,7 @@ impl Func {
             | Func::DenseSolveLower { .. }
             | Func::DenseProduct { .. }
             | Func::DenseBack { .. } => None,
-            Func::Solve { .. } => Some(SolverError::SingularConstraints),
+            Func::Solve { .. } => Some(SolverError::NonFiniteResult),
             Func::Inverse { .. } | Func::DenseFactor { .. } => Some(SolverError::SingularMassMatrix),
         }
     }

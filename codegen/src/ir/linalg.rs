@@ -129,14 +129,12 @@ pub fn inverse(a: &Mat, failure: SolverError) -> Mat {
     Mat::from_ids(n, n, out)
 }
 
-/// A⁻¹ B for a general square A (runtime LU with partial pivoting); the
-/// solver fails with `failure` when A is singular.
-pub fn solve(a: &Mat, b: &Mat, failure: SolverError) -> Mat {
+/// The minimum-norm A⁻¹ B of a square A that may be rank deficient, and
+/// A's numerical rank (1×1): a runtime call of
+/// `linalg::solve_rank_revealing` (complete pivoting, relative threshold
+/// `linalg::RANK_TOLERANCE`). It fails only on entries that are not finite.
+pub fn solve_rank_revealing(a: &Mat, b: &Mat) -> (Mat, Mat) {
     let (n, m) = (a.rows(), b.cols());
-    if n == 1 {
-        let pivot = a.guarded(Test::NonZero, failure).recip();
-        return b * &pivot;
-    }
     let mut args = a.ids().to_vec();
     args.extend_from_slice(b.ids());
     let out = with(|g| {
@@ -148,7 +146,10 @@ pub fn solve(a: &Mat, b: &Mat, failure: SolverError) -> Mat {
             &args,
         )
     });
-    Mat::from_ids(n, m, out)
+    (
+        Mat::from_ids(n, m, out[..n * m].to_vec()),
+        Mat::from_ids(1, 1, vec![out[n * m]]),
+    )
 }
 
 /// The modal eliminations' dense kernels (runtime `linalg::dense`) as

@@ -265,10 +265,18 @@ impl Printer<'_> {
                 );
                 return;
             }
-            Func::Solve { n, m } => (
-                format!("linalg::solve({}, {})", arg(0, false), arg(1, false)),
-                (n, m),
-            ),
+            Func::Solve { n, m } => {
+                let (n, m) = (n as usize, m as usize);
+                let c = format!(
+                    "linalg::solve_rank_revealing({}, {})",
+                    arg(0, false),
+                    arg(1, false)
+                );
+                let rank = outs[n * m].as_deref().unwrap_or("_");
+                let p = format!("({}, {rank})", pattern(&outs[..n * m], n, m));
+                let _ = writeln!(out, "let {p} = {};", fallible(&c, f));
+                return;
+            }
             Func::Inverse { n } => (format!("linalg::inverse({})", arg(0, false)), (n, n)),
             Func::DenseFactor { n } => {
                 let n = n as usize;

@@ -102,7 +102,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          fn derivatives(&self, state: &State, inputs: &Inputs) -> Result<Derivatives, SolverError> {{\n\
          if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n\
          {}\
-         let d = Derivatives {{ rate: State {{ q: {}, u: {} }}, lambda: {}, prescribed_loads: {} }};\n\
+         let d = Derivatives {{ rate: State {{ q: {}, u: {} }}, lambda: {}, prescribed_loads: {}, rank: ({}) as usize }};\n\
          if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {{ Ok(d) }} else {{ Err(SolverError::NonFiniteResult) }}\n\
          }}\n\
          fn rate_matrix(&self, q: &SVector<f64, NQ>) -> Result<SMatrix<f64, NQ, NU>, SolverError> {{\n\
@@ -133,6 +133,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         d.value("udot"),
         d.value("lambda"),
         d.value("prescribed_loads"),
+        d.body.root(d.method.outputs.iter().find(|(n, _)| *n == "rank").expect("derivatives has rank").1.s()),
         w.code(),
         w.value("w"),
         rates.code(),

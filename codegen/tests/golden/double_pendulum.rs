@@ -43,7 +43,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xf773c9a4dbf116f6;
+    pub const DIGEST: u64 = 0x7f9a8a8b1b6885bf;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -145,6 +145,7 @@ pub mod double_pendulum {
                 },
                 lambda: SMatrix::from_array_storage(ArrayStorage([[]])),
                 prescribed_loads: SMatrix::from_array_storage(ArrayStorage([[]])),
+                rank: (0.0) as usize,
             };
             if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {
                 Ok(d)

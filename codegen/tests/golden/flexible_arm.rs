@@ -43,7 +43,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xc3ccb8187df2e11f;
+    pub const DIGEST: u64 = 0x256f7ec98d6881b4;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -173,6 +173,7 @@ pub mod flexible_arm {
                 },
                 lambda: SMatrix::from_array_storage(ArrayStorage([[]])),
                 prescribed_loads: SMatrix::from_array_storage(ArrayStorage([[]])),
+                rank: (0.0) as usize,
             };
             if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {
                 Ok(d)

@@ -43,7 +43,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x840d7b47ed66abd4;
+    pub const DIGEST: u64 = 0x7548797c7e0e41f3;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -210,7 +210,7 @@ pub mod four_bar {
                 rocker_g_hat_11_neg,
             ]);
             // loop_forces `coupler_rocker`
-            let [loops_lambda_0, loops_lambda_1] = loop_forces_coupler_rocker([
+            let [loops_rank, loops_lambda_0, loops_lambda_1] = loop_forces_coupler_rocker([
                 u_crank_pin_r,
                 coupler_rotation_02_neg,
                 coupler_rotation_00,
@@ -282,6 +282,7 @@ pub mod four_bar {
                     ArrayStorage([[loops_lambda_0, loops_lambda_1]]),
                 ),
                 prescribed_loads: SMatrix::from_array_storage(ArrayStorage([[]])),
+                rank: (loops_rank) as usize,
             };
             if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {
                 Ok(d)
@@ -1074,7 +1075,7 @@ pub mod four_bar {
     }
     /// loop_forces: acceleration constraints (Eq. 115). For `coupler_rocker` (derivatives).
     #[inline(always)]
-    fn loop_forces_coupler_rocker(x: [f64; 29]) -> Result<[f64; 2], SolverError> {
+    fn loop_forces_coupler_rocker(x: [f64; 29]) -> Result<[f64; 3], SolverError> {
         let [u_crank_pin_r, coupler_rotation_02_neg, coupler_rotation_00,
         coupler_tip_velocity_0, rocker_tip_velocity_0_neg, rocker_tip_velocity_2,
         coupler_tip_velocity_2, u_rocker_pivot_r, rocker_tip_velocity_b_2,
@@ -1113,7 +1114,7 @@ pub mod four_bar {
                 - coupler_g_hat_11 * coupler_accel_free_1)
             - (t2 * t3 - t1 * t4
                 - (rocker_g_hat_31 * t5 + rocker_g_hat_11_neg * rocker_accel_free_1));
-        let [[t6], [t7]] = match linalg::solve(
+        let ([[t6], [t7]], loops_rank) = match linalg::solve_rank_revealing(
             [
                 [loops_constraint_matrix_00, loops_constraint_matrix_01],
                 [loops_constraint_matrix_10, loops_constraint_matrix_11],
@@ -1121,12 +1122,13 @@ pub mod four_bar {
             [[loops_constraint_rhs_0], [loops_constraint_rhs_1]],
         ) {
             Some(x) => x,
-            None => return Err(SolverError::SingularConstraints),
+            None => return Err(SolverError::NonFiniteResult),
         };
+        // loops.rank (Eq. 115)
         // loops.lambda (Eq. 115)
         let loops_lambda_0 = t6;
         let loops_lambda_1 = t7;
-        Ok([loops_lambda_0, loops_lambda_1])
+        Ok([loops_rank, loops_lambda_0, loops_lambda_1])
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `crank` (derivatives).
     #[inline(always)]

@@ -45,7 +45,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xd0d1b05e6e46cfa4;
+    pub const DIGEST: u64 = 0x2c365806456bf6a9;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -449,7 +449,7 @@ pub mod loop_spherical {
                 c_g_hat_21_neg,
             ]);
             // loop_forces `close`
-            let [loops_lambda_0, loops_lambda_1, loops_lambda_2] = loop_forces_close([
+            let [loops_rank, loops_lambda_0, loops_lambda_1, loops_lambda_2] = loop_forces_close([
                 u_jc_wz,
                 c_rotation_01,
                 u_jc_wy,
@@ -624,6 +624,7 @@ pub mod loop_spherical {
                     ArrayStorage([[loops_lambda_0, loops_lambda_1, loops_lambda_2]]),
                 ),
                 prescribed_loads: SMatrix::from_array_storage(ArrayStorage([[]])),
+                rank: (loops_rank) as usize,
             };
             if d.rate.is_finite() && finite(&d.lambda) && finite(&d.prescribed_loads) {
                 Ok(d)
@@ -2903,7 +2904,7 @@ pub mod loop_spherical {
     }
     /// loop_forces: acceleration constraints (Eq. 115). For `close` (derivatives).
     #[inline(always)]
-    fn loop_forces_close(x: [f64; 49]) -> Result<[f64; 3], SolverError> {
+    fn loop_forces_close(x: [f64; 49]) -> Result<[f64; 4], SolverError> {
         let [u_jc_wz, c_rotation_01, u_jc_wy, c_rotation_02, c_rotation_00, u_jc_wx,
         c_rotation_11, c_rotation_12, c_rotation_10, c_rotation_21, c_rotation_22,
         c_rotation_20, c_tip_velocity_0, c_tip_velocity_1, c_tip_velocity_2,
@@ -2980,7 +2981,7 @@ pub mod loop_spherical {
         let loops_constraint_matrix_20 = -loops_constraint_matrix_20_neg;
         let loops_constraint_matrix_21 = -loops_constraint_matrix_21_neg;
         let loops_constraint_matrix_22 = -loops_constraint_matrix_22_neg;
-        let [[t10], [t11], [t12]] = match linalg::solve(
+        let ([[t10], [t11], [t12]], loops_rank) = match linalg::solve_rank_revealing(
             [
                 [
                     loops_constraint_matrix_00,
@@ -3005,13 +3006,14 @@ pub mod loop_spherical {
             ],
         ) {
             Some(x) => x,
-            None => return Err(SolverError::SingularConstraints),
+            None => return Err(SolverError::NonFiniteResult),
         };
+        // loops.rank (Eq. 115)
         // loops.lambda (Eq. 115)
         let loops_lambda_0 = t10;
         let loops_lambda_1 = t11;
         let loops_lambda_2 = t12;
-        Ok([loops_lambda_0, loops_lambda_1, loops_lambda_2])
+        Ok([loops_rank, loops_lambda_0, loops_lambda_1, loops_lambda_2])
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `a` (derivatives).
     #[inline(always)]

@@ -22,6 +22,7 @@ impl Solver<1, 1, 0, 0, 0> for Oscillator {
             rate,
             lambda: SVector::zeros(),
             prescribed_loads: SVector::zeros(),
+            rank: 0,
         })
     }
     fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
@@ -50,6 +51,7 @@ impl Solver<1, 1, 0, 1, 0> for PushedMass {
             rate: State { q: s.u, u: i.loads },
             lambda: SVector::zeros(),
             prescribed_loads: SVector::zeros(),
+            rank: 0,
         })
     }
     fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
@@ -93,6 +95,7 @@ impl Solver<2, 2, 0, 0, 0> for Kepler {
             rate,
             lambda: SVector::zeros(),
             prescribed_loads: SVector::zeros(),
+            rank: 0,
         })
     }
     fn rate_matrix(&self, _: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {
@@ -158,6 +161,7 @@ impl Solver<2, 2, 1, 0, 0> for Circle {
             rate,
             lambda: Vector1::new(lambda),
             prescribed_loads: SVector::zeros(),
+            rank: 1,
         })
     }
     fn rate_matrix(&self, _: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {
