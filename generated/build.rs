@@ -21,7 +21,7 @@ const BUNDLED: [&str; 14] = [
     "solar_sail",
 ];
 
-const TEST: [&str; 13] = [
+const TEST: [&str; 15] = [
     "zoo_rigid",
     "zoo_flexible",
     "loop_spherical",
@@ -35,6 +35,8 @@ const TEST: [&str; 13] = [
     "loop_weld_flexible",
     "loop_components_flexible",
     "ur5_flexible_forearm",
+    "bricard",
+    "four_bar_revolute",
 ];
 
 /// Robot descriptions read through the URDF import (`mechanisms/urdf/`).

@@ -91,9 +91,12 @@ fn check(file: &std::path::Path) -> crate::Outcome {
         )
         .map_err(|e| e.to_string())
     };
-    crate::output::print(&crate::summary::summary(
-        &model,
-        &plan,
-        (&flops(true)?, &flops(false)?),
-    ))
+    let fast = flops(true)?;
+    let dense = flops(false)?;
+    let reference = flexloop_reference::Reference::new(model.clone());
+    let rank = match reference.constraints(&reference.initial_state().q) {
+        Ok((a, p)) => crate::redundancy::report(&model, &plan, &a, &p, "the initial state"),
+        Err(e) => format!("note: the constraint rank is unknown: A_c cannot be evaluated at the initial state ({e})\n"),
+    };
+    crate::output::print(&crate::summary::summary(&model, &plan, (&fast, &dense), &rank))
 }

@@ -30,6 +30,8 @@ mod installed;
 #[cfg(feature = "bundled")]
 mod modal_beam;
 #[cfg(feature = "bundled")]
+mod redundancy;
+#[cfg(feature = "bundled")]
 mod summary;
 
 #[cfg(feature = "bundled")]

@@ -8,7 +8,8 @@ const KINDS: [&str; 6] = ["revolute", "hooke", "spherical", "slider", "free", "w
 
 /// Counts first (one `key value` per line), then per-body, loop, input and
 /// mode tables. `flops` are the generated solver's and its dense ablation's.
-pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report)) -> String {
+/// `rank` is the constraint-rank report of [`crate::redundancy::report`].
+pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report), rank: &str) -> String {
     let l = &plan.layout;
     let mut out = String::new();
     let mut line = |key: &str, value: String| writeln!(out, "{key:<13}{value}").unwrap();
@@ -77,17 +78,7 @@ pub fn summary(model: &Model, plan: &Plan, flops: (&Report, &Report)) -> String 
         "methods",
         format!("flops of the other solver methods: {}", fast.other_methods()),
     );
-    if plan.joint_mobility(model) < 0 {
-        writeln!(
-            out,
-            "warning: {} constraints exceed the {} joint speeds: the loop constraints are probably redundant \
-             (a planar linkage closed by a 5-constraint revolute loop, say); constrain only the independent \
-             components with kind = \"components\"",
-            l.constraint_rows,
-            l.speeds - modes
-        )
-        .unwrap();
-    }
+    out.push_str(rank);
     body_table(&mut out, model, plan);
     if !model.loops.is_empty() {
         writeln!(out, "\nloops:").unwrap();

@@ -190,3 +190,28 @@ fn a_urdf_file_is_checked_directly_and_imports_to_the_same_mechanism() {
         "{err}"
     );
 }
+
+/// Bricard's linkage closed by a full revolute cut: Grübler counts 5 − 5 =
+/// 0 dof, but the linkage is known to move with 1 (Bricard 1897; the IFToMM
+/// benchmark A04), so the cut's 5 rows have rank 4 at every configuration.
+/// `check` says so, names the implied row (rows are taken rotations first,
+/// so the loop keeps its two tilt rows) and offers the 4-row cut. The
+/// planar four-bar closed by a revolute loop: rank 2 of 5 (in-plane
+/// translations only), and the cut offered is `four_bar.toml`'s own.
+#[test]
+fn check_reports_the_constraint_rank_and_names_the_implied_rows() {
+    let out = flexloop(&["check", "reference/tests/data/bricard.toml"]);
+    let c = counts(&out);
+    assert!(c["mobility"].starts_with("0 "), "{}", c["mobility"]);
+    assert!(c["rank"].starts_with("4 of 5 constraint rows at the initial state: mobility 1"), "{}", c["rank"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("loop `j6`: row j6.force3 is implied by the others"), "{text}");
+    assert!(
+        text.contains("translations = [[1, 0, 0], [0, 1, 0]], rotations = [[0, 0, 1], [0, -1, 0]]"),
+        "{text}"
+    );
+    let out = flexloop(&["check", "reference/tests/data/four_bar_revolute.toml"]);
+    assert!(counts(&out)["rank"].starts_with("2 of 5"));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("translations = [[1, 0, 0], [0, 0, 1]], rotations = []"), "{text}");
+}

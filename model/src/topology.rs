@@ -166,12 +166,6 @@ impl Plan {
     pub fn mobility(&self) -> isize {
         self.layout.speeds as isize - self.layout.constraint_rows as isize
     }
-
-    /// The same count for the rigid-body (joint) speeds only.
-    pub fn joint_mobility(&self, model: &Model) -> isize {
-        let joint: usize = model.bodies.iter().map(|b| b.joint.kind.dofs()).sum();
-        joint as isize - self.layout.constraint_rows as isize
-    }
 }
 
 fn loop_path(parent: &[Option<BodyId>], depth: &[usize], a: NodeRef, b: NodeRef) -> LoopPath {

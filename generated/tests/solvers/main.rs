@@ -22,6 +22,8 @@ include_test_solvers!(
     loop_weld_flexible,
     loop_components_flexible,
     ur5_flexible_forearm,
+    bricard,
+    four_bar_revolute,
     ur5,
     panda,
     zoo_rigid_dense,
@@ -80,6 +82,8 @@ macro_rules! every_mechanism {
                 "reference/tests/data/loop_components_flexible.toml";
             ur5_flexible_forearm: crate::ur5_flexible_forearm,
                 "reference/tests/data/ur5_flexible_forearm.toml";
+            bricard: crate::bricard, "reference/tests/data/bricard.toml";
+            four_bar_revolute: crate::four_bar_revolute, "reference/tests/data/four_bar_revolute.toml";
             ur5: crate::ur5, "mechanisms/urdf/ur5.urdf";
             panda: crate::panda, "mechanisms/urdf/panda.urdf";
         }
@@ -92,5 +96,6 @@ mod against_reference;
 mod common;
 mod mass_projection;
 mod power_balance;
+mod redundant;
 mod simulation;
 mod urdf;
