@@ -96,7 +96,9 @@ fn check(file: &std::path::Path) -> crate::Outcome {
     let reference = flexloop_reference::Reference::new(model.clone());
     let rank = match reference.constraints(&reference.initial_state().q) {
         Ok((a, p)) => crate::redundancy::report(&model, &plan, &a, &p, "the initial state"),
-        Err(e) => format!("note: the constraint rank is unknown: A_c cannot be evaluated at the initial state ({e})\n"),
+        Err(e) => format!(
+            "note: the constraint rank is unknown: A_c cannot be evaluated at the initial state ({e})\n"
+        ),
     };
     crate::output::print(&crate::summary::summary(&model, &plan, (&fast, &dense), &rank))
 }

@@ -42,6 +42,9 @@ pub struct Evaluation<'a> {
     pub qdot: Vec<f64>,
     pub udot: Vec<f64>,
     pub lambda: Vec<f64>,
+    /// The numerical rank of the loop system (Eq. 115): the constraint
+    /// rows less those implied by the others (whose λ is minimum-norm).
+    pub constraint_rank: usize,
     pub prescribed_loads: Vec<f64>,
     /// Total energy (J).
     pub energy: f64,
@@ -106,6 +109,7 @@ struct Values {
     qdot: Vec<f64>,
     udot: Vec<f64>,
     lambda: Vec<f64>,
+    constraint_rank: usize,
     prescribed_loads: Vec<f64>,
     energy: f64,
     nodes: Vec<NodeState>,
@@ -144,13 +148,37 @@ pub fn run(args: &EvalArgs, solvers: &impl Solvers) -> crate::Outcome {
         qdot: values.qdot,
         udot: values.udot,
         lambda: values.lambda,
+        constraint_rank: values.constraint_rank,
         prescribed_loads: values.prescribed_loads,
         energy: values.energy,
         nodes: values.nodes.into_iter().map(Node::from).collect(),
         loop_loads: values.loop_loads.into_iter().map(Load::from).collect(),
     };
+    warn_if_open(&reference, &point, &n.constraints);
     let json = serde_json::to_string_pretty(&out).map_err(|e| format!("error: {e}"))?;
     crate::output::print(&format!("{json}\n"))
+}
+
+/// A warning on stderr when the state does not satisfy the loops' position
+/// or velocity constraints: U̇ and λ are then those of an open linkage.
+/// Tolerance 1e-9 (m, rad, or their rates): the closure Newton and the
+/// velocity projection reach ~1e-12 on the bundled mechanisms.
+fn warn_if_open(reference: &flexloop_reference::Reference, p: &Point, rows: &[String]) {
+    let Ok((a, residual)) = reference.constraints(&DVector::from_column_slice(&p.q)) else {
+        return;
+    };
+    let velocity = &a * DVector::from_column_slice(&p.u);
+    for (what, v) in [("position", &residual), ("velocity", &velocity)] {
+        if v.amax() > 1e-9 {
+            eprintln!(
+                "warning: the loops are not closed at this state ({what} residual {:.2e} in row {}): U̇ and λ \
+                 are those of the open linkage\n  = help: pass a closed --state (`simulate` assembles the \
+                 file's state onto the loops first)",
+                v.amax(),
+                rows.get(v.iamax()).map_or("?", String::as_str)
+            );
+        }
+    }
 }
 
 fn failed(e: impl std::fmt::Display) -> String {
@@ -169,6 +197,9 @@ fn evaluate_reference(reference: &flexloop_reference::Reference, p: &Point) -> R
         qdot: e.qdot.as_slice().to_vec(),
         udot: e.udot.as_slice().to_vec(),
         lambda: e.lambda.as_slice().to_vec(),
+        // Less the prescribed dofs' rows (independent of the loops' free
+        // columns), as `FixedSize` reports it.
+        constraint_rank: e.constraint_rank - p.prescribed_accelerations.len(),
         prescribed_loads: e.prescribed_loads.as_slice().to_vec(),
         energy: e.energy.total(),
         nodes: reference.nodes(&state).map_err(failed)?,
@@ -196,6 +227,7 @@ impl Visit for Generated<'_> {
             qdot: d.rate.q.as_slice().to_vec(),
             udot: d.rate.u.as_slice().to_vec(),
             lambda: d.lambda.as_slice().to_vec(),
+            constraint_rank: d.rank,
             prescribed_loads: d.prescribed_loads.as_slice().to_vec(),
             energy: compiled.solver.energy(&state).map_err(failed)?,
             nodes: {

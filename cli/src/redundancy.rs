@@ -53,10 +53,7 @@ fn implied(a: &DMatrix<f64>, order: &[usize]) -> (usize, Vec<usize>) {
 }
 
 fn vectors(v: &[Vector3<f64>]) -> String {
-    let each: Vec<String> = v
-        .iter()
-        .map(|d| format!("[{}, {}, {}]", d.x, d.y, d.z))
-        .collect();
+    let each: Vec<String> = v.iter().map(|d| format!("[{}, {}, {}]", d.x, d.y, d.z)).collect();
     format!("[{}]", each.join(", "))
 }
 
@@ -85,6 +82,14 @@ pub fn report(model: &Model, plan: &Plan, a: &DMatrix<f64>, residual: &DVector<f
             ""
         }
     );
+    if rank >= plan.layout.speeds && residual.amax() <= 1e-6 {
+        let _ = writeln!(
+            out,
+            "warning: the loops leave no motion at {where_} (rank {rank} = {} speeds): the linkage is locked \
+             there; check the joint axes and the loop geometry",
+            plan.layout.speeds
+        );
+    }
     let names = SlotNames::new(model, plan).constraints;
     for (lp, range) in model.loops.iter().zip(&plan.layout.constraints) {
         let mine: Vec<usize> = dropped.iter().copied().filter(|i| range.contains(i)).collect();
@@ -133,7 +138,11 @@ mod tests {
     /// dropped, then 2 and 1 are kept and 0 is implied.
     #[test]
     fn rows_in_the_span_of_earlier_rows_are_implied() {
-        let a = DMatrix::from_row_slice(4, 3, &[1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
+        let a = DMatrix::from_row_slice(
+            4,
+            3,
+            &[1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0],
+        );
         assert_eq!(implied(&a, &[0, 1, 2, 3]), (2, vec![2, 3]));
         assert_eq!(implied(&a, &[3, 2, 1, 0]), (2, vec![3, 0]));
         // A row off the span by 1e-3 of the largest row is independent.

@@ -417,10 +417,12 @@ impl Run<'_> {
                 .map_err(|e| format!("error: cannot assemble the initial state onto the loops: {e}"))?;
             if !report.converged {
                 return Err(format!(
-                    "error: the loops do not close from the initial state (residual {:e} after {} \
+                    "error: the loops do not close from the initial state (residual {:e} in {} after {} \
                  Newton iterations)\n  = help: start nearer a closed configuration (--state), or \
                  check the loop geometry with `flexloop check`",
-                    report.residual, report.iterations
+                    report.residual,
+                    flexloop_runtime::driver::worst_row(solver, &state.q),
+                    report.iterations
                 ));
             }
             self.note_large_correction(&point.q, state.q.as_slice());

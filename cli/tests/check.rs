@@ -203,9 +203,16 @@ fn check_reports_the_constraint_rank_and_names_the_implied_rows() {
     let out = flexloop(&["check", "reference/tests/data/bricard.toml"]);
     let c = counts(&out);
     assert!(c["mobility"].starts_with("0 "), "{}", c["mobility"]);
-    assert!(c["rank"].starts_with("4 of 5 constraint rows at the initial state: mobility 1"), "{}", c["rank"]);
+    assert!(
+        c["rank"].starts_with("4 of 5 constraint rows at the initial state: mobility 1"),
+        "{}",
+        c["rank"]
+    );
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("loop `j6`: row j6.force3 is implied by the others"), "{text}");
+    assert!(
+        text.contains("loop `j6`: row j6.force3 is implied by the others"),
+        "{text}"
+    );
     assert!(
         text.contains("translations = [[1, 0, 0], [0, 1, 0]], rotations = [[0, 0, 1], [0, -1, 0]]"),
         "{text}"
@@ -213,5 +220,34 @@ fn check_reports_the_constraint_rank_and_names_the_implied_rows() {
     let out = flexloop(&["check", "reference/tests/data/four_bar_revolute.toml"]);
     assert!(counts(&out)["rank"].starts_with("2 of 5"));
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("translations = [[1, 0, 0], [0, 0, 1]], rotations = []"), "{text}");
+    assert!(
+        text.contains("translations = [[1, 0, 0], [0, 0, 1]], rotations = []"),
+        "{text}"
+    );
+}
+
+/// A rod pinned to ground by a revolute joint whose tip is also held by a
+/// spherical loop: one speed, and the loop's rows have rank 1 (the tip can
+/// only move tangentially, along y): nothing can move, and `check` says
+/// the linkage is locked.
+#[test]
+fn check_warns_of_a_locked_linkage() {
+    let file = std::env::temp_dir().join(format!("locked_{}.toml", std::process::id()));
+    std::fs::write(
+        &file,
+        "gravity = [0.0, 0.0, -9.81]\n[ground]\nnodes = { far = [1.0, 0.0, 0.0] }\n\
+         [[body]]\nname = \"a\"\nmass = 1.0\ncenter_of_mass = [0.5, 0.0, 0.0]\n\
+         principal_inertia = [1e-3, 0.08, 0.08]\nnodes = { tip = [1.0, 0.0, 0.0] }\n\
+         [[joint]]\nname = \"ja\"\nkind = \"revolute\"\nparent = \"ground\"\nchild = \"a\"\naxis = [0.0, 0.0, 1.0]\n\
+         [[loop]]\nname = \"pin\"\nkind = \"spherical\"\na = \"a.tip\"\nb = \"ground.far\"\n",
+    )
+    .unwrap();
+    let out = flexloop(&["check", file.to_str().unwrap()]);
+    std::fs::remove_file(&file).unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("rank         1 of 3 constraint rows at the initial state: mobility 0"),
+        "{text}"
+    );
+    assert!(text.contains("the linkage is locked there"), "{text}");
 }

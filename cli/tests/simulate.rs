@@ -334,6 +334,10 @@ fn failures_exit_nonzero_and_keep_the_rows_before_them() {
         message.contains("loop-closure projection did not converge"),
         "{message}"
     );
+    assert!(
+        message.contains("in `coupler_rocker.force"),
+        "names the loop: {message}"
+    );
     assert!(!rows.is_empty(), "the samples before the failure are kept");
 
     // A malformed mechanism file: where, what, and no CSV.

@@ -11,6 +11,8 @@ pub struct FixedSize<const NQ: usize, const NU: usize, const NC: usize, const NI
     reference: Reference,
     /// `SlotNames::nodes`.
     node_names: Vec<String>,
+    /// `SlotNames::constraints`.
+    constraint_names: Vec<String>,
     /// `Layout::joint_speed_mask`.
     joint_speeds: Vec<bool>,
 }
@@ -37,11 +39,12 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
         if sizes != [NQ, NU, NC, NI, NP] {
             return Err(SizeMismatch { mechanism: sizes });
         }
-        let node_names = flexloop_model::SlotNames::new(reference.model(), reference.plan()).nodes;
+        let names = flexloop_model::SlotNames::new(reference.model(), reference.plan());
         Ok(FixedSize {
             joint_speeds: l.joint_speed_mask(),
             reference,
-            node_names,
+            node_names: names.nodes,
+            constraint_names: names.constraints,
         })
     }
 
@@ -164,6 +167,10 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
 
     fn loop_count(&self) -> usize {
         self.reference.model().loops.len()
+    }
+
+    fn constraint_name(&self, i: usize) -> Option<&str> {
+        self.constraint_names.get(i).map(String::as_str)
     }
 
     fn loop_name(&self, i: usize) -> Option<&str> {

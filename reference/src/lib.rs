@@ -164,7 +164,10 @@ impl Reference {
     /// prescribed: how far q is from a configuration where the loop
     /// constraints lose rank (1 for orthonormal rows, 0 at a singular one,
     /// 1 without loops). Every formulation's λ loses about log10(1/ratio²)
-    /// digits there.
+    /// digits there. Singular values below 1e-8 σ_max are redundant rows,
+    /// not a nearby singularity (the SVD puts an exactly implied row at
+    /// ~1e-16 σ_max; the solvers drop rows below ~1e-5), and are left out:
+    /// Bricard's linkage is as well conditioned as its 4 independent rows.
     pub fn constraint_conditioning(&self, q: &DVector<f64>) -> Result<f64, Error> {
         let (a, _) = self.constraints(q)?;
         let prescribed: Vec<usize> = self.plan.layout.prescribed.iter().map(|p| p.speed).collect();
@@ -173,9 +176,14 @@ impl Reference {
             return Ok(1.0);
         }
         let af = a.select_columns(&free);
-        let eig = (&af * af.transpose()).symmetric_eigenvalues();
-        let (lo, hi) = (eig.min().max(0.0), eig.max());
-        Ok(if hi > 0.0 { (lo / hi).sqrt() } else { 0.0 })
+        let sigma = af.singular_values();
+        let hi = sigma.max();
+        let lo = sigma
+            .iter()
+            .copied()
+            .filter(|s| *s > 1e-8 * hi)
+            .fold(hi, f64::min);
+        Ok(if hi > 0.0 { lo / hi } else { 1.0 })
     }
 
     pub fn energy(&self, state: &State) -> Result<Energy<f64>, Error> {

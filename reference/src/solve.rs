@@ -44,7 +44,7 @@ pub fn solve(
     let minv_ht = chol.solve(&h.transpose());
     let s = g * &minv_ht;
     let rhs = b - g * &minv_f;
-let (mu, rank) = minimum_norm(s, rhs).ok_or(Error::NonFiniteResult)?;
+    let (mu, rank) = minimum_norm(s, rhs).ok_or(Error::NonFiniteResult)?;
     finite(Solution {
         udot: minv_f + minv_ht * &mu,
         multipliers: mu,

@@ -252,6 +252,9 @@ pub enum SimErrorKind {
     NewtonFailed {
         residual: f64,
         iterations: u32,
+        /// The row of the largest residual: its name (`Solver::constraint_name`,
+        /// which says the loop) or its index.
+        row: String,
     },
     /// The state became NaN or infinite.
     NonFiniteState,
@@ -273,16 +276,40 @@ impl std::fmt::Display for SimError {
                 )
             }
             SimErrorKind::Step(e) => write!(f, "{e}"),
-            SimErrorKind::NewtonFailed { residual, iterations } => write!(
+            SimErrorKind::NewtonFailed {
+                residual,
+                iterations,
+                row,
+            } => write!(
                 f,
-                "loop-closure projection did not converge (residual {residual:e} after {iterations} iterations): \
-                 the loops may be near a singular configuration or cannot close"
+                "loop-closure projection did not converge (residual {residual:e} in {row} after {iterations} \
+                 iterations): the loops may be near a singular configuration or cannot close"
             ),
             SimErrorKind::NonFiniteState => write!(f, "the state became non-finite"),
             SimErrorKind::Solver(e) => write!(f, "{e}"),
             SimErrorKind::Io(e) => write!(f, "cannot write the output: {e}"),
             SimErrorKind::InvalidOptions(why) => write!(f, "invalid options: {why}"),
         }
+    }
+}
+
+/// The constraint row of the largest |p(q)|, named when the solver names
+/// its rows (`` `loop.force2` ``), else by index.
+pub fn worst_row<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    q: &SVector<f64, NQ>,
+) -> String
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    match solver.residual(q) {
+        Ok(p) if NC > 0 => {
+            let i = p.iamax();
+            solver
+                .constraint_name(i)
+                .map_or_else(|| format!("constraint row {i}"), |n| format!("`{n}`"))
+        }
+        _ => "an unknown row".to_string(),
     }
 }
 
@@ -540,7 +567,15 @@ where
                         }
                     };
                     if !converged {
-                        return Err(fail(t, SimErrorKind::NewtonFailed { residual, iterations }));
+                        let row = worst_row(solver, &y.q);
+                        return Err(fail(
+                            t,
+                            SimErrorKind::NewtonFailed {
+                                residual,
+                                iterations,
+                                row,
+                            },
+                        ));
                     }
                     if changed {
                         run.summary.projections += 1;

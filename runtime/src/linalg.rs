@@ -155,8 +155,8 @@ pub fn rank_revealing_solve_in_place(
     }
     let first = a.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
     let mut rank = 0;
-    for k in 0..n {
-        swaps[k] = k;
+    for (k, s) in swaps.iter_mut().enumerate() {
+        *s = k;
     }
     for k in 0..n {
         let (mut pi, mut pj, mut best) = (k, k, 0.0);
@@ -298,8 +298,7 @@ pub fn solve_rank_revealing<const N: usize, const M: usize>(
     mut b: [[f64; M]; N],
 ) -> Option<([[f64; M]; N], f64)> {
     let mut swaps = [0usize; N];
-    let rank =
-        rank_revealing_solve_in_place(a.as_flattened_mut(), N, b.as_flattened_mut(), M, &mut swaps)?;
+    let rank = rank_revealing_solve_in_place(a.as_flattened_mut(), N, b.as_flattened_mut(), M, &mut swaps)?;
     Some((b, rank as f64))
 }
 
@@ -520,17 +519,23 @@ mod tests {
     }
 
     /// x and rank of A x = b by the rank-revealing routine.
-    fn rank_revealing<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> (SVector<f64, N>, usize) {
+    fn rank_revealing<const N: usize>(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, usize) {
         // Aᵀ column-major is A row-major.
         let (mut rows, mut x) = (a.transpose(), *b);
-        let rank = rank_revealing_solve_in_place(rows.as_mut_slice(), N, x.as_mut_slice(), 1, &mut [0; N]).unwrap();
+        let rank =
+            rank_revealing_solve_in_place(rows.as_mut_slice(), N, x.as_mut_slice(), 1, &mut [0; N]).unwrap();
         (x, rank)
     }
 
     #[test]
     fn rank_revealing_solve_gives_the_minimum_norm_solution_and_the_rank() {
         // Full rank, unsymmetric: the exact solution.
-        let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64) + (i == j) as u8 as f64);
+        let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| {
+            1.0 / (1.0 + i as f64 + 2.0 * j as f64) + (i == j) as u8 as f64
+        });
         let b = SVector::<f64, 4>::from([1.0, -2.0, 0.5, 3.0]);
         let (x, rank) = rank_revealing(&a, &b);
         assert_eq!(rank, 4);
@@ -539,7 +544,8 @@ mod tests {
         // rows), consistent b: the pseudo-inverse's solution. The SVD of
         // this well-separated spectrum (nonzero singular values ≥ 0.3) is
         // accurate to ~1e-15, so 1e-12 relative is a tight bar.
-        let j = SMatrix::<f64, 6, 4>::from_fn(|i, k| ((i * 7 + k * 3) % 5) as f64 - 2.0 + 0.1 * (i + k) as f64);
+        let j =
+            SMatrix::<f64, 6, 4>::from_fn(|i, k| ((i * 7 + k * 3) % 5) as f64 - 2.0 + 0.1 * (i + k) as f64);
         let s = j * j.transpose();
         let b = s * SVector::<f64, 6>::from([1.0, -2.0, 0.5, 0.3, -0.7, 2.0]);
         let (x, rank) = rank_revealing(&s, &b);
@@ -562,8 +568,14 @@ mod tests {
         let (x, rank) = rank_revealing(&SMatrix::<f64, 3, 3>::zeros(), &SVector::from([1.0, 0.0, 0.0]));
         assert_eq!((rank, x.amax()), (0, 0.0));
         let mut nan = [1.0, f64::NAN, 0.0, 1.0];
-        assert_eq!(rank_revealing_solve_in_place(&mut nan, 2, &mut [1.0, 1.0], 1, &mut [0; 2]), None);
-        assert_eq!(rank_revealing_solve_in_place(&mut [1.0; 4], 2, &mut [1.0], 1, &mut [0; 2]), None);
+        assert_eq!(
+            rank_revealing_solve_in_place(&mut nan, 2, &mut [1.0, 1.0], 1, &mut [0; 2]),
+            None
+        );
+        assert_eq!(
+            rank_revealing_solve_in_place(&mut [1.0; 4], 2, &mut [1.0], 1, &mut [0; 2]),
+            None
+        );
     }
 
     #[test]

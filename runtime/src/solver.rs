@@ -225,6 +225,14 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
         Ok(())
     }
 
+    /// The name of constraint row `i` (of p, A_c and λ: `loop.force1`…,
+    /// `loop.moment1`…), for messages that must say which loop did not
+    /// close; none unless the solver has them.
+    fn constraint_name(&self, i: usize) -> Option<&str> {
+        let _ = i;
+        None
+    }
+
     /// How many loops [`Solver::loop_loads`] reports; none unless the
     /// solver has them.
     fn loop_count(&self) -> usize {

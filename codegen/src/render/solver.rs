@@ -99,6 +99,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {{\n\
          fn quaternions(&self) -> &[usize] {{ &QUATERNIONS }}\n\
          fn joint_speeds(&self) -> &[bool] {{ &JOINT_SPEEDS }}\n\
+         fn constraint_name(&self, i: usize) -> Option<&str> {{ CONSTRAINTS.get(i).copied() }}\n\
          fn derivatives(&self, state: &State, inputs: &Inputs) -> Result<Derivatives, SolverError> {{\n\
          if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n\
          {}\
@@ -133,7 +134,15 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         d.value("udot"),
         d.value("lambda"),
         d.value("prescribed_loads"),
-        d.body.root(d.method.outputs.iter().find(|(n, _)| *n == "rank").expect("derivatives has rank").1.s()),
+        d.body.root(
+            d.method
+                .outputs
+                .iter()
+                .find(|(n, _)| *n == "rank")
+                .expect("derivatives has rank")
+                .1
+                .s()
+        ),
         w.code(),
         w.value("w"),
         rates.code(),

@@ -28,13 +28,17 @@ fn balance<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
     let mut worst = 0.0f64;
     for i in 0..STATES {
         let (mut state, inputs) = random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, solver.quaternions());
-        project_velocities(
-            solver,
-            &mut state,
-            &SVector::from_element(true),
-            Weighting::Euclidean,
-        )
-        .unwrap();
+        let given = DVector::from_column_slice(state.u.as_slice());
+        let all = SVector::from_element(true);
+        project_velocities(solver, &mut state, &all, Weighting::Euclidean).unwrap();
+        if state.u.amax() < 1e-6 * given.amax() {
+            // Locked here: a linkage that moves only on its closed
+            // configurations (Bricard's: rank 5 of 5 at a random q, 4 on
+            // the loop). At the file's closed state its speeds move.
+            state.q = SVector::from_column_slice(r.initial_state().q.as_slice());
+            state.u.copy_from_slice(given.as_slice());
+            project_velocities(solver, &mut state, &all, Weighting::Euclidean).unwrap();
+        }
         let got = solver.derivatives(&state, &inputs).unwrap();
         let dynamic = flexloop_reference::State {
             q: DVector::from_column_slice(state.q.as_slice()),

@@ -88,15 +88,22 @@ fn largest_difference<const NQ: usize, const NU: usize>(a: &State<NQ, NU>, b: &S
 #[test]
 fn bricard_runs_through_its_redundant_cut_as_the_reference_does() {
     use bricard as m;
-    let r = reference::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>("reference/tests/data/bricard.toml");
+    let r = reference::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>(
+        "reference/tests/data/bricard.toml",
+    );
     let start = assembled(&m::Solver, m::INITIAL);
-    for s in [&m::Solver as &dyn Solver<{ m::NQ }, { m::NU }, { m::NC }, 0, 0>, &r] {
+    for s in [
+        &m::Solver as &dyn Solver<{ m::NQ }, { m::NU }, { m::NC }, 0, 0>,
+        &r,
+    ] {
         assert_eq!(s.derivatives(&start, &Inputs::zeros()).unwrap().rank, 4);
     }
     let (end, drift, ranks) = run(&m::Solver, start, 5.0);
     let (reference_end, reference_drift, _) = run(&r, start, 5.0);
     let d = largest_difference(&end, &reference_end);
-    eprintln!("bricard: difference {d:e}, energy drift {drift:e} (reference {reference_drift:e}), ranks {ranks:?}");
+    eprintln!(
+        "bricard: difference {d:e}, energy drift {drift:e} (reference {reference_drift:e}), ranks {ranks:?}"
+    );
     assert_eq!(ranks, (4, 4));
     assert!(d < 1e-9, "generated and reference differ by {d:e}");
     assert!(drift < 1e-9, "energy drift {drift:e}");
@@ -118,18 +125,78 @@ fn a_four_bar_closed_by_a_revolute_loop_moves_as_with_components() {
     let mut start = four_bar::INITIAL;
     start.u[0] = 2.0;
     let start = assembled(&four_bar::Solver, start);
-    assert_eq!(start.q.as_slice(), assembled(&four_bar_revolute::Solver, start).q.as_slice());
+    assert_eq!(
+        start.q.as_slice(),
+        assembled(&four_bar_revolute::Solver, start).q.as_slice()
+    );
     let (components, _, _) = run(&four_bar::Solver, start, 3.0);
     let (revolute, drift, ranks) = run(&four_bar_revolute::Solver, start, 3.0);
     let d = largest_difference(&components, &revolute);
     eprintln!("four-bar: difference {d:e}, energy drift {drift:e}, ranks {ranks:?}");
     assert_eq!(ranks, (2, 2));
     assert!(d < 1e-9, "the revolute and the components loop differ by {d:e}");
-    let c = four_bar::Solver.derivatives(&components, &Inputs::zeros()).unwrap();
-    let r = four_bar_revolute::Solver.derivatives(&components, &Inputs::zeros()).unwrap();
+    let c = four_bar::Solver
+        .derivatives(&components, &Inputs::zeros())
+        .unwrap();
+    let r = four_bar_revolute::Solver
+        .derivatives(&components, &Inputs::zeros())
+        .unwrap();
     let scale = c.lambda.amax();
-    assert!((r.lambda[0] - c.lambda[0]).abs() < 1e-9 * scale, "{} {}", r.lambda, c.lambda);
-    assert!((r.lambda[2] - c.lambda[1]).abs() < 1e-9 * scale, "{} {}", r.lambda, c.lambda);
+    assert!(
+        (r.lambda[0] - c.lambda[0]).abs() < 1e-9 * scale,
+        "{} {}",
+        r.lambda,
+        c.lambda
+    );
+    assert!(
+        (r.lambda[2] - c.lambda[1]).abs() < 1e-9 * scale,
+        "{} {}",
+        r.lambda,
+        c.lambda
+    );
     assert_eq!([r.lambda[1], r.lambda[3], r.lambda[4]], [0.0; 3]);
     assert!((r.rate.u - c.rate.u).amax() < 1e-9 * c.rate.u.amax());
+}
+
+/// A loop that cannot close (the four-bar with its rocker's pivot moved
+/// 10 m away, out of the reach of crank and coupler): assembly ends without
+/// converging, and the row it names is that loop's.
+#[test]
+fn a_loop_that_cannot_close_is_named() {
+    let text = std::fs::read_to_string(crate::common::root().join("mechanisms/four_bar.toml"))
+        .unwrap()
+        .replace(
+            "rocker_pivot = [3.0, 0.0, 0.0]",
+            "rocker_pivot = [10.0, 0.0, 0.0]",
+        );
+    let file = std::env::temp_dir().join(format!("unreachable_four_bar_{}.toml", std::process::id()));
+    std::fs::write(&file, text).unwrap();
+    let r = flexloop_testkit::check::reference::<
+        { four_bar::NQ },
+        { four_bar::NU },
+        { four_bar::NC },
+        { four_bar::NI },
+        { four_bar::NP },
+    >(&file);
+    std::fs::remove_file(&file).unwrap();
+    let start = r.reference().initial_state();
+    let mut y = State {
+        q: SVector::from_column_slice(start.q.as_slice()),
+        u: SVector::from_column_slice(start.u.as_slice()),
+    };
+    let newton = NewtonOptions {
+        max_iterations: 50,
+        ..NewtonOptions::default()
+    };
+    let (report, _) = assemble(
+        &r,
+        &mut y,
+        &SVector::from_element(true),
+        Weighting::Euclidean,
+        &newton,
+    )
+    .unwrap();
+    assert!(!report.converged && report.residual > 1.0, "{report:?}");
+    let row = flexloop_runtime::driver::worst_row(&r, &y.q);
+    assert!(row.starts_with("`coupler_rocker.force"), "{row}");
 }
