@@ -43,7 +43,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x7f9a8a8b1b6885bf;
+    pub const DIGEST: u64 = 0x92203398591eedf2;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -81,6 +81,9 @@ pub mod double_pendulum {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn constraint_name(&self, i: usize) -> Option<&str> {
+            CONSTRAINTS.get(i).copied()
         }
         fn derivatives(
             &self,

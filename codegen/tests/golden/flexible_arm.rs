@@ -43,7 +43,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x256f7ec98d6881b4;
+    pub const DIGEST: u64 = 0xf6522c234aaf1ddb;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -98,6 +98,9 @@ pub mod flexible_arm {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn constraint_name(&self, i: usize) -> Option<&str> {
+            CONSTRAINTS.get(i).copied()
         }
         fn derivatives(
             &self,

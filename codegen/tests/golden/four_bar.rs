@@ -43,7 +43,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x7548797c7e0e41f3;
+    pub const DIGEST: u64 = 0xb3872f8106ab42c4;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -97,6 +97,9 @@ pub mod four_bar {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn constraint_name(&self, i: usize) -> Option<&str> {
+            CONSTRAINTS.get(i).copied()
         }
         fn derivatives(
             &self,

@@ -45,7 +45,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x2c365806456bf6a9;
+    pub const DIGEST: u64 = 0xacf8ba226277706a;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -132,6 +132,9 @@ pub mod loop_spherical {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn constraint_name(&self, i: usize) -> Option<&str> {
+            CONSTRAINTS.get(i).copied()
         }
         fn derivatives(
             &self,
