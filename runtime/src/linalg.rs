@@ -105,17 +105,23 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
             }
         }
     }
-    for k in (0..n).rev() {
-        let pivot = a[k * n + k];
-        for j in 0..m {
-            let mut v = b[k * m + j];
-            for i in k + 1..n {
-                v -= a[k * n + i] * b[i * m + j];
+    upper_solve(a, n, n, b, m);
+    true
+}
+
+/// B ← U⁻¹B for U the leading r×r upper triangle of `a` (n×n, row-major)
+/// and B the first r rows of `b` (m columns), bottom row first.
+fn upper_solve(a: &[f64], n: usize, r: usize, b: &mut [f64], m: usize) {
+    for i in (0..r).rev() {
+        let pivot = a[i * n + i];
+        for c in 0..m {
+            let mut v = b[i * m + c];
+            for j in i + 1..r {
+                v -= a[i * n + j] * b[j * m + c];
             }
-            b[k * m + j] = v / pivot;
+            b[i * m + c] = v / pivot;
         }
     }
-    true
 }
 
 /// Relative pivot threshold of [`rank_revealing_solve_in_place`]: a pivot
@@ -201,15 +207,9 @@ pub fn rank_revealing_solve_in_place(
     let r = rank;
     // d = U₁₁⁻¹c₁ (in b's first r rows) and T = U₁₁⁻¹U₁₂ (in a's upper
     // right block), bottom row first.
+    upper_solve(a, n, r, b, m);
     for i in (0..r).rev() {
         let pivot = a[i * n + i];
-        for c in 0..m {
-            let mut v = b[i * m + c];
-            for j in i + 1..r {
-                v -= a[i * n + j] * b[j * m + c];
-            }
-            b[i * m + c] = v / pivot;
-        }
         for c in r..n {
             let mut v = a[i * n + c];
             for j in i + 1..r {
