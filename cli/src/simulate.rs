@@ -426,6 +426,15 @@ impl Run<'_> {
                 ));
             }
             self.note_large_correction(&point.q, state.q.as_slice());
+            if let Ok(d) = solver.derivatives(&state, &inputs)
+                && d.rank < NC
+            {
+                eprintln!(
+                    "note: {} of the {NC} loop constraint rows are implied by the others at the assembled state; \
+                     the solver drops them (minimum-norm λ): `flexloop check` names them",
+                    NC - d.rank
+                );
+            }
         }
         Ok((state, inputs, Pending::create(output)?))
     }
