@@ -72,6 +72,7 @@ pub fn solve_semidefinite<const N: usize>(
 /// overwritten) when a pivot is zero or not finite, or the lengths do not
 /// match. Generated solvers call it through [`inverse`]; the generator's
 /// interpreter calls it directly, so both round alike.
+#[inline]
 pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bool {
     if a.len() != n * n || b.len() != n * m {
         return false;
@@ -111,6 +112,7 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
 
 /// B ← U⁻¹B for U the leading r×r upper triangle of `a` (n×n, row-major)
 /// and B the first r rows of `b` (m columns), bottom row first.
+#[inline]
 fn upper_solve(a: &[f64], n: usize, r: usize, b: &mut [f64], m: usize) {
     for i in (0..r).rev() {
         let pivot = a[i * n + i];
@@ -145,7 +147,10 @@ pub const RANK_TOLERANCE: f64 = 1e-10;
 /// `None` (buffers overwritten) when an entry is not finite or a length does
 /// not match. Generated solvers call it through [`solve_rank_revealing`];
 /// the generator's interpreter and the reference call it directly, so all
-/// three round alike. O(n³) work, no allocation.
+/// three round alike. O(n³) work, no allocation. Inlined, so that the
+/// fixed-size wrapper's constant sizes reach the loops (same operations in
+/// the same order, so the same rounding).
+#[inline]
 pub fn rank_revealing_solve_in_place(
     a: &mut [f64],
     n: usize,
