@@ -79,6 +79,25 @@ pub struct Evaluation {
     pub constraint_rank: usize,
 }
 
+/// The constrained system of one evaluation (Eq. 117) before it is solved,
+/// with what `evaluate` reports besides.
+struct System {
+    m: DMatrix<f64>,
+    f: DVector<f64>,
+    /// Constraint rows (A_c, then a selection row per prescribed speed).
+    g: DMatrix<f64>,
+    /// The directions their multipliers act along.
+    h: DMatrix<f64>,
+    b: DVector<f64>,
+    kin: Kinematics<f64>,
+    qdot: DVector<f64>,
+    /// Power of the applied loads and of the dampers (W).
+    input_power: f64,
+    dissipation: f64,
+    a_c: DMatrix<f64>,
+    position_residual: DVector<f64>,
+}
+
 /// The dense reference solver of one mechanism.
 pub struct Reference {
     model: Model,
@@ -300,16 +319,9 @@ impl Reference {
         m
     }
 
-    /// One evaluation of the equations of motion.
-    ///
-    /// `inputs` follows `layout.inputs`; `prescribed_accel` gives u̇ of each
-    /// prescribed speed (their values u are part of the state).
-    pub fn evaluate(
-        &self,
-        state: &State,
-        inputs: &[f64],
-        prescribed_accel: &[f64],
-    ) -> Result<Evaluation, Error> {
+    /// The constrained system of Eq. 117 at a state, before it is solved:
+    /// M U̇ = f + Hᵀμ and G U̇ = b, μ = (λ, prescribed-dof loads).
+    fn system(&self, state: &State, inputs: &[f64], prescribed_accel: &[f64]) -> Result<System, Error> {
         let (model, plan, l) = (&self.model, &self.plan, &self.plan.layout);
         self.check(state)?;
         check_vector("inputs", inputs, l.inputs.len())?;
@@ -358,6 +370,47 @@ impl Reference {
                 .copy_from(&kin.bodies[p.body].relative_rate.row(p.dof));
             b[rows + i] = prescribed_accel[i];
         }
+        Ok(System {
+            m,
+            f,
+            g: g_rows,
+            h: h_rows,
+            b,
+            kin,
+            qdot,
+            input_power: applied.input_power,
+            dissipation: applied.dissipation,
+            a_c,
+            position_residual: p_d.map(|x| x.re),
+        })
+    }
+
+    /// One evaluation of the equations of motion.
+    ///
+    /// `inputs` follows `layout.inputs`; `prescribed_accel` gives u̇ of each
+    /// prescribed speed (their values u are part of the state).
+    pub fn evaluate(
+        &self,
+        state: &State,
+        inputs: &[f64],
+        prescribed_accel: &[f64],
+    ) -> Result<Evaluation, Error> {
+        let (model, plan, l) = (&self.model, &self.plan, &self.plan.layout);
+        let System {
+            m,
+            f,
+            g: g_rows,
+            h: h_rows,
+            b,
+            kin,
+            qdot,
+            input_power,
+            dissipation,
+            a_c,
+            position_residual,
+        } = self.system(state, inputs, prescribed_accel)?;
+        let (q, u) = (&state.q, &state.u);
+        let (rows, np) = (l.constraint_rows, l.prescribed.len());
         let sol = solve::solve(&m, &f, &g_rows, &h_rows, &b)?;
         let prescribed_loads = sol.multipliers.rows(rows, np).into_owned();
         let prescribed_power: f64 = l
@@ -370,14 +423,51 @@ impl Reference {
             lambda: sol.multipliers.rows(0, rows).into_owned(),
             prescribed_loads,
             energy: energy::energy(model, plan, &self.real, &kin, q, u),
-            input_power: applied.input_power + prescribed_power,
-            dissipation: applied.dissipation,
-            position_residual: p_d.map(|x| x.re),
+            input_power: input_power + prescribed_power,
+            dissipation,
+            position_residual,
             velocity_residual: &a_c * u,
             constraint_rank: sol.rank,
             udot: sol.udot,
             qdot,
         })
+    }
+
+    /// The normwise backward error of a solution (U̇, λ, prescribed-dof
+    /// loads) of this state's equations, found by any solver: the residuals
+    /// of the reference's M U̇ = f + Hᵀμ and G U̇ = b (Eq. 117), each
+    /// relative to the size of its terms, ‖M‖‖U̇‖ + ‖H‖‖μ‖ + ‖f‖ and
+    /// ‖G‖‖U̇‖ + ‖b‖ (∞-norms), the larger of the two. A backward-stable
+    /// solver gives a small multiple of ε whatever the conditioning; the
+    /// reference's own data (M, f, A_c, Ȧ_c U) carry their rounding too.
+    pub fn backward_error(
+        &self,
+        state: &State,
+        inputs: &[f64],
+        prescribed_accel: &[f64],
+        solution: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+    ) -> Result<f64, Error> {
+        let (udot, lambda, loads) = solution;
+        let l = &self.plan.layout;
+        check_vector("udot", udot.as_slice(), l.speeds)?;
+        check_vector("lambda", lambda.as_slice(), l.constraint_rows)?;
+        check_vector("prescribed loads", loads.as_slice(), l.prescribed.len())?;
+        let sys = self.system(state, inputs, prescribed_accel)?;
+        let mu = DVector::from_iterator(
+            lambda.len() + loads.len(),
+            lambda.iter().chain(loads.iter()).copied(),
+        );
+        let norm = |a: &DMatrix<f64>| (0..a.nrows()).map(|i| a.row(i).abs().sum()).fold(0.0, f64::max);
+        let ht = sys.h.transpose();
+        let motion = (&sys.m * udot - &sys.f - &ht * &mu).amax()
+            / (norm(&sys.m) * udot.amax() + norm(&ht) * mu.amax() + sys.f.amax()).max(f64::MIN_POSITIVE);
+        let constraints = if sys.g.nrows() == 0 {
+            0.0
+        } else {
+            (&sys.g * udot - &sys.b).amax()
+                / (norm(&sys.g) * udot.amax() + sys.b.amax()).max(f64::MIN_POSITIVE)
+        };
+        Ok(motion.max(constraints))
     }
 }
 
