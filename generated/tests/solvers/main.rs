@@ -93,6 +93,7 @@ macro_rules! every_mechanism {
 // After the macros: modules see macros defined above them.
 mod ablation;
 mod against_reference;
+mod backward_error;
 mod common;
 mod mass_projection;
 mod power_balance;
