@@ -199,7 +199,7 @@ fn evaluate_reference(reference: &flexloop_reference::Reference, p: &Point) -> R
         lambda: e.lambda.as_slice().to_vec(),
         // Less the prescribed dofs' rows (independent of the loops' free
         // columns), as `FixedSize` reports it.
-        constraint_rank: e.constraint_rank - p.prescribed_accelerations.len(),
+        constraint_rank: e.constraint_rank.saturating_sub(p.prescribed_accelerations.len()),
         prescribed_loads: e.prescribed_loads.as_slice().to_vec(),
         energy: e.energy.total(),
         nodes: reference.nodes(&state).map_err(failed)?,

@@ -43,7 +43,7 @@ fn implied(a: &DMatrix<f64>, order: &[usize]) -> (usize, Vec<usize>) {
             }
         }
         let norm = v.norm();
-        if norm > threshold() * largest && norm > 0.0 {
+        if norm > threshold() * largest {
             basis.push(v / norm);
         } else {
             dropped.push(i);

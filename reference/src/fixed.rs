@@ -104,7 +104,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
             // The prescribed dofs' selection rows are independent of each
             // other and of the loops' free columns, so the loops' own rank
             // is the rest (the rank of the generated solvers' 𝒜).
-            rank: e.constraint_rank - NP,
+            rank: e.constraint_rank.saturating_sub(NP),
         })
     }
 

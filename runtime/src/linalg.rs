@@ -178,7 +178,7 @@ pub fn rank_revealing_solve_in_place(
                 }
             }
         }
-        if best <= RANK_TOLERANCE * first || best == 0.0 {
+        if best <= RANK_TOLERANCE * first {
             break;
         }
         if pi != k {

@@ -161,7 +161,8 @@ impl Func {
     }
 
     /// Floating-point operations of one call (the counts of the helpers:
-    /// LU n³/3 multiply–adds plus the substitutions).
+    /// elimination n³/3 multiply–adds plus the substitutions; complete
+    /// pivoting's comparisons not counted).
     pub fn flops(self) -> u64 {
         match self {
             Func::SinCos => 2,

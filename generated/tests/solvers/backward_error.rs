@@ -5,7 +5,6 @@
 //! of the terms however ill-conditioned M or the loops are.
 
 use crate::common::reference;
-use flexloop_generated::{multiloop_4 as m4, multiloop_8 as m8, multiloop_12 as m12};
 use flexloop_runtime::Solver;
 use flexloop_testkit::Rng;
 use flexloop_testkit::check::{CONDITIONING, random_state};
@@ -85,48 +84,34 @@ fn backward<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usiz
 ) where
     S: Solver<NQ, NU, NC, NI, NP>,
 {
-    let (generated, reference) = worst(file, solver, coordinates, STATES);
+    judge(file, worst(file, solver, coordinates, STATES));
+}
+
+/// The paper's multiloop mechanisms (not in `every_mechanism!`: their
+/// reference is slow in debug builds), at fewer states.
+fn backward_few<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &str,
+    solver: &S,
+    coordinates: &[&str],
+) where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    judge(file, worst(file, solver, coordinates, 8));
+}
+
+fn judge(file: &str, (generated, reference): (f64, f64)) {
     eprintln!("{file}: worst backward error, generated {generated:.1e}, reference {reference:.1e}");
     assert!(generated <= 1e-13, "{file}: backward error {generated:e}");
 }
 
 every_mechanism!(backward);
 
-/// The paper's multiloop mechanisms (not in `every_mechanism!`: their
-/// reference is slow in debug builds), at fewer states.
-#[test]
-fn multiloops() {
-    for (file, (generated, reference)) in [
-        (
-            "mechanisms/multiloop_4.toml",
-            worst::<_, { m4::NQ }, { m4::NU }, { m4::NC }, { m4::NI }, { m4::NP }>(
-                "mechanisms/multiloop_4.toml",
-                &m4::Solver,
-                &m4::COORDINATES,
-                8,
-            ),
-        ),
-        (
-            "mechanisms/multiloop_8.toml",
-            worst::<_, { m8::NQ }, { m8::NU }, { m8::NC }, { m8::NI }, { m8::NP }>(
-                "mechanisms/multiloop_8.toml",
-                &m8::Solver,
-                &m8::COORDINATES,
-                8,
-            ),
-        ),
-        (
-            "mechanisms/multiloop_12.toml",
-            worst::<_, { m12::NQ }, { m12::NU }, { m12::NC }, { m12::NI }, { m12::NP }>(
-                "mechanisms/multiloop_12.toml",
-                &m12::Solver,
-                &m12::COORDINATES,
-                8,
-            ),
-        ),
-    ] {
-        eprintln!("{file}: worst backward error, generated {generated:.1e}, reference {reference:.1e}");
-        assert!(generated <= 1e-13, "{file}: backward error {generated:e}");
+mod multiloops {
+    use super::backward_few;
+    per_mechanism! { backward_few;
+        multiloop_4: flexloop_generated::multiloop_4, "mechanisms/multiloop_4.toml";
+        multiloop_8: flexloop_generated::multiloop_8, "mechanisms/multiloop_8.toml";
+        multiloop_12: flexloop_generated::multiloop_12, "mechanisms/multiloop_12.toml";
     }
 }
 
