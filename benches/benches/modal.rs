@@ -17,6 +17,7 @@ fn beam(elements: usize) -> BeamSpec {
         shear_modulus: 26e9,
         section: Section::tube(0.03, 0.0015),
         damping_ratio: 0.005,
+        static_correction: false,
     }
 }
 

@@ -57,6 +57,10 @@ pub struct BeamArgs {
     /// Modal damping ratio ζ of every mode.
     #[arg(long, default_value_t = 0.0)]
     damping_ratio: f64,
+    /// Append the static correction of the root's six rigid-body
+    /// accelerations to the modes (see mechanisms/README.md).
+    #[arg(long)]
+    static_correction: bool,
     /// A named node, `name=x,y,z` in body axes (repeatable).
     #[arg(long = "node", value_parser = node)]
     nodes: Vec<(String, Vector3<f64>)>,
@@ -178,6 +182,7 @@ impl BeamArgs {
             shear_modulus: self.shear_modulus,
             section,
             damping_ratio: self.damping_ratio,
+            static_correction: self.static_correction,
         })
     }
 }

@@ -44,6 +44,7 @@ fn alone(direction: Direction) -> flexloop_model::modal::BeamModes {
         shear_modulus: G,
         section: Section::tube(0.05, 0.001),
         damping_ratio: 0.0,
+        static_correction: false,
     }
     .solve()
     .unwrap()

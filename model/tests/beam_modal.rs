@@ -24,6 +24,7 @@ fn spec(mass_model: MassModelKind, direction: Direction, modes: usize) -> BeamSp
         shear_modulus: G,
         section: Section::rectangle(0.02, 0.01),
         damping_ratio: 0.01,
+        static_correction: false,
     }
 }
 

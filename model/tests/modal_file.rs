@@ -16,6 +16,7 @@ fn beam() -> BeamSpec {
         shear_modulus: 26e9,
         section: Section::tube(0.05, 0.002),
         damping_ratio: 0.02,
+        static_correction: false,
     }
 }
 

@@ -11,9 +11,10 @@
 //! it is what makes the mass model's rigid inertia that of the real prism,
 //! and it shifts bending frequencies of a slender beam by O((r_g/L)²).
 
+use super::correction::residual_shapes;
 use super::{MassModel, ModalData, Section, Slice, eigen};
 use crate::mechanism::MassProperties;
-use nalgebra::{DMatrix, Matrix2, Matrix3, Matrix3xX, Matrix4, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Matrix3xX, Matrix4, Vector3};
 use serde::Deserialize;
 
 /// The body axis a beam runs along from O. The table gives the body axes
@@ -87,6 +88,9 @@ pub struct BeamSpec {
     pub section: Section,
     /// Modal damping ratio ζ of every kept mode.
     pub damping_ratio: f64,
+    /// Append to the kept modes the residual static shapes of the root's
+    /// six rigid-body accelerations (modal truncation augmentation).
+    pub static_correction: bool,
 }
 
 /// A node position that is not on the beam.
@@ -144,7 +148,18 @@ impl BeamSpec {
 
     /// Stiffness and mass matrices of the clamped beam.
     pub fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (k, m) = self.unconstrained_matrices();
         let n = self.dofs();
+        (
+            k.view((6, 6), (n, n)).into_owned(),
+            m.view((6, 6), (n, n)).into_owned(),
+        )
+    }
+
+    /// Stiffness and mass matrices of the free beam, root node included
+    /// (dof 6·node + component).
+    fn unconstrained_matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.dofs() + 6;
         let (mut k, mut m) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
         let (h, s, rho) = (self.h(), &self.section, self.density);
         let (e, g) = (self.youngs_modulus, self.shear_modulus);
@@ -166,11 +181,11 @@ impl BeamSpec {
             }
         }
         if self.mass_model == MassModelKind::Lumped {
-            for node in 1..=self.elements {
+            for node in 0..=self.elements {
                 let w = self.lumped_length(node) * rho;
                 let diag = [s.area, s.area, s.area, s.polar(), s.iyy, s.izz];
                 for (c, d) in diag.iter().enumerate() {
-                    let i = 6 * (node - 1) + c;
+                    let i = 6 * node + c;
                     m[(i, i)] += w * d;
                 }
             }
@@ -187,36 +202,78 @@ impl BeamSpec {
         }
     }
 
-    /// Solves the clamped beam and keeps the lowest `modes` modes.
+    /// Solves the clamped beam and keeps the lowest `modes` modes, followed
+    /// with `static_correction` by the corrections, all in ascending
+    /// frequency.
     ///
     /// Fails only when the stiffness is not positive definite, which valid
     /// (finite, positive) properties exclude short of overflow.
     pub fn solve(&self) -> Result<BeamModes, String> {
         let (k, m) = self.matrices();
-        let (eigenvalues, vectors) = eigen::lowest_modes(&k, &m, self.dofs()).ok_or(
-            "the stiffness or mass matrix is not positive definite or not finite (check the magnitudes)",
-        )?;
-        let labels = self.labels(&m, &vectors);
-        let n = self.modes;
-        let shapes = vectors.columns(0, n).into_owned();
+        let singular =
+            "the stiffness or mass matrix is not positive definite or not finite (check the magnitudes)";
+        let (eigenvalues, vectors) = eigen::lowest_modes(&k, &m, self.modes).ok_or(singular)?;
+        let mut basis: Vec<(f64, String, DVector<f64>)> = eigenvalues
+            .into_iter()
+            .zip(self.labels(&m, &vectors, ""))
+            .zip(vectors.column_iter())
+            .map(|((l, label), x)| (l, label, x.into_owned()))
+            .collect();
+        if self.static_correction {
+            let loads = self.rigid_loads();
+            let (values, shapes) = residual_shapes(&k, &m, &vectors, &loads).ok_or(singular)?;
+            let labels = self.labels(&m, &shapes, "static ");
+            basis.extend(
+                values
+                    .into_iter()
+                    .zip(labels)
+                    .zip(shapes.column_iter())
+                    .map(|((l, label), x)| (l, label, x.into_owned())),
+            );
+            basis.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        let shapes = eigen::columns(
+            self.dofs(),
+            &basis.iter().map(|b| b.2.clone()).collect::<Vec<_>>(),
+        );
         let mut beam = BeamModes {
             spec: self.clone(),
-            frequencies: eigenvalues[..n].iter().map(|l| l.sqrt()).collect(),
-            labels: labels[..n].to_vec(),
-            shapes,
+            frequencies: basis.iter().map(|b| b.0.sqrt()).collect(),
+            labels: basis.into_iter().map(|b| b.1).collect(),
             mass_model: MassModel {
-                modes: n,
+                modes: shapes.ncols(),
                 slices: Vec::new(),
             },
+            shapes,
         };
         beam.mass_model.slices = beam.slices();
         Ok(beam)
     }
 
+    /// The inertia loads on the free dofs of the root's six unit
+    /// accelerations, 6N × 6: translations along local x, y, z, then
+    /// rotations about them, M r for the rigid motion r (u = a × x e_x,
+    /// θ = a) of every node, the clamped root's included (its mass couples
+    /// into the first element's free node).
+    fn rigid_loads(&self) -> DMatrix<f64> {
+        let (_, m) = self.unconstrained_matrices();
+        let mut r = DMatrix::zeros(self.dofs() + 6, 6);
+        for node in 0..=self.elements {
+            let x = node as f64 * self.h();
+            for c in 0..3 {
+                r[(6 * node + c, c)] = 1.0;
+                r[(6 * node + TX + c, 3 + c)] = 1.0;
+            }
+            r[(6 * node + UZ, 4)] = -x;
+            r[(6 * node + UY, 5)] = x;
+        }
+        (m * r).rows(6, self.dofs()).into_owned()
+    }
+
     /// Names each mode by the field holding most of its kinetic energy,
     /// numbering within each family: "axial 1", "torsion 1", "bending-y 2"
     /// (deflection along body y).
-    fn labels(&self, m: &DMatrix<f64>, vectors: &DMatrix<f64>) -> Vec<String> {
+    fn labels(&self, m: &DMatrix<f64>, vectors: &DMatrix<f64>, prefix: &str) -> Vec<String> {
         let r = self.direction.rotation();
         let axis_name = |c: usize| ["x", "y", "z"][r.column(c).iamax()];
         let families = [
@@ -240,13 +297,13 @@ impl BeamSpec {
                     .max_by(|&a, &b| share(&families[a].1).total_cmp(&share(&families[b].1)))
                     .unwrap_or(0);
                 counts[f] += 1;
-                format!("{} {}", families[f].0, counts[f])
+                format!("{prefix}{} {}", families[f].0, counts[f])
             })
             .collect()
     }
 }
 
-/// Adds `block` at the listed (node, component, sign) dofs, skipping clamped ones.
+/// Adds `block` at the listed (node, component, sign) dofs of the free beam.
 fn add<const N: usize>(
     target: &mut DMatrix<f64>,
     dofs: &[(usize, usize, f64); N],
@@ -254,9 +311,7 @@ fn add<const N: usize>(
 ) {
     for (p, &(np, cp, sp)) in dofs.iter().enumerate() {
         for (q, &(nq, cq, sq)) in dofs.iter().enumerate() {
-            if let (Some(i), Some(j)) = (BeamSpec::dof(np, cp), BeamSpec::dof(nq, cq)) {
-                target[(i, j)] += sp * sq * block[(p, q)];
-            }
+            target[(6 * np + cp, 6 * nq + cq)] += sp * sq * block[(p, q)];
         }
     }
 }
@@ -304,6 +359,11 @@ impl BeamModes {
         &self.spec
     }
 
+    /// Modal coordinates: the kept modes and their static corrections.
+    pub fn count(&self) -> usize {
+        self.shapes.ncols()
+    }
+
     /// K = diag ω², C = diag 2ζω for the mass-normalized kept modes (the
     /// one-beam case of [`BeamBody`](super::BeamBody)).
     pub fn modal_data(&self) -> ModalData {
@@ -324,7 +384,7 @@ impl BeamModes {
         let r = self.spec.direction.rotation();
         let local = r.transpose() * position;
         let (station, offset) = (local.x, Vector3::new(0.0, local.y, local.z));
-        let n = self.spec.modes;
+        let n = self.count();
         if station > self.spec.length * (1.0 + 1e-12) {
             return Err(BeyondTip {
                 station,
@@ -357,7 +417,7 @@ impl BeamModes {
     /// for the degree-4 slope products times f of degree ≤ 3.
     fn integrate_slopes(&self, end: f64, f: impl Fn(f64) -> f64) -> DMatrix<f64> {
         let h = self.spec.h();
-        let n = self.spec.modes;
+        let n = self.count();
         let mut out = DMatrix::zeros(n, n);
         for el in 0..self.spec.elements {
             let a = el as f64 * h;
@@ -396,7 +456,7 @@ impl BeamModes {
         let h = self.spec.h();
         let el = ((station / h).floor() as usize).min(self.spec.elements - 1);
         let xi = (station / h - el as f64).clamp(0.0, 1.0);
-        let n = self.spec.modes;
+        let n = self.count();
         let mut u = Matrix3xX::zeros(n);
         let mut t = Matrix3xX::zeros(n);
         let lin = [1.0 - xi, xi];

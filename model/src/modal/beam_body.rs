@@ -29,7 +29,7 @@ impl BeamBody {
         let mut modes = 0;
         for b in &beams {
             offsets.push(modes);
-            modes += b.spec().modes;
+            modes += b.count();
         }
         let mut slices = Vec::new();
         for (b, &at) in beams.iter().zip(&offsets) {

@@ -52,7 +52,16 @@ pub fn lowest_modes(k: &DMatrix<f64>, m: &DMatrix<f64>, count: usize) -> Option<
         }
     }
     let count = count.min(vectors.len());
-    Some((values[..count].to_vec(), DMatrix::from_columns(&vectors[..count])))
+    Some((values[..count].to_vec(), columns(k.nrows(), &vectors[..count])))
+}
+
+/// The matrix of these columns of length `rows` (none: rows × 0).
+pub fn columns(rows: usize, vectors: &[DVector<f64>]) -> DMatrix<f64> {
+    if vectors.is_empty() {
+        DMatrix::zeros(rows, 0)
+    } else {
+        DMatrix::from_columns(vectors)
+    }
 }
 
 fn m_normalize(m: &DMatrix<f64>, x: DVector<f64>) -> Option<DVector<f64>> {

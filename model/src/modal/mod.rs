@@ -10,6 +10,7 @@
 mod beam;
 mod beam_body;
 mod clean;
+mod correction;
 mod data;
 mod eigen;
 mod file;

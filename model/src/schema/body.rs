@@ -60,6 +60,7 @@ pub struct RawBeam {
     pub shear_modulus: Spanned<f64>,
     pub section: Spanned<RawSection>,
     pub damping_ratio: Option<Spanned<f64>>,
+    pub static_correction: Option<Spanned<bool>>,
 }
 
 /// `section = { shape = "...", ... }`; which fields apply depends on `shape`.

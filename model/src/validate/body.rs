@@ -359,6 +359,7 @@ fn beam_spec(ck: &mut Checker, b: &Spanned<RawBeam>) -> Option<BeamSpec> {
         shear_modulus: shear?,
         section: section?,
         damping_ratio: damping?,
+        static_correction: raw.static_correction.as_ref().is_some_and(|b| *b.get_ref()),
     })
 }
 
