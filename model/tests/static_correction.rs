@@ -128,11 +128,10 @@ fn corrected_modes_reach_the_pinned_free_frequencies() {
             .min_by(|a, b| a.abs().total_cmp(&b.abs()))
             .unwrap()
     };
-    for i in 0..2 {
+    for (i, f) in exact.iter().enumerate() {
         eprintln!(
-            "pinned mode {}: {:.6} Hz; clamped modes {:+.2e}, corrected {:+.2e}",
+            "pinned mode {}: {f:.6} Hz; clamped modes {:+.2e}, corrected {:+.2e}",
             i + 1,
-            exact[i],
             error(&clamped, i),
             error(&corrected, i)
         );
