@@ -32,9 +32,9 @@ fn main() {
         &[(pendulum, "pendulum")]
     };
     let (modes, chains): (&[usize], &[usize]) = if tables {
-        (&[4, 8], &[10, 20, 40])
+        (&[4, 8], &[10, 20, 40, 80, 160])
     } else {
-        (&[8], &[10, 20])
+        (&[8], &[40, 80])
     };
     let mut files = Vec::new();
     for &(case, tag) in cases {
@@ -45,8 +45,15 @@ fn main() {
         ] {
             for &modes in modes {
                 let name = format!("{tag}_{v}_{modes}");
-                files.push((name.clone(), beam::modal(&name, modes, variant, &case)));
+                files.push((name.clone(), beam::modal(&name, modes, variant, false, &case)));
             }
+        }
+        for &modes in modes {
+            let name = format!("{tag}_corrected_{modes}");
+            files.push((
+                name.clone(),
+                beam::modal(&name, modes, Variant::Stiffened, true, &case),
+            ));
         }
         for &n in chains {
             let name = format!("{tag}_segments_{n}");

@@ -114,13 +114,14 @@ impl Variant {
     }
 }
 
-/// The hub and beam as one flexible body with `modes` modes.
-pub fn modal(name: &str, modes: usize, variant: Variant, case: &Case) -> String {
+/// The hub and beam as one flexible body with `modes` modes, and with
+/// `correction` their static correction.
+pub fn modal(name: &str, modes: usize, variant: Variant, correction: bool, case: &Case) -> String {
     let mut s = String::new();
     header(&mut s, name, case);
     writeln!(
         s,
-        "[[body]]\nname = \"beam\"\nmass = {HUB_MASS:?}\ncenter_of_mass = [0.0, 0.0, 0.0]\nprincipal_inertia = [{HUB_INERTIA:?}, {HUB_INERTIA:?}, {HUB_INERTIA:?}]\nnodes = {{ tip = [{LENGTH:?}, 0.0, 0.0] }}\n{}\n\n[body.beam]\nlength = {LENGTH:?}\ndirection = \"+x\"\nelements = 40\nmodes = {modes}\ndensity = {DENSITY:?}\nyoungs_modulus = {:?}\nshear_modulus = {:?}\nsection = {{ shape = \"rectangle\", width = {WIDTH:?}, height = {HEIGHT:?} }}\n",
+        "[[body]]\nname = \"beam\"\nmass = {HUB_MASS:?}\ncenter_of_mass = [0.0, 0.0, 0.0]\nprincipal_inertia = [{HUB_INERTIA:?}, {HUB_INERTIA:?}, {HUB_INERTIA:?}]\nnodes = {{ tip = [{LENGTH:?}, 0.0, 0.0] }}\n{}\n\n[body.beam]\nlength = {LENGTH:?}\ndirection = \"+x\"\nelements = 40\nmodes = {modes}\ndensity = {DENSITY:?}\nyoungs_modulus = {:?}\nshear_modulus = {:?}\nsection = {{ shape = \"rectangle\", width = {WIDTH:?}, height = {HEIGHT:?} }}\nstatic_correction = {correction}\n",
         variant.keys(),
         YOUNGS * case.stiffness,
         SHEAR * case.stiffness

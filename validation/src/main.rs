@@ -1,6 +1,7 @@
 //! Prints the cross-check tables (`cargo run --release -p flexloop-validation --features tables [rtol]`):
-//! the modal beam on each kinematics against the slice chains, whose
-//! N = 20 and 40 runs extrapolated in N are the reference; and draws the
+//! the modal beam on each kinematics against the slice chains, whose two
+//! finest runs (N = 80 and 160; 20 and 40 for the spin-up) extrapolated in
+//! N are the reference; and draws the
 //! spin-up's tip deflection on each to `docs/spin_up.svg`.
 
 use flexloop::plot::{Panel, write_svg};
@@ -8,18 +9,19 @@ use flexloop_validation::cases::*;
 use flexloop_validation::compare::{difference, energy_drift, extrapolate};
 use flexloop_validation::run::{Point, Run};
 
-fn table(name: &str, modal: Vec<(&str, Run)>, segments: [Run; 3]) {
-    let truth = extrapolate(&segments[1], &segments[2]);
+/// One case's table: each modal run and each slice chain against the two
+/// finest chains extrapolated in N.
+fn table(name: &str, modal: Vec<(&str, Run)>, segments: Vec<(usize, Run)>) {
+    let [.., (_, coarse), (_, fine)] = &segments[..] else {
+        unreachable!("at least two chains")
+    };
+    let truth = extrapolate(coarse, fine);
     println!(
         "{name}: peak tip deflection {:.3} mm",
-        1e3 * difference(&segments[2].points, &truth).peak
+        1e3 * difference(&fine.points, &truth).peak
     );
-    let labels = ["segments 10", "segments 20", "segments 40"];
-    for (label, r) in modal
-        .iter()
-        .map(|(l, r)| (*l, r))
-        .chain(labels.into_iter().zip(&segments))
-    {
+    let chains = segments.iter().map(|(n, r)| (format!("segments {n}"), r));
+    for (label, r) in modal.iter().map(|(l, r)| (l.to_string(), r)).chain(chains) {
         let d = difference(&r.points, &truth);
         // Off by more than ten peaks: a diverging run.
         let tip = if d.tip > 10.0 {
@@ -28,7 +30,7 @@ fn table(name: &str, modal: Vec<(&str, Run)>, segments: [Run; 3]) {
             format!("{:7.3} % of peak", 100.0 * d.tip)
         };
         println!(
-            "  {label:14} tip {tip}, hub {:8.4} mrad, energy drift {:.1e} J, {} steps",
+            "  {label:24} tip {tip}, hub {:8.4} mrad, energy drift {:.1e} J, {} steps",
             1e3 * d.hub,
             energy_drift(r),
             r.steps
@@ -84,7 +86,11 @@ fn spin_up_beam(rtol: f64) {
     ];
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/spin_up.svg");
     write_svg(&path, "spin-up beam: 10 m, to 6 rad/s in 15 s", &t, &panels).expect("the plot");
-    table("spin-up to 6 rad/s in 15 s", runs.into(), segments);
+    table(
+        "spin-up to 6 rad/s in 15 s",
+        runs.into(),
+        [10, 20, 40].into_iter().zip(segments).collect(),
+    );
     println!("  plot written to docs/spin_up.svg");
 }
 
@@ -102,11 +108,15 @@ fn main() {
             ("exact 8", pendulum_exact_8(t_end, rtol, none)),
             ("stiffened 4", pendulum_stiffened_4(t_end, rtol, none)),
             ("stiffened 8", pendulum_stiffened_8(t_end, rtol, none)),
+            ("stiffened 4 + correction", pendulum_corrected_4(t_end, rtol, none)),
+            ("stiffened 8 + correction", pendulum_corrected_8(t_end, rtol, none)),
         ],
-        [
-            pendulum_segments_10(t_end, rtol, none),
-            pendulum_segments_20(t_end, rtol, none),
-            pendulum_segments_40(t_end, rtol, none),
+        vec![
+            (10, pendulum_segments_10(t_end, rtol, none)),
+            (20, pendulum_segments_20(t_end, rtol, none)),
+            (40, pendulum_segments_40(t_end, rtol, none)),
+            (80, pendulum_segments_80(t_end, rtol, none)),
+            (160, pendulum_segments_160(t_end, rtol, none)),
         ],
     );
     table(
@@ -118,11 +128,15 @@ fn main() {
             ("exact 8", slew_exact_8(t_end, rtol, slew_torque)),
             ("stiffened 4", slew_stiffened_4(t_end, rtol, slew_torque)),
             ("stiffened 8", slew_stiffened_8(t_end, rtol, slew_torque)),
+            ("stiffened 4 + correction", slew_corrected_4(t_end, rtol, slew_torque)),
+            ("stiffened 8 + correction", slew_corrected_8(t_end, rtol, slew_torque)),
         ],
-        [
-            slew_segments_10(t_end, rtol, slew_torque),
-            slew_segments_20(t_end, rtol, slew_torque),
-            slew_segments_40(t_end, rtol, slew_torque),
+        vec![
+            (10, slew_segments_10(t_end, rtol, slew_torque)),
+            (20, slew_segments_20(t_end, rtol, slew_torque)),
+            (40, slew_segments_40(t_end, rtol, slew_torque)),
+            (80, slew_segments_80(t_end, rtol, slew_torque)),
+            (160, slew_segments_160(t_end, rtol, slew_torque)),
         ],
     );
 }

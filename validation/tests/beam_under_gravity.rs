@@ -1,6 +1,6 @@
 //! The flexible pendulum of the issue on flexible bodies under gravity: a
 //! beam on a hub released from 60°, as a modal body and as chains of rigid
-//! slices (src/beam.rs). The full tables (2 s, N up to 40) come from
+//! slices (src/beam.rs). The full tables (2 s, N up to 160) come from
 //! `cargo run --release -p flexloop-validation --features tables`; these tests run what a
 //! debug build can afford.
 
@@ -30,13 +30,13 @@ fn exact_kinematics_conserve_energy_under_gravity() {
 }
 
 #[test]
-fn geometric_stiffness_brings_the_modal_beam_to_the_slice_chains() {
-    // 0.5 s (2.5 periods of the first bending mode), slice chains N = 10
-    // and 20 extrapolated (second order in the slice length ℓ).
+fn geometric_stiffness_and_static_correction_bring_the_modal_beam_to_the_slice_chains() {
+    // 0.5 s (11 periods of the first system mode, 21.7 Hz), slice chains
+    // N = 40 and 80 extrapolated (second order in the slice length ℓ).
     let t = 0.5;
     let (coarse, fine) = (
-        pendulum_segments_10(t, 1e-9, NONE),
-        pendulum_segments_20(t, 1e-9, NONE),
+        pendulum_segments_40(t, 1e-9, NONE),
+        pendulum_segments_80(t, 1e-9, NONE),
     );
     let truth = extrapolate(&coarse, &fine);
     let report = |label: &str, run: &flexloop_validation::run::Run| {
@@ -48,19 +48,25 @@ fn geometric_stiffness_brings_the_modal_beam_to_the_slice_chains() {
         );
         d
     };
-    let segments = report("segments 20", &fine);
+    let segments = report("segments 80", &fine);
+    let corrected = report("stiffened 8 + static correction", &pendulum_corrected_8(t, 1e-9, NONE));
     let stiffened = report("stiffened 8", &pendulum_stiffened_8(t, 1e-9, NONE));
     let paper = report("paper 8", &pendulum_paper_8(t, 1e-9, NONE));
     let exact = report("exact 8", &pendulum_exact_8(t, 1e-9, NONE));
-    // The extrapolated chains are the reference to within their own next
-    // order: the N = 20 run is 0.8 % of the peak from it, so agreement is
-    // asked to 2 % (measured: 1.1 %) and 0.1 mrad (measured: 0.03 mrad).
-    // Without geometric stiffness the modal beam is several times further
-    // off: the paper's kinematics lack the gravity moment of the deflected
-    // mass (8 %, 0.7 mrad), the exact ones have the centrifugal softening
-    // but not the stiffening of the tension (25 %, 0.5 mrad).
-    assert!(segments.tip < 0.02);
-    assert!(stiffened.tip < 0.02 && stiffened.hub < 1e-4, "{stiffened:?}");
+    // The extrapolated chains' own error: the N = 80 run is 0.19 % of the
+    // peak from them, and they converge slowly in this measure (each of
+    // their modes k ≤ N is ~(k/N)² off in frequency, and all of them ring
+    // after the release). Geometric stiffness with the static correction:
+    // within 1 % (measured 0.26 %) and 0.1 mrad (0.008). Without the
+    // correction the 8 clamped modes (5 of them in-plane) miss the beam's
+    // pinned-like modes on the light hub (0.85 %, growing to 1.2 % by
+    // 2 s); without geometric stiffness the modal beam is far off: the
+    // paper's kinematics lack the gravity moment of the deflected mass (8 %,
+    // 0.7 mrad), the exact ones have the centrifugal softening but not the
+    // stiffening of the tension (25 %, 0.5 mrad).
+    assert!(segments.tip < 0.01);
+    assert!(corrected.tip < 0.01 && corrected.hub < 1e-4, "{corrected:?}");
+    assert!(stiffened.tip > corrected.tip);
     assert!(paper.tip > 0.05 && paper.hub > 3e-4, "{paper:?}");
     assert!(exact.tip > 0.05 && exact.hub > 3e-4, "{exact:?}");
 }
