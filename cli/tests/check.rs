@@ -98,6 +98,26 @@ fn modal_beam_writes_a_file_that_a_mechanism_can_use() {
     let c = counts(&flexloop(&["check", mechanism.to_str().unwrap()]));
     assert_eq!(c["speeds"], "4 (1 joint, 3 modal)");
     assert_eq!(c["inputs"], "3");
+    // With the static correction: the six root accelerations' residual
+    // shapes after the three modes (model/tests/static_correction.rs).
+    let out = flexloop(
+        &[
+            &beam[..],
+            &[
+                "--static-correction",
+                "--node",
+                "tip=1,0,0",
+                "-o",
+                data.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&data).unwrap();
+    assert!(text.contains("(3 modes + 6 static corrections)"), "{text}");
+    let c = counts(&flexloop(&["check", mechanism.to_str().unwrap()]));
+    assert_eq!(c["speeds"], "10 (1 joint, 9 modal)");
     // A node beyond the tip is refused with a message, not a panic.
     let bad = dir.join("bad.toml");
     let out = flexloop(&[&beam[..], &["--node", "tip=2,0,0", "-o", bad.to_str().unwrap()]].concat());

@@ -349,6 +349,7 @@ fn welded_beam_vibrates_at_its_modal_frequencies() {
         shear_modulus: 80.8e9,
         section: Section::rectangle(0.03, 0.01),
         damping_ratio: 0.0,
+        static_correction: false,
     };
     let fe = spec.solve().unwrap();
     let text = "[[body]]\nname = \"beam\"\n[body.beam]\nlength = 1.5\ndirection = \"+z\"\nelements = 16\nmodes = 6\n\

@@ -26,6 +26,7 @@ fn free_flexible_body_inertia_matches_particle_integration() {
         shear_modulus: 26e9,
         section: Section::rectangle(0.05, 0.02),
         damping_ratio: 0.0,
+        static_correction: false,
     };
     let mm = spec.solve().unwrap().mass_model;
     // Particles: each slice as six points reproducing its mass, center and

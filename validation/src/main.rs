@@ -108,8 +108,14 @@ fn main() {
             ("exact 8", pendulum_exact_8(t_end, rtol, none)),
             ("stiffened 4", pendulum_stiffened_4(t_end, rtol, none)),
             ("stiffened 8", pendulum_stiffened_8(t_end, rtol, none)),
-            ("stiffened 4 + correction", pendulum_corrected_4(t_end, rtol, none)),
-            ("stiffened 8 + correction", pendulum_corrected_8(t_end, rtol, none)),
+            (
+                "stiffened 4 + correction",
+                pendulum_corrected_4(t_end, rtol, none),
+            ),
+            (
+                "stiffened 8 + correction",
+                pendulum_corrected_8(t_end, rtol, none),
+            ),
         ],
         vec![
             (10, pendulum_segments_10(t_end, rtol, none)),
@@ -128,8 +134,14 @@ fn main() {
             ("exact 8", slew_exact_8(t_end, rtol, slew_torque)),
             ("stiffened 4", slew_stiffened_4(t_end, rtol, slew_torque)),
             ("stiffened 8", slew_stiffened_8(t_end, rtol, slew_torque)),
-            ("stiffened 4 + correction", slew_corrected_4(t_end, rtol, slew_torque)),
-            ("stiffened 8 + correction", slew_corrected_8(t_end, rtol, slew_torque)),
+            (
+                "stiffened 4 + correction",
+                slew_corrected_4(t_end, rtol, slew_torque),
+            ),
+            (
+                "stiffened 8 + correction",
+                slew_corrected_8(t_end, rtol, slew_torque),
+            ),
         ],
         vec![
             (10, slew_segments_10(t_end, rtol, slew_torque)),

@@ -49,7 +49,10 @@ fn geometric_stiffness_and_static_correction_bring_the_modal_beam_to_the_slice_c
         d
     };
     let segments = report("segments 80", &fine);
-    let corrected = report("stiffened 8 + static correction", &pendulum_corrected_8(t, 1e-9, NONE));
+    let corrected = report(
+        "stiffened 8 + static correction",
+        &pendulum_corrected_8(t, 1e-9, NONE),
+    );
     let stiffened = report("stiffened 8", &pendulum_stiffened_8(t, 1e-9, NONE));
     let paper = report("paper 8", &pendulum_paper_8(t, 1e-9, NONE));
     let exact = report("exact 8", &pendulum_exact_8(t, 1e-9, NONE));
