@@ -23,6 +23,7 @@
 //! ```
 
 mod body;
+mod condition;
 mod constraints;
 mod energy;
 mod error;
@@ -33,6 +34,7 @@ mod prepared;
 mod scalar;
 mod solve;
 
+pub use condition::Condition;
 pub use energy::Energy;
 pub use error::Error;
 pub use fixed::{FixedSize, SizeMismatch};
@@ -431,6 +433,29 @@ impl Reference {
             udot: sol.udot,
             qdot,
         })
+    }
+
+    /// Skeel's condition numbers of this state's system at its solution
+    /// ([`Condition`]): the forward error a componentwise backward-stable
+    /// solver may reach is about ε times them. `None` where the constraint
+    /// rows are redundant (μ is not unique there).
+    pub fn condition(
+        &self,
+        state: &State,
+        inputs: &[f64],
+        prescribed_accel: &[f64],
+    ) -> Result<Option<Condition>, Error> {
+        let sys = self.system(state, inputs, prescribed_accel)?;
+        let sol = solve::solve(&sys.m, &sys.f, &sys.g, &sys.h, &sys.b)?;
+        Ok(condition::skeel(
+            &sys.m,
+            &sys.f,
+            &sys.g,
+            &sys.h,
+            &sys.b,
+            &sol.udot,
+            &sol.multipliers,
+        ))
     }
 
     /// The normwise backward error of a solution (U̇, λ, prescribed-dof

@@ -27,9 +27,11 @@ pub const NODE_TOL: f64 = 1e-12;
 /// M⁻¹ times forces, λ solves A_c M⁻¹ A_cᵀ λ = r: any backward-stable route
 /// has a forward error up to about ε times their condition, κ(M) κ(A_c)², and
 /// the two routes round differently; the factor 100 covers the growth over
-/// ≤ 120 speeds. Thin flexible links reach κ(M) ≈ 1e6–1e7 (their spin
-/// inertia is tiny beside their modal masses), where no f64 formulation can
-/// promise 1e-9.
+/// ≤ 120 speeds. A normwise bar: thin flexible links reach κ(M) ≈ 1e6–1e7
+/// by mere scaling (their spin inertia is tiny beside their modal masses),
+/// where it is loose by orders of magnitude; the solution itself is judged
+/// by [`solution_tolerance`], this bar serves other M⁻¹ products (M⁻¹A_cᵀ,
+/// power, projections) and redundant loop rows.
 pub fn tolerance(reference: &Reference, q: &nalgebra::DVector<f64>) -> Result<f64, String> {
     let m = reference.mass_matrix(q).map_err(|e| e.to_string())?;
     let kappa = if m.is_empty() {
@@ -40,6 +42,51 @@ pub fn tolerance(reference: &Reference, q: &nalgebra::DVector<f64>) -> Result<f6
     };
     let c = reference.constraint_conditioning(q).map_err(|e| e.to_string())?;
     Ok(TOL.max(100.0 * f64::EPSILON * kappa / (c * c)))
+}
+
+/// The agreement to expect of one state's solution: U̇, and the multipliers
+/// μ (λ and the prescribed-dof loads).
+#[derive(Clone, Copy, Debug)]
+pub struct SolutionTolerance {
+    pub udot: f64,
+    pub multipliers: f64,
+}
+
+/// [`TOL`], or where the system is worse conditioned 100 ε times Skeel's
+/// condition number of each block of the solution
+/// ([`Reference::condition`]): the forward error of a componentwise
+/// backward-stable solve is at most about ε times it. Measured on the
+/// bundled mechanisms, the generated solvers' error is ≤ 3.4 ε times it
+/// (2-norm errors against ∞-norm conditions), so the factor 100 leaves
+/// ~30×. It is far tighter than [`tolerance`]'s κ(M)/c² wherever M is
+/// merely badly scaled (multiloop_8: 6.5e-9 against 4.5e-5). Where the
+/// constraint rows are redundant, μ is not unique and [`tolerance`] applies.
+pub fn solution_tolerance<const NQ: usize, const NU: usize, const NI: usize, const NP: usize>(
+    reference: &Reference,
+    state: &State<NQ, NU>,
+    inputs: &Inputs<NI, NP>,
+) -> Result<SolutionTolerance, String> {
+    let q = nalgebra::DVector::from_column_slice(state.q.as_slice());
+    let dynamic = flexloop_reference::State {
+        q: q.clone(),
+        u: nalgebra::DVector::from_column_slice(state.u.as_slice()),
+    };
+    let condition = reference
+        .condition(&dynamic, inputs.loads.as_slice(), inputs.prescribed.as_slice())
+        .map_err(|e| e.to_string())?;
+    Ok(match condition {
+        Some(c) => SolutionTolerance {
+            udot: TOL.max(100.0 * f64::EPSILON * c.udot),
+            multipliers: TOL.max(100.0 * f64::EPSILON * c.multipliers),
+        },
+        None => {
+            let normwise = tolerance(reference, &q)?;
+            SolutionTolerance {
+                udot: normwise,
+                multipliers: normwise,
+            }
+        }
+    })
 }
 
 /// States where the loop constraints are this close to losing rank
@@ -131,8 +178,9 @@ where
             continue;
         }
         i += 1;
-        let tol = tolerance(fixed.reference(), &q).map_err(|e| format!("{name}: {e}"))?;
-        let fail = |what: String| format!("{name} state {i} (seed {seed}, tolerance {tol:e}): {what}");
+        let tol =
+            solution_tolerance(fixed.reference(), &state, &inputs).map_err(|e| format!("{name}: {e}"))?;
+        let fail = |what: String| format!("{name} state {i} (seed {seed}, tolerance {tol:?}): {what}");
         let want = fixed
             .derivatives(&state, &inputs)
             .map_err(|e| fail(format!("reference: {e}")))?;
@@ -145,7 +193,8 @@ where
             rel(&got.lambda, &want.lambda),
             rel(&got.prescribed_loads, &want.prescribed_loads),
         ];
-        if !errs.iter().all(|e| *e < tol) {
+        let bars = [tol.udot, tol.udot, tol.multipliers, tol.multipliers];
+        if !errs.iter().zip(bars).all(|(e, bar)| *e < bar) {
             return Err(fail(format!(
                 "relative errors of q̇, U̇, λ, prescribed loads {errs:?}\n  got U̇ {}\n want U̇ {}",
                 got.rate.u, want.rate.u

@@ -102,5 +102,6 @@ mod dead_points;
 mod mass_projection;
 mod power_balance;
 mod redundant;
+mod sensitivity;
 mod simulation;
 mod urdf;
