@@ -213,23 +213,21 @@ impl BeamSpec {
         let singular =
             "the stiffness or mass matrix is not positive definite or not finite (check the magnitudes)";
         let (eigenvalues, vectors) = eigen::lowest_modes(&k, &m, self.modes).ok_or(singular)?;
-        let mut basis: Vec<(f64, String, DVector<f64>)> = eigenvalues
-            .into_iter()
-            .zip(self.labels(&m, &vectors, ""))
-            .zip(vectors.column_iter())
-            .map(|((l, label), x)| (l, label, x.into_owned()))
-            .collect();
+        // (eigenvalue, label, shape) of each basis vector.
+        let entries = |values: Vec<f64>, shapes: &DMatrix<f64>, prefix: &str| {
+            let labels = self.labels(&m, shapes, prefix);
+            values
+                .into_iter()
+                .zip(labels)
+                .zip(shapes.column_iter())
+                .map(|((l, label), x)| (l, label, x.into_owned()))
+                .collect::<Vec<(f64, String, DVector<f64>)>>()
+        };
+        let mut basis = entries(eigenvalues, &vectors, "");
         if self.static_correction {
             let loads = self.rigid_loads();
             let (values, shapes) = residual_shapes(&k, &m, &vectors, &loads).ok_or(singular)?;
-            let labels = self.labels(&m, &shapes, "static ");
-            basis.extend(
-                values
-                    .into_iter()
-                    .zip(labels)
-                    .zip(shapes.column_iter())
-                    .map(|((l, label), x)| (l, label, x.into_owned())),
-            );
+            basis.extend(entries(values, &shapes, "static "));
             basis.sort_by(|a, b| a.0.total_cmp(&b.0));
         }
         let shapes = eigen::columns(
