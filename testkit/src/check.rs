@@ -59,8 +59,9 @@ pub struct SolutionTolerance {
 /// bundled mechanisms, the generated solvers' error is ≤ 3.4 ε times it
 /// (2-norm errors against ∞-norm conditions), so the factor 100 leaves
 /// ~30×. It is far tighter than [`tolerance`]'s κ(M)/c² wherever M is
-/// merely badly scaled (multiloop_8: 6.5e-9 against 4.5e-5). Where the
-/// constraint rows are redundant, μ is not unique and [`tolerance`] applies.
+/// merely badly scaled (multiloop_8: 6.5e-9 against 4.5e-5); the smaller
+/// of the two bars applies (with redundant constraint rows μ is not unique
+/// and Skeel's is infinite or huge).
 pub fn solution_tolerance<const NQ: usize, const NU: usize, const NI: usize, const NP: usize>(
     reference: &Reference,
     state: &State<NQ, NU>,
@@ -74,18 +75,20 @@ pub fn solution_tolerance<const NQ: usize, const NU: usize, const NI: usize, con
     let condition = reference
         .condition(&dynamic, inputs.loads.as_slice(), inputs.prescribed.as_slice())
         .map_err(|e| e.to_string())?;
+    // Each bar is an upper estimate; the tighter one applies. Skeel's is
+    // the tighter wherever M is only badly scaled, κ(M)/c² where K is
+    // (numerically) singular: redundant rows, whose μ is not unique.
+    let normwise = tolerance(reference, &q)?;
+    let skeel = |c: f64| TOL.max(100.0 * f64::EPSILON * c);
     Ok(match condition {
         Some(c) => SolutionTolerance {
-            udot: TOL.max(100.0 * f64::EPSILON * c.udot),
-            multipliers: TOL.max(100.0 * f64::EPSILON * c.multipliers),
+            udot: skeel(c.udot).min(normwise),
+            multipliers: skeel(c.multipliers).min(normwise),
         },
-        None => {
-            let normwise = tolerance(reference, &q)?;
-            SolutionTolerance {
-                udot: normwise,
-                multipliers: normwise,
-            }
-        }
+        None => SolutionTolerance {
+            udot: normwise,
+            multipliers: normwise,
+        },
     })
 }
 
