@@ -1,7 +1,8 @@
 //! The `flexloop check` report.
 
 use flexloop_codegen::Report;
-use flexloop_model::{BodySource, Kinematics, Model, Plan};
+use flexloop_model::modal::{BeamBody, BeamSpec, pinned_frequencies};
+use flexloop_model::{Body, BodySource, JointKind, Kinematics, Model, Plan};
 use std::fmt::Write;
 
 const KINDS: [&str; 6] = ["revolute", "hooke", "spherical", "slider", "free", "weld"];
@@ -190,10 +191,68 @@ fn kinematics_line(out: &mut String, model: &Model, body: &flexloop_model::Body)
     writeln!(out, "  kinematics: {line}").unwrap();
 }
 
+/// For a beam body on a revolute joint without the static correction: its
+/// first two frequencies pinned about the joint axis, with these modes and
+/// with the correction, whose basis contains these modes, so each of its
+/// frequencies is at most the same one here (Rayleigh–Ritz). Clamped modes
+/// converge slowly once the root turns (mechanisms/README.md, "Static
+/// correction").
+fn basis_line(out: &mut String, body: &Body) {
+    let (BodySource::Beam { beams, hub }, JointKind::Revolute { axis }) = (&body.source, &body.joint.kind)
+    else {
+        return;
+    };
+    if beams.iter().all(|b| b.static_correction) {
+        return;
+    }
+    let axis = body.joint.rotation.inverse() * axis;
+    let corrected: Result<Vec<_>, _> = beams
+        .iter()
+        .map(|b| {
+            BeamSpec {
+                static_correction: true,
+                ..b.clone()
+            }
+            .solve()
+        })
+        .collect();
+    let Ok(corrected) = corrected else {
+        return;
+    };
+    let corrected = BeamBody::new(corrected, hub.as_ref());
+    let (Some(now), Some(with)) = (
+        pinned_frequencies(&body.mass, &body.modal, &axis),
+        pinned_frequencies(&corrected.mass_properties(), &corrected.modal_data(), &axis),
+    ) else {
+        return;
+    };
+    let k = now.len().min(2);
+    if k == 0 {
+        return;
+    }
+    let list = |w: &[f64]| w.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+    let excess = (0..k).map(|i| now[i] / with[i] - 1.0).fold(0.0, f64::max);
+    writeln!(
+        out,
+        "  pinned about its joint axis: {} Hz with these modes, {} Hz with static_correction = true",
+        list(&now[..k]),
+        list(&with[..k])
+    )
+    .unwrap();
+    if excess > 1e-3 {
+        writeln!(
+            out,
+            "  note: these modes put the root-turning vibration {:.2} % too stiff; set static_correction = true in [body.beam]",
+            100.0 * excess
+        )
+        .unwrap();
+    }
+}
+
 fn mode_table(out: &mut String, model: &Model) {
     for body in model.bodies.iter().filter(|b| b.is_flexible()) {
         let origin = match &body.source {
-            BodySource::Beam(beams) => {
+            BodySource::Beam { beams, .. } => {
                 let each: Vec<String> = beams
                     .iter()
                     .map(|b| format!("{} elements, {:?} mass", b.elements, b.mass_model).to_lowercase())
@@ -211,6 +270,7 @@ fn mode_table(out: &mut String, model: &Model) {
         };
         writeln!(out, "\nmodes of {} ({origin}):", body.name).unwrap();
         kinematics_line(out, model, body);
+        basis_line(out, body);
         // Labels name modes; only decoupled modes have a frequency each.
         let (freqs, labelled) = match body.modal.mode_frequencies() {
             Some(f) => (f, true),

@@ -163,6 +163,32 @@ fn check_says_which_kinematics_each_flexible_body_runs() {
 }
 
 #[test]
+fn check_says_when_clamped_modes_miss_a_turning_root() {
+    // flexible_arm.toml: a beam on a revolute joint with clamped modes. Its
+    // second frequency pinned about the joint axis comes out 4.6 % above
+    // the one with the static correction (a Ritz bound from below: the
+    // corrected basis contains these modes; model/tests/static_correction.rs
+    // checks the corrected frequencies against the pinned-free closed form).
+    let arm = std::fs::read_to_string(common::root().join("mechanisms/flexible_arm.toml")).unwrap();
+    let check = |text: &str| {
+        let path = common::temp("check-basis", "arm.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = flexloop(&["check", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let plain = check(&arm);
+    assert!(plain.contains("pinned about its joint axis: "), "{plain}");
+    assert!(
+        plain.contains("too stiff; set static_correction = true"),
+        "{plain}"
+    );
+    let corrected = check(&arm.replacen("[body.beam]", "[body.beam]\nstatic_correction = true", 1));
+    assert!(!corrected.contains("pinned about its joint axis"), "{corrected}");
+    assert!(corrected.contains("static bending"), "{corrected}");
+}
+
+#[test]
 fn a_urdf_file_is_checked_directly_and_imports_to_the_same_mechanism() {
     // The Panda of mechanisms/urdf: 7 revolute arm joints, the hand welded
     // to the flange, two finger slides.

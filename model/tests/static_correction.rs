@@ -4,8 +4,8 @@
 //! inertia loads, and the frequencies of a pinned-free beam, which clamped
 //! modes reach slowly (their root moment is never zero).
 
-use flexloop_model::modal::{BeamModes, BeamSpec, Direction, MassModelKind, Section};
-use nalgebra::{DMatrix, SymmetricEigen, Vector3};
+use flexloop_model::modal::{BeamModes, BeamSpec, Direction, MassModelKind, Section, pinned_frequencies};
+use nalgebra::Vector3;
 
 const L: f64 = 1.0;
 const RHO: f64 = 2700.0;
@@ -83,32 +83,9 @@ fn corrected_modes_give_the_exact_static_deflection_under_root_accelerations() {
     }
 }
 
-/// The beam pinned at its root about z, no hub: the frequencies (Hz) of the
-/// system (ω_z, q), mass matrix from the modal integrals at q = 0.
-fn pinned_frequencies(b: &BeamModes) -> Vec<f64> {
-    let data = b.modal_data();
-    let n = b.count();
-    let mut m = DMatrix::zeros(n + 1, n + 1);
-    m[(0, 0)] = b.mass_properties().inertia_origin[(2, 2)];
-    for k in 0..n {
-        m[(0, k + 1)] = data.r_cross_phi[(2, k)];
-        m[(k + 1, 0)] = data.r_cross_phi[(2, k)];
-    }
-    m.view_mut((1, 1), (n, n)).copy_from(&data.modal_mass);
-    let mut k = DMatrix::zeros(n + 1, n + 1);
-    k.view_mut((1, 1), (n, n)).copy_from(&data.stiffness);
-    // M⁻½ K M⁻½ by the Cholesky factor.
-    let l = m.cholesky().unwrap().l();
-    let li = l.clone().try_inverse().unwrap();
-    let a = &li * k * li.transpose();
-    let mut w: Vec<f64> = SymmetricEigen::new((&a + a.transpose()) * 0.5)
-        .eigenvalues
-        .iter()
-        .map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
-        .collect();
-    w.sort_by(f64::total_cmp);
-    w.remove(0); // the rigid rotation
-    w
+/// The beam pinned at its root about z, no hub (`pinned_frequencies`).
+fn pinned(b: &BeamModes) -> Vec<f64> {
+    pinned_frequencies(&b.mass_properties(), &b.modal_data(), &Vector3::z()).unwrap()
 }
 
 #[test]
@@ -119,9 +96,9 @@ fn corrected_modes_reach_the_pinned_free_frequencies() {
     let scale = (E * s.izz / (RHO * s.area * L.powi(4))).sqrt() / (2.0 * std::f64::consts::PI);
     let exact: Vec<f64> = beta.iter().map(|b| b * b * scale).collect();
     // 4 modes of a round rod: 2 bending modes per plane, of which the pin
-    // frees the in-plane (y) ones; the nearest system frequency is theirs.
-    let clamped = pinned_frequencies(&beam(4, false));
-    let corrected = pinned_frequencies(&beam(4, true));
+    // frees the in-plane (y) ones, the ones it couples.
+    let clamped = pinned(&beam(4, false));
+    let corrected = pinned(&beam(4, true));
     let error = |w: &[f64], i: usize| {
         w.iter()
             .map(|w| w / exact[i] - 1.0)

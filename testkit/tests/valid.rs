@@ -17,7 +17,7 @@ fn generated_mechanisms_are_valid_and_cover_every_kind() {
         let plan = Plan::new(&model);
         for b in &model.bodies {
             joints.insert(b.joint.kind.name());
-            if matches!(b.source, BodySource::Beam(_)) {
+            if matches!(b.source, BodySource::Beam { .. }) {
                 max_modes = max_modes.max(b.modal.modes());
             }
         }

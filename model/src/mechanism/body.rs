@@ -72,8 +72,12 @@ impl Node {
 pub enum BodySource {
     Rigid,
     /// Computed by the FE beam preprocessing of `model::modal`: one or
-    /// more beams clamped at the origin.
-    Beam(Vec<BeamSpec>),
+    /// more beams clamped at the origin, and the rigid hub if any (mass
+    /// properties of the body's own `mass` keys).
+    Beam {
+        beams: Vec<BeamSpec>,
+        hub: Option<MassProperties>,
+    },
     /// Given directly, inline or in the named file.
     Modal {
         file: Option<PathBuf>,

@@ -15,6 +15,7 @@ mod data;
 mod eigen;
 mod file;
 mod mass_model;
+mod pinned;
 mod section;
 mod shortening;
 
@@ -25,5 +26,6 @@ pub use data::{ModalData, body_mass_matrix};
 pub use eigen::{lowest_modes, symmetric_eigen};
 pub use file::to_toml;
 pub use mass_model::{MassModel, Slice};
+pub use pinned::pinned_frequencies;
 pub use section::Section;
 pub use shortening::{NodeShortening, Shortening};

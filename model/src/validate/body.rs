@@ -317,7 +317,12 @@ fn beam_body(ck: &mut Checker, raw: &RawBody, beams: &[&Spanned<RawBeam>]) -> Op
     if !derived_in_range(ck, all_beams, &props) {
         return None;
     }
-    Some((props, body.modal_data(), nodes, BodySource::Beam(specs)))
+    Some((
+        props,
+        body.modal_data(),
+        nodes,
+        BodySource::Beam { beams: specs, hub },
+    ))
 }
 
 fn beam_spec(ck: &mut Checker, b: &Spanned<RawBeam>) -> Option<BeamSpec> {
