@@ -56,9 +56,10 @@ pub struct SolutionTolerance {
 /// condition number of each block of the solution
 /// ([`Reference::condition`]): the forward error of a componentwise
 /// backward-stable solve is at most about ε times it. Measured on the
-/// bundled mechanisms, the generated solvers' error is ≤ 3.4 ε times it
-/// (2-norm errors against ∞-norm conditions), so the factor 100 leaves
-/// ~30×. It is far tighter than [`tolerance`]'s κ(M)/c² wherever M is
+/// bundled mechanisms (20 random states each, 2026-12-18, errors of
+/// [`compare`]'s kind divided by ε·cond), the generated solvers' error is
+/// ≤ 3.4 ε times it (2-norm errors against ∞-norm conditions), so the
+/// factor 100 leaves ~30×. It is far tighter than [`tolerance`]'s κ(M)/c² wherever M is
 /// merely badly scaled (multiloop_8: 6.5e-9 against 4.5e-5); the smaller
 /// of the two bars applies (with redundant constraint rows μ is not unique
 /// and Skeel's is infinite or huge).
