@@ -103,6 +103,20 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             passes: &[Pass::Kinematics, Pass::Articulated, Pass::ConstraintResponse],
         });
     }
+    if let Some(j) = &o.jacobian {
+        m.push(Method {
+            name: "jacobian",
+            outputs: j.blocks().into_iter().map(|(n, b)| (n, b.clone())).collect(),
+            given: &[Q, U, Inputs, Prescribed],
+            passes: &[
+                Pass::Kinematics,
+                Pass::Articulated,
+                Pass::LoopForces,
+                Pass::Accelerations,
+                Pass::Jacobian,
+            ],
+        });
+    }
     m
 }
 

@@ -61,6 +61,9 @@ pub struct Evaluation {
     pub rate_matrix: DMatrix<f64>,
     pub constraint_jacobian: DMatrix<f64>,
     pub constraint_response: Option<DMatrix<f64>>,
+    /// ∂(q̇, U̇, λ)/∂(q, U, inputs) (rows q̇, U̇, λ; columns q, U, inputs),
+    /// when traced with [`Settings::jacobian`].
+    pub jacobian: Option<DMatrix<f64>>,
 }
 
 /// The traced algorithm of one mechanism, ready to evaluate at many points.
@@ -80,6 +83,7 @@ impl Evaluator {
             Settings {
                 specialize: true,
                 compact: false,
+                jacobian: false,
             },
         )
     }
@@ -114,6 +118,25 @@ impl Evaluator {
             rate_matrix: matrix(&v, &o.rate_matrix),
             constraint_jacobian: matrix(&v, &o.constraint_jacobian),
             constraint_response: o.constraint_response.as_ref().map(|m| matrix(&v, m)),
+            jacobian: o.jacobian.as_ref().map(|j| {
+                let (nq, nu) = (o.qdot.rows(), o.udot.rows());
+                let (nc, ni) = (o.lambda.rows(), j.udot_inputs.cols());
+                let mut m = DMatrix::zeros(nq + nu + nc, nq + nu + ni);
+                let blocks = [
+                    (0, 0, &j.qdot_q),
+                    (0, nq, &o.rate_matrix),
+                    (nq, 0, &j.udot_q),
+                    (nq, nq, &j.udot_u),
+                    (nq, nq + nu, &j.udot_inputs),
+                    (nq + nu, 0, &j.lambda_q),
+                    (nq + nu, nq, &j.lambda_u),
+                    (nq + nu, nq + nu, &j.lambda_inputs),
+                ];
+                for (r, c, b) in blocks {
+                    m.view_mut((r, c), b.shape()).copy_from(&matrix(&v, b));
+                }
+                m
+            }),
         })
     }
 }

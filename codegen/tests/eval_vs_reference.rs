@@ -58,6 +58,7 @@ fn compact_builds() {
         let settings = Settings {
             specialize: true,
             compact: true,
+            jacobian: false,
         };
         compare_build(
             &load(&path).unwrap(),

@@ -45,6 +45,50 @@ pub fn rodrigues(s: f64) -> [f64; 5] {
     }
 }
 
+/// Below this s the second derivatives use their series: the closed forms
+/// divide cancelling sums by t⁵ and t⁶.
+const SECOND_SERIES: f64 = 1.0;
+
+/// The s-derivatives of the rates of [`rodrigues`], for differentiating
+/// solvers with respect to a rotation vector: `[a'', b'', c']` (' = d/ds).
+/// Series below s = 1 (nine terms: truncation below 1e-17 relative).
+pub fn rodrigues_rates(s: f64) -> [f64; 3] {
+    if s < SECOND_SERIES {
+        // a = Σ (−s)ᵏ/(2k+1)!, b = Σ (−s)ᵏ/(2k+2)!, c = Σ (−s)ᵏ/(2k+3)!,
+        // summed from the highest term down.
+        let mut out = [0.0; 3];
+        for j in (0..9).rev() {
+            let jf = j as f64;
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            let f5 = factorial(2 * j + 5);
+            out[0] += sign * (jf + 2.0) * (jf + 1.0) * power(s, j) / f5;
+            out[1] += sign * (jf + 2.0) * (jf + 1.0) * power(s, j) / (f5 * (2.0 * jf + 6.0));
+            out[2] -= sign * (jf + 1.0) * power(s, j) / f5;
+        }
+        out
+    } else {
+        let t = libm::sqrt(s);
+        let (st, ct) = (libm::sin(t), libm::cos(t));
+        let (t3, t5) = (s * t, s * s * t);
+        let m = t * ct - st;
+        let n = t * st - 2.0 * (1.0 - ct);
+        let a2 = -st / (4.0 * t3) - 3.0 * m / (4.0 * t5);
+        let b2 = m / (4.0 * t5) - n / (s * s * s);
+        let da = m / (2.0 * t3);
+        let c = (1.0 - st / t) / s;
+        [a2, b2, -(da + c) / s]
+    }
+}
+
+/// n! as a float (n ≤ 23 here: exact to the last bit through 22!).
+fn factorial(n: usize) -> f64 {
+    (2..=n).fold(1.0, |p, k| p * k as f64)
+}
+
+fn power(x: f64, k: usize) -> f64 {
+    (0..k).fold(1.0, |p, _| p * x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,6 +139,32 @@ mod tests {
         for s in [1e-4, 0.5] {
             let r = rodrigues(s);
             assert!((r[0] - (1.0 - r[4] * s)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn second_derivatives_are_the_rates_of_the_first() {
+        // Central differences of [a', b', c] with h = 1e-5 (s + 1) (from
+        // s = 2h, the series's range, to the closed forms'): the
+        // truncation h² f⁽³⁾/6 and the rounding ε|f|/h are both ~1e-12
+        // here, so 1e-9 relative tests the formulas, not the differencing.
+        for s in [2e-5_f64, 1e-3, 0.3, 0.99, 1.0, 1.01, 4.0, 30.0] {
+            let h = 1e-5 * (s + 1.0);
+            let (lo, hi) = (rodrigues(s - h), rodrigues(s + h));
+            let r = rodrigues_rates(s);
+            for (k, j) in [(0, 2), (1, 3), (2, 4)] {
+                let fd = (hi[j] - lo[j]) / (2.0 * h);
+                assert!(
+                    (r[k] - fd).abs() <= 1e-9 * fd.abs().max(1e-3),
+                    "s {s} k {k}: {} vs {fd}",
+                    r[k]
+                );
+            }
+        }
+        // The series and the closed forms at the switch.
+        let (below, at) = (rodrigues_rates(1.0 - 1e-15), rodrigues_rates(1.0));
+        for k in 0..3 {
+            assert!((below[k] - at[k]).abs() < 1e-13 * at[k].abs(), "k {k}");
         }
     }
 }

@@ -67,6 +67,61 @@ pub struct Outputs {
     /// (with prescribed dofs ∂U̇/∂λ is the response of the constrained
     /// system, not M⁻¹A_cᵀ).
     pub constraint_response: Option<Mat>,
+    /// ∂(q̇, U̇, λ)/∂(q, U, inputs) when [`Settings::jacobian`] asks for it.
+    pub jacobian: Option<Jacobian>,
+}
+
+/// The blocks of the Jacobian of the derivatives: ∂q̇/∂q, ∂U̇/∂q, ∂U̇/∂U,
+/// ∂U̇/∂inputs and λ's (∂q̇/∂U is W, [`Outputs::rate_matrix`]; q̇ reads no
+/// inputs). Derivatives in q are along every coordinate, quaternion
+/// entries included (the caller restricts them to the unit sphere).
+pub struct Jacobian {
+    pub qdot_q: Mat,
+    pub udot_q: Mat,
+    pub udot_u: Mat,
+    pub udot_inputs: Mat,
+    pub lambda_q: Mat,
+    pub lambda_u: Mat,
+    pub lambda_inputs: Mat,
+}
+
+impl Jacobian {
+    /// The blocks by the names of the runtime's `Jacobian` fields.
+    pub fn blocks(&self) -> [(&'static str, &Mat); 7] {
+        [
+            ("qdot_q", &self.qdot_q),
+            ("udot_q", &self.udot_q),
+            ("udot_u", &self.udot_u),
+            ("udot_inputs", &self.udot_inputs),
+            ("lambda_q", &self.lambda_q),
+            ("lambda_u", &self.lambda_u),
+            ("lambda_inputs", &self.lambda_inputs),
+        ]
+    }
+}
+
+/// Differentiates q̇, U̇ and λ in q, U and the inputs in one forward sweep
+/// (the tangents of a body's kinematics are those of its ancestors'
+/// coordinates alone).
+fn jacobian_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
+    let l = &plan.layout;
+    let (nq, nu, ni, nc) = (l.coordinates, l.speeds, l.inputs.len(), lambda.rows());
+    let seeds = Mat::vstack(&[
+        &Mat::input(Field::Q, 0, nq),
+        &Mat::input(Field::U, 0, nu),
+        &Mat::input(Field::Inputs, 0, ni),
+    ]);
+    let j = jacobian(&Mat::vstack(&[qdot, udot, lambda]), &seeds, Pass::Jacobian)?;
+    let block = |r0, rows, c0, cols, role: &str| j.block(r0, c0, rows, cols).name("mechanism", role, "");
+    Ok(Jacobian {
+        qdot_q: block(0, nq, 0, nq, "dqdot_dq"),
+        udot_q: block(nq, nu, 0, nq, "dudot_dq"),
+        udot_u: block(nq, nu, nq, nu, "dudot_du"),
+        udot_inputs: block(nq, nu, nq + nu, ni, "dudot_dinputs"),
+        lambda_q: block(nq + nu, nc, 0, nq, "dlambda_dq"),
+        lambda_u: block(nq + nu, nc, nq, nu, "dlambda_du"),
+        lambda_inputs: block(nq + nu, nc, nq + nu, ni, "dlambda_dinputs"),
+    })
 }
 
 /// The traced algorithm of one mechanism.
@@ -100,10 +155,16 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
             ),
             _ => None,
         };
+        let lambda = lambda.unwrap_or_else(|| Mat::zeros(0, 1));
+        let jacobian = settings
+            .jacobian
+            .then(|| jacobian_of(plan, &kin.qdot, &acc.udot, &lambda))
+            .transpose()?;
         Ok(Outputs {
+            jacobian,
             qdot: kin.qdot,
             udot: acc.udot,
-            lambda: lambda.unwrap_or_else(|| Mat::zeros(0, 1)),
+            lambda,
             rank: rank.unwrap_or_else(|| Mat::zeros(1, 1)),
             prescribed_loads: acc.prescribed_loads,
             energy,

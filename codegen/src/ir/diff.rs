@@ -5,7 +5,7 @@
 //! A_c(q) U, U̇(λ) — yields its matrix directly, free of the seeds.
 
 use super::graph::{Bin, Func, Graph, Id, Op, Pass, Un};
-use super::mat::Mat;
+use super::mat::{Mat, sum_of_products};
 use super::trace::with;
 use std::collections::HashMap;
 
@@ -90,8 +90,13 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                     t(a).into_iter().map(|(k, x)| (k, g.div(x, den))).collect()
                 }
                 Op::Call(f, args) => {
-                    let t = call_tangents(g, *f, args, &tangents)
-                        .ok_or_else(|| NotDifferentiable(id, format!("{f:?}")))?;
+                    let t = match f {
+                        Func::SinCos | Func::Rodrigues | Func::Solve { .. } | Func::Inverse { .. } => {
+                            smooth_call_tangents(g, id, *f, args, &tangents)
+                        }
+                        _ => call_tangents(g, *f, args, &tangents),
+                    }
+                    .ok_or_else(|| NotDifferentiable(id, format!("{f:?}")))?;
                     call_outputs.insert(id, t);
                     continue;
                 }
@@ -114,6 +119,134 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
     })
 }
 
+/// The seeds any of `args` has a tangent in, ascending.
+fn seeds_of(args: &[Id], tangents: &[Option<Tangent>]) -> Vec<u32> {
+    let mut seeds: Vec<u32> = args
+        .iter()
+        .filter_map(|a| tangents[a.index()].as_ref())
+        .flat_map(|t| t.iter().map(|(k, _)| *k))
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    seeds
+}
+
+/// The tangent of node `a` in seed `k` (zero where it has none).
+fn component(tangents: &[Option<Tangent>], a: Id, k: u32) -> Id {
+    tangents[a.index()]
+        .as_ref()
+        .and_then(|t| t.iter().find(|(s, _)| *s == k))
+        .map_or(Id::ZERO, |(_, x)| *x)
+}
+
+/// The tangents of the outputs of a helper that is not linear in its
+/// arguments, from the call's own outputs: d(sin, cos) = (cos, −sin) dx;
+/// Rodrigues's coefficients by their s-derivatives ([`Func::RodriguesRates`]
+/// for the second ones); dA⁻¹ = −A⁻¹ dA A⁻¹; and for x = A⁺B, one solve of
+/// A dx = dB − dA x for every seed at once. The last is the derivative
+/// wherever A has full rank; where the rank drops (redundant loop rows) it
+/// is the minimum-norm solution's derivative only along directions that
+/// keep the rank, which is all the loop solve promises.
+fn smooth_call_tangents(
+    g: &mut Graph,
+    call: Id,
+    f: Func,
+    args: &[Id],
+    tangents: &[Option<Tangent>],
+) -> Option<Vec<Tangent>> {
+    let out: Vec<Id> = (0..f.outputs())
+        .map(|k| g.output_of(call, k).expect("a call's outputs are made with it"))
+        .collect();
+    let t = |a: Id| tangents[a.index()].clone().unwrap_or_default();
+    let seeds = seeds_of(args, tangents);
+    match f {
+        Func::SinCos => {
+            let dx = t(args[0]);
+            let dsin = scale(g, &dx, out[1]);
+            let dcos = dx
+                .iter()
+                .map(|&(k, x)| {
+                    let p = g.mul(x, out[0]);
+                    (k, g.neg(p))
+                })
+                .collect();
+            Some(vec![dsin, dcos])
+        }
+        Func::Rodrigues => {
+            let ds = t(args[0]);
+            let second = g.call(Func::RodriguesRates, args);
+            let rates = [out[2], out[3], second[0], second[1], second[2]];
+            Some(rates.iter().map(|&r| scale(g, &ds, r)).collect())
+        }
+        Func::Inverse { n } => {
+            let n = n as usize;
+            let mut result: Vec<Tangent> = vec![Vec::new(); n * n];
+            for &k in &seeds {
+                // −K dA K with K = A⁻¹ (row-major `out`).
+                let da: Vec<Id> = args.iter().map(|&a| component(tangents, a, k)).collect();
+                let mut kda = vec![Id::ZERO; n * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        kda[i * n + j] = sum_of_products(g, (0..n).map(|m| (out[i * n + m], da[m * n + j])));
+                    }
+                }
+                for i in 0..n {
+                    for j in 0..n {
+                        let x = sum_of_products(g, (0..n).map(|m| (kda[i * n + m], out[m * n + j])));
+                        if x != Id::ZERO {
+                            result[i * n + j].push((k, g.neg(x)));
+                        }
+                    }
+                }
+            }
+            Some(result)
+        }
+        Func::Solve { n, m } => {
+            let (n, m, s) = (n as usize, m as usize, seeds.len());
+            let mut result: Vec<Tangent> = vec![Vec::new(); n * m + 1];
+            if s == 0 {
+                return Some(result);
+            }
+            // Right-hand sides dB_k − dA_k x, seed blocks side by side.
+            let (a, b) = args.split_at(n * n);
+            let mut rhs = vec![Id::ZERO; n * m * s];
+            for i in 0..n {
+                for (c, &k) in seeds.iter().enumerate() {
+                    for j in 0..m {
+                        let dax = sum_of_products(
+                            g,
+                            (0..n).map(|p| (component(tangents, a[i * n + p], k), out[p * m + j])),
+                        );
+                        let db = component(tangents, b[i * m + j], k);
+                        rhs[i * m * s + c * m + j] = g.sub(db, dax);
+                    }
+                }
+            }
+            let mut wide = a.to_vec();
+            wide.extend(rhs);
+            let dx = g.call(
+                Func::Solve {
+                    n: n as u16,
+                    m: (m * s) as u16,
+                },
+                &wide,
+            );
+            for i in 0..n {
+                for (c, &k) in seeds.iter().enumerate() {
+                    for j in 0..m {
+                        let x = dx[i * m * s + c * m + j];
+                        if x != Id::ZERO {
+                            result[i * m + j].push((k, x));
+                        }
+                    }
+                }
+            }
+            Some(result)
+        }
+        _ => None,
+    }
+}
+
 /// The tangents of a call's outputs, one new call per seed with the
 /// arguments the outputs are linear in replaced by their tangents; `None`
 /// when another argument has a tangent.
@@ -124,17 +257,14 @@ fn call_tangents(g: &mut Graph, f: Func, args: &[Id], tangents: &[Option<Tangent
         linear[start..start + r * c].fill(f.linear_arguments().contains(&b));
         start += r * c;
     }
-    let mut seeds: Vec<u32> = Vec::new();
-    for (a, l) in args.iter().zip(&linear) {
-        if let Some(t) = &tangents[a.index()] {
-            if !l {
-                return None;
-            }
-            seeds.extend(t.iter().map(|(k, _)| *k));
-        }
+    if args
+        .iter()
+        .zip(&linear)
+        .any(|(a, l)| !l && tangents[a.index()].is_some())
+    {
+        return None;
     }
-    seeds.sort_unstable();
-    seeds.dedup();
+    let seeds = seeds_of(args, tangents);
     if let Some(wide) = widened(f, seeds.len()) {
         return Some(batched(g, f, wide, args, &linear, tangents, &seeds));
     }
@@ -147,10 +277,7 @@ fn call_tangents(g: &mut Graph, f: Func, args: &[Id], tangents: &[Option<Tangent
                 if !l {
                     return *a;
                 }
-                tangents[a.index()]
-                    .as_ref()
-                    .and_then(|t| t.iter().find(|(s, _)| *s == k))
-                    .map_or(Id::ZERO, |(_, x)| *x)
+                component(tangents, *a, k)
             })
             .collect();
         for (o, x) in g.call(f, &varied).into_iter().enumerate() {
@@ -185,12 +312,6 @@ fn batched(
     tangents: &[Option<Tangent>],
     seeds: &[u32],
 ) -> Vec<Tangent> {
-    let tangent = |a: Id, k: u32| {
-        tangents[a.index()]
-            .as_ref()
-            .and_then(|t| t.iter().find(|(s, _)| *s == k))
-            .map_or(Id::ZERO, |(_, x)| *x)
-    };
     let mut varied = Vec::new();
     let mut start = 0;
     for (r, c) in f.arguments() {
@@ -198,7 +319,11 @@ fn batched(
         if linear[start] {
             for i in 0..r {
                 for &k in seeds {
-                    varied.extend(block[i * c..(i + 1) * c].iter().map(|&a| tangent(a, k)));
+                    varied.extend(
+                        block[i * c..(i + 1) * c]
+                            .iter()
+                            .map(|&a| component(tangents, a, k)),
+                    );
                 }
             }
         } else {

@@ -91,6 +91,7 @@ pub fn call(f: Func, a: &[f64]) -> Result<Vec<f64>, SolverError> {
     match f {
         Func::SinCos => Ok(spatial::sin_cos(a[0]).to_vec()),
         Func::Rodrigues => Ok(spatial::rodrigues(a[0]).to_vec()),
+        Func::RodriguesRates => Ok(spatial::rodrigues_rates(a[0]).to_vec()),
         Func::Solve { n, m } => {
             let (n, m) = (n as usize, m as usize);
             let (mut lhs, mut rhs) = (a[..n * n].to_vec(), a[n * n..].to_vec());

@@ -90,6 +90,9 @@ pub enum Func {
     /// The Rodrigues coefficients of s = |θ|² (series near 0):
     /// (sin t/t, (1 − cos t)/t², their derivatives in s, (1 − sin t/t)/t²).
     Rodrigues,
+    /// The s-derivatives of Rodrigues's rates, (a'', b'', c'): made only by
+    /// differentiation with respect to a rotation vector.
+    RodriguesRates,
     /// The minimum-norm x of A x = B for A n×n (row-major), B n×m, then
     /// A's numerical rank: complete pivoting (`linalg::solve_rank_revealing`).
     Solve { n: u16, m: u16 },
@@ -112,6 +115,7 @@ impl Func {
         match self {
             Func::SinCos => 2,
             Func::Rodrigues => 5,
+            Func::RodriguesRates => 3,
             Func::Solve { n, m } => n as usize * m as usize + 1,
             Func::Inverse { n } => n as usize * n as usize,
             Func::DenseFactor { n } => n as usize * (n as usize + 1),
@@ -125,7 +129,7 @@ impl Func {
     pub fn arguments(self) -> Vec<(usize, usize)> {
         let u = |x: u16| x as usize;
         match self {
-            Func::SinCos | Func::Rodrigues => vec![(1, 1)],
+            Func::SinCos | Func::Rodrigues | Func::RodriguesRates => vec![(1, 1)],
             Func::Solve { n, m } => vec![(u(n), u(n)), (u(n), u(m))],
             Func::Inverse { n } | Func::DenseFactor { n } => vec![(u(n), u(n))],
             Func::DenseSolveLower { n, m } => vec![(u(n), u(n)), (u(n), u(m))],
@@ -152,6 +156,7 @@ impl Func {
         match self {
             Func::SinCos
             | Func::Rodrigues
+            | Func::RodriguesRates
             | Func::DenseSolveLower { .. }
             | Func::DenseProduct { .. }
             | Func::DenseBack { .. } => None,
@@ -167,6 +172,7 @@ impl Func {
         match self {
             Func::SinCos => 2,
             Func::Rodrigues => 20,
+            Func::RodriguesRates => 30,
             Func::Solve { n, m } => {
                 let (n, m) = (n as u64, m as u64);
                 2 * n * n * n / 3 + 2 * n * n * m
@@ -265,6 +271,8 @@ pub enum Pass {
     ConstraintJacobian,
     /// M⁻¹A_cᵀ = ∂U̇/∂λ.
     ConstraintResponse,
+    /// ∂(q̇, U̇, λ)/∂(q, U, inputs).
+    Jacobian,
 }
 
 impl Pass {
@@ -279,6 +287,7 @@ impl Pass {
             Pass::RateMatrix => "rate_matrix",
             Pass::ConstraintJacobian => "constraint_jacobian",
             Pass::ConstraintResponse => "constraint_response",
+            Pass::Jacobian => "jacobian",
         }
     }
 }
@@ -326,6 +335,8 @@ pub struct Settings {
     /// Large modal eliminations by dense loop kernels instead of unrolled
     /// scalar code: less code to compile, slower to run.
     pub compact: bool,
+    /// Also trace the Jacobian of the derivatives (forward mode, [`super::diff`]).
+    pub jacobian: bool,
 }
 
 /// The graph: nodes in creation order (a topological order), their

@@ -10,10 +10,12 @@ use nalgebra::{DMatrix, DVector};
 const SPECIALIZED: Settings = Settings {
     specialize: true,
     compact: false,
+    jacobian: false,
 };
 const ABLATION: Settings = Settings {
     specialize: false,
     compact: false,
+    jacobian: false,
 };
 
 /// Values of the inputs q[0..] used by the tests.

@@ -254,8 +254,12 @@ impl Printer<'_> {
             if by_ref { format!("&{a}") } else { a }
         };
         let (line, (rows, cols)) = match f {
-            Func::SinCos | Func::Rodrigues => {
-                let name = if f == Func::SinCos { "sin_cos" } else { "rodrigues" };
+            Func::SinCos | Func::Rodrigues | Func::RodriguesRates => {
+                let name = match f {
+                    Func::SinCos => "sin_cos",
+                    Func::Rodrigues => "rodrigues",
+                    _ => "rodrigues_rates",
+                };
                 let p: Vec<&str> = outs.iter().map(|o| o.as_deref().unwrap_or("_")).collect();
                 let _ = writeln!(
                     out,

@@ -28,6 +28,11 @@ pub struct Options {
     /// of 17 s, release) and runs slower (30 µs instead of 17 µs per
     /// `derivatives` call). Off by default.
     pub compact: bool,
+    /// Also emit `Solver::jacobian`, the exact derivatives of q̇, U̇ and λ in
+    /// q, U and the inputs (forward mode over the traced graph): for
+    /// linearization and implicit integration. Off by default: it is O(n)
+    /// times the code of `derivatives`. Needs `compact` off.
+    pub jacobian: bool,
 }
 
 impl Default for Options {
@@ -35,6 +40,7 @@ impl Default for Options {
         Options {
             specialize: true,
             compact: false,
+            jacobian: false,
         }
     }
 }
@@ -44,6 +50,7 @@ impl Options {
         crate::ir::Settings {
             specialize: self.specialize,
             compact: self.compact,
+            jacobian: self.jacobian,
         }
     }
 }
@@ -105,6 +112,12 @@ pub enum GenerateError {
     /// A bug in flexloop.
     #[error("internal error: generating `{mechanism}`: {message}; please report it")]
     Internal { mechanism: String, message: String },
+    /// Options that do not go together.
+    #[error("error: `{mechanism}`: {message}")]
+    Options {
+        mechanism: String,
+        message: &'static str,
+    },
     /// A constant the solver needs is not a finite number.
     #[error(
         "error: `{mechanism}`: a constant of the solver overflows to {value} (from the mass, inertia, geometry or modal data)\n  = help: check the magnitudes in the mechanism file; values near 1e300 or 1e-300 overflow when multiplied"
@@ -124,6 +137,12 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
         mechanism: model.name.clone(),
         message,
     };
+    if options.jacobian && options.compact {
+        return Err(GenerateError::Options {
+            mechanism: model.name.clone(),
+            message: "the Jacobian is generated for unrolled eliminations only: turn `compact` off (no `--compact`) or the Jacobian off",
+        });
+    }
     let plan = Plan::new(model);
     let traced = trace(model, &plan, options.settings()).map_err(|e| internal(e.to_string()))?;
     let methods = methods(&traced.outputs)
@@ -289,7 +308,9 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
                     || matches!(
                         op,
                         Op::Call(
-                            crate::ir::graph::Func::SinCos | crate::ir::graph::Func::Rodrigues,
+                            crate::ir::graph::Func::SinCos
+                                | crate::ir::graph::Func::Rodrigues
+                                | crate::ir::graph::Func::RodriguesRates,
                             _
                         )
                     )

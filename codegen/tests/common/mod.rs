@@ -1,3 +1,4 @@
+#![allow(dead_code)] // each test binary uses a part
 //! The algorithm evaluated at generation time against the reference, at
 //! random states.
 
@@ -7,9 +8,9 @@ use flexloop_model::{JointKind, Model, Plan};
 use flexloop_reference::{Reference, State};
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
 
-struct Rng(u64);
+pub struct Rng(pub u64);
 impl Rng {
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
+    pub fn uniform(&mut self, a: f64, b: f64) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -17,7 +18,7 @@ impl Rng {
     }
 }
 
-fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
+pub fn random_point(model: &Model, plan: &Plan, rng: &mut Rng) -> Point {
     let mut p = Point::initial(model, plan);
     for (b, s) in model.bodies.iter().zip(&plan.layout.bodies) {
         let jc = s.joint_coordinates.start;
@@ -85,6 +86,7 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
         Settings {
             specialize: true,
             compact: false,
+            jacobian: false,
         },
     );
 }
