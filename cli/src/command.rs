@@ -30,6 +30,9 @@ enum Command {
     Simulate(Box<crate::simulate::SimulateArgs>),
     /// One derivative evaluation at a state, printed as JSON.
     Eval(crate::eval::EvalArgs),
+    /// The dynamics linearized about a state: its modes (frequency,
+    /// damping ratio, dominant coordinates), and A, B as JSON.
+    Linearize(crate::linearize::LinearizeArgs),
     /// Print the benchmark table (times and ratios) from criterion's output.
     BenchReport(crate::bench_report::BenchReportArgs),
     /// Convert a robot description into a mechanism file.
@@ -67,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Generate(args) => crate::generate::run(&args),
         Command::Simulate(args) => crate::simulate::run(&args, &Installed::new(&args.cache)),
         Command::Eval(args) => crate::eval::run(&args, &Installed::new(&args.cache)),
+        Command::Linearize(args) => crate::linearize::run(&args),
         Command::BenchReport(args) => crate::bench_report::run(&args),
         Command::Import {
             what: ImportCommand::Urdf(args),

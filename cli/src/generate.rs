@@ -36,6 +36,7 @@ pub fn run(args: &GenerateArgs) -> crate::Outcome {
     let options = Options {
         specialize: !args.dense,
         compact: args.compact,
+        jacobian: false,
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
     match &args.output {

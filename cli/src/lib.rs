@@ -28,6 +28,8 @@ mod import;
 #[cfg(feature = "bundled")]
 mod installed;
 #[cfg(feature = "bundled")]
+mod linearize;
+#[cfg(feature = "bundled")]
 mod modal_beam;
 #[cfg(feature = "bundled")]
 mod redundancy;

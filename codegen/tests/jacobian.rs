@@ -219,7 +219,12 @@ fn test_mechanisms() {
 /// (their Jacobians have 10⁵–10⁶ nodes).
 #[test]
 fn paper_mechanisms() {
-    for f in ["whirling_chain_4", "multiloop_4", "antenna_spacecraft", "spin_up_beam"] {
+    for f in [
+        "whirling_chain_4",
+        "multiloop_4",
+        "antenna_spacecraft",
+        "spin_up_beam",
+    ] {
         let path = root().join(format!("mechanisms/{f}.toml"));
         compare(&load(&path).unwrap(), f, 1, 5);
     }
