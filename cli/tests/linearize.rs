@@ -228,7 +228,21 @@ fn the_table_names_the_modes_and_bad_files_get_errors() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("2 zero eigenvalues"), "{text}");
     assert!(text.contains("arm.mode1"), "{text}");
-    let missing = flexloop(&["linearize", "no/such/file.toml"]);
-    assert!(!missing.status.success());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("error"));
+    let pendulum = root().join("mechanisms/pendulum.toml");
+    let pendulum = pendulum.to_str().unwrap();
+    let fails = |args: &[&str], says: &str| {
+        let out = flexloop(args);
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says) && !err.contains("panicked"), "{err}");
+    };
+    fails(&["linearize", "no/such/file.toml"], "error");
+    let dir = common::temp("linearize", "a_directory");
+    std::fs::create_dir_all(&dir).unwrap();
+    fails(&["linearize", pendulum, "--json", dir.to_str().unwrap()], "is a directory");
+    let far = temp("far.json", "{\"q\": [1e308]}");
+    fails(
+        &["linearize", pendulum, "--equilibrium", "--state", far.to_str().unwrap()],
+        "no rest state found",
+    );
 }

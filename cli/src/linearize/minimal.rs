@@ -116,9 +116,28 @@ fn step(point: &mut Point, w: &DMatrix<f64>, dv: &DVector<f64>, quaternions: &[u
     }
 }
 
-fn evaluate(ev: &Evaluator, p: &Point) -> Result<Evaluation, String> {
-    ev.evaluate(p)
-        .map_err(|e| format!("error: the evaluation failed at this state: {e}"))
+/// An evaluation whose every number is finite (the linear algebra that
+/// follows needs it).
+pub fn evaluate(ev: &Evaluator, p: &Point) -> Result<Evaluation, String> {
+    let given = [&p.q, &p.u, &p.inputs, &p.prescribed];
+    if let Some(v) = given.iter().find(|v| v.iter().any(|x| !x.is_finite())) {
+        return Err(format!(
+            "error: the state has an entry that is not a finite number ({v:?})\n  = help: give finite q, u and inputs (--state)"
+        ));
+    }
+    let e = ev
+        .evaluate(p)
+        .map_err(|e| format!("error: the evaluation failed at this state: {e}"))?;
+    let finite = |m: &[f64]| m.iter().all(|x| x.is_finite());
+    let jacobian = e.jacobian.as_ref().is_none_or(|j| finite(j.as_slice()));
+    if !(finite(e.udot.as_slice())
+        && finite(e.residual.as_slice())
+        && finite(e.constraint_jacobian.as_slice())
+        && jacobian)
+    {
+        return Err("error: the dynamics are not finite at this state (an overflow)\n  = help: check the state's magnitudes (--state)".to_string());
+    }
+    Ok(e)
 }
 
 /// Newton on the stacked rows `A δv = −r`, least squares over the speeds

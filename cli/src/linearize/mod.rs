@@ -140,9 +140,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
             at_rest.iterations, at_rest.residual
         );
     }
-    let e = evaluator
-        .evaluate(&point)
-        .map_err(|e| format!("error: the evaluation failed at this state: {e}"))?;
+    let e = minimal::evaluate(&evaluator, &point)?;
     let j = e.jacobian.as_ref().expect("traced with the Jacobian");
     let blocks = Blocks::new(j, nq, nu, ni);
     let basis = allowed_speeds(&e.constraint_jacobian, &free);
