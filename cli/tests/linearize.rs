@@ -239,10 +239,19 @@ fn the_table_names_the_modes_and_bad_files_get_errors() {
     fails(&["linearize", "no/such/file.toml"], "error");
     let dir = common::temp("linearize", "a_directory");
     std::fs::create_dir_all(&dir).unwrap();
-    fails(&["linearize", pendulum, "--json", dir.to_str().unwrap()], "is a directory");
+    fails(
+        &["linearize", pendulum, "--json", dir.to_str().unwrap()],
+        "is a directory",
+    );
     let far = temp("far.json", "{\"q\": [1e308]}");
     fails(
-        &["linearize", pendulum, "--equilibrium", "--state", far.to_str().unwrap()],
+        &[
+            "linearize",
+            pendulum,
+            "--equilibrium",
+            "--state",
+            far.to_str().unwrap(),
+        ],
         "no rest state found",
     );
 }

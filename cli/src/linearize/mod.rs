@@ -260,9 +260,9 @@ fn table(name: &str, basis: &DMatrix<f64>, modes: &[modes::Mode], notes: &str) -
     }
     if modes
         .iter()
-        .any(|m| m.eigenvalue.re > 1e-9 * m.frequency_hz.max(1.0))
+        .any(|m| m.damping_ratio.is_some_and(|z| z < -modes::UNSTABLE))
     {
-        s.push_str("note: eigenvalues with a positive real part: the state is unstable\n");
+        s.push_str("note: modes with negative damping: the state is unstable\n");
     }
     s
 }

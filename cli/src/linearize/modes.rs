@@ -17,9 +17,15 @@ pub struct Mode {
     pub dominant: Vec<(String, f64)>,
 }
 
-/// Eigenvalues below this fraction of the largest are zero: rounding of
-/// the model's entries (~ε times the largest) is this far below.
-const ZERO: f64 = 1e-9;
+/// Eigenvalues below this fraction of the largest are zero. An unrestrained
+/// dof has a double zero eigenvalue (a Jordan block), which rounding δ ~
+/// ε‖A‖ splits by √δ; with ‖A‖ ~ the largest |λ|², that is √ε ≈ 1.5e-8 of
+/// the largest |λ| (multiloop_4: 2.4e-4 of 3.6e3 rad/s): 100× that.
+const ZERO: f64 = 1.5e-6;
+
+/// Damping ratios below −this are unstable modes; above, the rounding of a
+/// conservative mode's Re λ (ε‖A‖/|λ| relative).
+pub const UNSTABLE: f64 = 1e-6;
 
 /// Amplitudes listed in `dominant`: at least this fraction of the largest.
 const LISTED: f64 = 0.3;
