@@ -1,6 +1,6 @@
 //! Generates a solver for every bundled mechanism (the library's modules),
-//! for the test mechanisms of the reference crate and the URDF robots, and dense ablation builds
-//! of a few (both for the tests in `tests/`).
+//! for the test mechanisms of the reference crate and the URDF robots, dense ablation builds
+//! of a few and builds of a few with the Jacobian (all for the tests in `tests/`).
 
 use std::path::Path;
 
@@ -53,6 +53,16 @@ const DENSE: [&str; 5] = [
     "loop_hooke_flexible",
 ];
 
+/// Mechanisms also built with the directional derivative (`jacobian`):
+/// loops, every joint kind and prescribed dofs, a free flexible body
+/// (mechanisms/ first, then reference/tests/data/).
+const JACOBIAN: [&str; 4] = [
+    "mechanisms/four_bar",
+    "mechanisms/satellite_boom",
+    "reference/tests/data/zoo_rigid",
+    "reference/tests/data/loop_components_flexible",
+];
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for m in BUNDLED {
@@ -64,6 +74,13 @@ fn main() {
     let data = root.join("reference/tests/data");
     for m in TEST {
         flexloop_codegen::mechanism(data.join(format!("{m}.toml"))).build();
+    }
+    for m in JACOBIAN {
+        let name = m.rsplit('/').next().expect("a file name");
+        flexloop_codegen::mechanism(root.join(format!("{m}.toml")))
+            .module(format!("{name}_jacobian"))
+            .jacobian(true)
+            .build();
     }
     for m in DENSE {
         flexloop_codegen::mechanism(data.join(format!("{m}.toml")))

@@ -18,6 +18,11 @@ pub struct GenerateArgs {
     /// kernels: faster to compile, slower to run.
     #[arg(long)]
     compact: bool,
+    /// Also emit the directional derivative of the dynamics (exact, forward
+    /// mode), from which `Solver::jacobian` assembles the Jacobian: about
+    /// three times the code.
+    #[arg(long, conflicts_with = "compact")]
+    jacobian: bool,
 }
 
 pub fn run(args: &GenerateArgs) -> crate::Outcome {
@@ -36,7 +41,7 @@ pub fn run(args: &GenerateArgs) -> crate::Outcome {
     let options = Options {
         specialize: !args.dense,
         compact: args.compact,
-        jacobian: false,
+        jacobian: args.jacobian,
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
     match &args.output {

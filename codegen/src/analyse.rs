@@ -22,7 +22,7 @@ pub struct Method {
 
 /// The methods of a traced mechanism, in the order they are rendered.
 pub fn methods(o: &Outputs) -> Vec<Method> {
-    use Field::{Inputs, Lambda, Prescribed, Q, U};
+    use Field::{DirectionInputs, DirectionQ, DirectionU, Inputs, Lambda, Prescribed, Q, U};
     let mut m = vec![
         Method {
             name: "derivatives",
@@ -103,11 +103,16 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             passes: &[Pass::Kinematics, Pass::Articulated, Pass::ConstraintResponse],
         });
     }
-    if let Some(j) = &o.jacobian {
+    if let Some(d) = &o.directional {
+        let (nq, nu) = (o.qdot.rows(), o.udot.rows());
         m.push(Method {
-            name: "jacobian",
-            outputs: j.blocks().into_iter().map(|(n, b)| (n, b.clone())).collect(),
-            given: &[Q, U, Inputs, Prescribed],
+            name: "directional_derivative",
+            outputs: vec![
+                ("dqdot", d.rows_at(0, nq)),
+                ("dudot", d.rows_at(nq, nu)),
+                ("dlambda", d.rows_at(nq + nu, o.lambda.rows())),
+            ],
+            given: &[Q, U, Inputs, Prescribed, DirectionQ, DirectionU, DirectionInputs],
             passes: &[
                 Pass::Kinematics,
                 Pass::Articulated,

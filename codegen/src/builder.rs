@@ -101,6 +101,14 @@ impl Builder {
         self
     }
 
+    /// Also emit `Solver::directional_derivative`, the exact derivative of
+    /// the dynamics along a direction, so that `Solver::jacobian` returns
+    /// the Jacobian (see [`Options::jacobian`]).
+    pub fn jacobian(mut self, on: bool) -> Self {
+        self.options.jacobian = on;
+        self
+    }
+
     /// Loads, generates and writes the solver; the file is rewritten only
     /// when its content changes, so dependent crates do not rebuild for
     /// nothing.

@@ -40,6 +40,7 @@ impl Point {
             inputs: self.inputs.as_slice(),
             prescribed: self.prescribed.as_slice(),
             lambda: &[],
+            direction: [&[], &[], &[]],
         }
     }
 }
@@ -84,6 +85,7 @@ impl Evaluator {
                 specialize: true,
                 compact: false,
                 jacobian: false,
+                directional: false,
             },
         )
     }

@@ -59,6 +59,7 @@ fn compact_builds() {
             specialize: true,
             compact: true,
             jacobian: false,
+            directional: false,
         };
         compare_build(
             &load(&path).unwrap(),

@@ -22,6 +22,7 @@ pub mod compiled;
 #[cfg(feature = "std")]
 pub mod driver;
 pub mod integrate;
+pub mod jacobian;
 pub mod linalg;
 pub mod projection;
 pub mod solver;
@@ -31,6 +32,7 @@ pub mod tableau;
 
 pub use chord::{Chord, ChordReport};
 pub use integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
+pub use jacobian::{Direction, Jacobian, Tangent};
 pub use projection::{
     NewtonOptions, NewtonReport, Weighting, assemble, closing_mask, joint_mask, project_positions,
     project_velocities,

@@ -2,6 +2,7 @@
 //! adapter) and the integrators, projections and driver.
 
 use crate::State;
+use crate::jacobian::{Column, Direction, Jacobian, Tangent};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Why a solver could not evaluate. Copyable and allocation-free.
@@ -205,6 +206,38 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
 
     /// Total energy (J), for drift monitoring.
     fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError>;
+
+    /// The derivative of q̇, U̇ and λ along `direction` (δq, δU, δinputs),
+    /// exact, when the solver has it (generated with `Builder::jacobian`);
+    /// the prescribed accelerations are held.
+    fn directional_derivative(
+        &self,
+        state: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+        direction: &Direction<NQ, NU, NI>,
+    ) -> Result<Option<Tangent<NQ, NU, NC>>, SolverError> {
+        let _ = (state, inputs, direction);
+        Ok(None)
+    }
+
+    /// The Jacobian of q̇, U̇ and λ in q, U and the inputs, into `out`:
+    /// one [`Solver::directional_derivative`] per column (NQ + NU + NI of
+    /// them). `Ok(false)`, `out` untouched, when the solver has no
+    /// directional derivative.
+    fn jacobian(
+        &self,
+        state: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+        out: &mut Jacobian<NQ, NU, NC, NI>,
+    ) -> Result<bool, SolverError> {
+        for column in Column::all(NQ, NU, NI) {
+            match self.directional_derivative(state, inputs, &column.direction())? {
+                Some(t) => column.store(&t, out),
+                None => return Ok(false),
+            }
+        }
+        Ok(true)
+    }
 
     /// How many nodes [`Solver::nodes`] reports (every node of every body);
     /// none unless the solver has them.

@@ -11,6 +11,8 @@
 
 #[cfg(feature = "check")]
 pub mod check;
+#[cfg(feature = "check")]
+pub mod differences;
 mod generate;
 pub mod mutate;
 #[cfg(feature = "check")]

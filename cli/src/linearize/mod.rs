@@ -105,6 +105,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
         specialize: true,
         compact: false,
         jacobian: true,
+        directional: false,
     };
     let evaluator = Evaluator::with_settings(model, &plan, settings)
         .map_err(|e| format!("internal error: {e}; please report it"))?;

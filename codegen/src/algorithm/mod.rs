@@ -23,7 +23,7 @@ pub mod loops;
 pub mod rotation;
 pub mod schur;
 
-use crate::ir::diff::{NotDifferentiable, jacobian};
+use crate::ir::diff::{NotDifferentiable, directional, jacobian};
 use crate::ir::{Field, Graph, Mat, Pass, Settings, trace as trace_graph};
 use flexloop_model::{Model, Plan};
 
@@ -69,6 +69,9 @@ pub struct Outputs {
     pub constraint_response: Option<Mat>,
     /// ∂(q̇, U̇, λ)/∂(q, U, inputs) when [`Settings::jacobian`] asks for it.
     pub jacobian: Option<Jacobian>,
+    /// (δq̇, δU̇, δλ) along the direction inputs (δq, δU, δinputs), stacked,
+    /// when [`Settings::directional`] asks for it.
+    pub directional: Option<Mat>,
 }
 
 /// The blocks of the Jacobian of the derivatives: ∂q̇/∂q, ∂U̇/∂q, ∂U̇/∂U,
@@ -100,18 +103,36 @@ impl Jacobian {
     }
 }
 
+/// The state and inputs (q, U, inputs), stacked: the seeds of the derivatives.
+fn seeds(plan: &Plan) -> Mat {
+    let l = &plan.layout;
+    Mat::vstack(&[
+        &Mat::input(Field::Q, 0, l.coordinates),
+        &Mat::input(Field::U, 0, l.speeds),
+        &Mat::input(Field::Inputs, 0, l.inputs.len()),
+    ])
+}
+
+/// (δq̇, δU̇, δλ) along the direction inputs, in one forward sweep with one
+/// tangent per node.
+fn directional_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Mat, NotDifferentiable> {
+    let l = &plan.layout;
+    let direction = Mat::vstack(&[
+        &Mat::input(Field::DirectionQ, 0, l.coordinates),
+        &Mat::input(Field::DirectionU, 0, l.speeds),
+        &Mat::input(Field::DirectionInputs, 0, l.inputs.len()),
+    ]);
+    let outputs = Mat::vstack(&[qdot, udot, lambda]);
+    Ok(directional(&outputs, &seeds(plan), &direction, Pass::Jacobian)?.name("mechanism", "tangent", "dx"))
+}
+
 /// Differentiates q̇, U̇ and λ in q, U and the inputs in one forward sweep
 /// (the tangents of a body's kinematics are those of its ancestors'
 /// coordinates alone).
 fn jacobian_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
     let l = &plan.layout;
     let (nq, nu, ni, nc) = (l.coordinates, l.speeds, l.inputs.len(), lambda.rows());
-    let seeds = Mat::vstack(&[
-        &Mat::input(Field::Q, 0, nq),
-        &Mat::input(Field::U, 0, nu),
-        &Mat::input(Field::Inputs, 0, ni),
-    ]);
-    let j = jacobian(&Mat::vstack(&[qdot, udot, lambda]), &seeds, Pass::Jacobian)?;
+    let j = jacobian(&Mat::vstack(&[qdot, udot, lambda]), &seeds(plan), Pass::Jacobian)?;
     let block = |r0, rows, c0, cols, role: &str| j.block(r0, c0, rows, cols).name("mechanism", role, "");
     Ok(Jacobian {
         qdot_q: block(0, nq, 0, nq, "dqdot_dq"),
@@ -160,8 +181,13 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
             .jacobian
             .then(|| jacobian_of(plan, &kin.qdot, &acc.udot, &lambda))
             .transpose()?;
+        let directional = settings
+            .directional
+            .then(|| directional_of(plan, &kin.qdot, &acc.udot, &lambda))
+            .transpose()?;
         Ok(Outputs {
             jacobian,
+            directional,
             qdot: kin.qdot,
             udot: acc.udot,
             lambda,

@@ -20,6 +20,49 @@ type Tangent = Vec<(u32, Id)>;
 /// makes belong to regions of `pass`, one per region of the nodes they
 /// differentiate.
 pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDifferentiable> {
+    let initial = seeds
+        .ids()
+        .iter()
+        .enumerate()
+        .map(|(k, &s)| (s, vec![(k as u32, Id::ONE)]))
+        .collect();
+    sweep(outputs, initial, seeds.ids(), pass)
+}
+
+/// The derivative of `outputs` along `direction`, Σₖ ∂outputs/∂seeds[k] ·
+/// direction[k], one column: a single tangent per node, so a few times the
+/// nodes of the outputs where [`jacobian`] makes one per seed.
+pub fn directional(
+    outputs: &Mat,
+    seeds: &Mat,
+    direction: &Mat,
+    pass: Pass,
+) -> Result<Mat, NotDifferentiable> {
+    assert_eq!(
+        seeds.ids().len(),
+        direction.ids().len(),
+        "a direction entry per seed"
+    );
+    let initial = seeds
+        .ids()
+        .iter()
+        .zip(direction.ids())
+        .filter(|(_, d)| **d != Id::ZERO)
+        .map(|(&s, &d)| (s, vec![(0, d)]))
+        .collect();
+    let along = direction.ids().first().map_or(Vec::new(), |&d| vec![d]);
+    sweep(outputs, initial, &along, pass)
+}
+
+/// Forward mode from the seeds' tangents (`initial`); column k of the
+/// result is tangent k, whose nodes are named derivatives with respect to
+/// `wrt[k]`.
+fn sweep(
+    outputs: &Mat,
+    initial: Vec<(Id, Tangent)>,
+    wrt: &[Id],
+    pass: Pass,
+) -> Result<Mat, NotDifferentiable> {
     with(|g| {
         let n = g.len();
         let mut needed = vec![false; n];
@@ -33,9 +76,9 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
                 }
             }
         }
-        let mut seed_of = vec![None; n];
-        for (k, s) in seeds.ids().iter().enumerate() {
-            seed_of[s.index()] = Some(k as u32);
+        let mut seeded: Vec<Option<Tangent>> = vec![None; n];
+        for (s, t) in initial {
+            seeded[s.index()] = Some(t);
         }
         let mut tangents: Vec<Option<Tangent>> = vec![None; n];
         // Tangents of the outputs of calls, by call node.
@@ -45,8 +88,8 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
             if !needed[i] {
                 continue;
             }
-            if let Some(k) = seed_of[i] {
-                tangents[i] = Some(vec![(k, Id::ONE)]);
+            if let Some(t) = seeded[i].take() {
+                tangents[i] = Some(t);
                 continue;
             }
             let op = g.ops()[i].clone();
@@ -104,11 +147,11 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
             };
             let tangent: Tangent = tangent.into_iter().filter(|(_, x)| *x != Id::ZERO).collect();
             for &(k, x) in &tangent {
-                g.name_derivative(x, id, seeds.ids()[k as usize]);
+                g.name_derivative(x, id, wrt[k as usize]);
             }
             tangents[i] = Some(tangent);
         }
-        let cols = seeds.ids().len();
+        let cols = wrt.len();
         let mut e = vec![Id::ZERO; outputs.ids().len() * cols];
         for (r, o) in outputs.ids().iter().enumerate() {
             for (k, x) in tangents[o.index()].iter().flatten() {

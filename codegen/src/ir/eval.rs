@@ -14,6 +14,8 @@ pub struct Point<'a> {
     pub inputs: &'a [f64],
     pub prescribed: &'a [f64],
     pub lambda: &'a [f64],
+    /// (δq, δU, δinputs) of a directional derivative.
+    pub direction: [&'a [f64]; 3],
 }
 
 impl Point<'_> {
@@ -24,6 +26,9 @@ impl Point<'_> {
             Field::Inputs => self.inputs,
             Field::Prescribed => self.prescribed,
             Field::Lambda => self.lambda,
+            Field::DirectionQ => self.direction[0],
+            Field::DirectionU => self.direction[1],
+            Field::DirectionInputs => self.direction[2],
         };
         v.get(i).copied().unwrap_or(f64::NAN)
     }

@@ -42,15 +42,22 @@ pub enum Field {
     Prescribed,
     /// Loop constraint forces, read by the loop-load outputs only.
     Lambda,
+    /// A direction (δq, δU, δinputs), read by the directional derivative only.
+    DirectionQ,
+    DirectionU,
+    DirectionInputs,
 }
 
 impl Field {
-    pub const ALL: [Field; 5] = [
+    pub const ALL: [Field; 8] = [
         Field::Q,
         Field::U,
         Field::Inputs,
         Field::Prescribed,
         Field::Lambda,
+        Field::DirectionQ,
+        Field::DirectionU,
+        Field::DirectionInputs,
     ];
 
     /// The letter of the field in generated identifiers and docs.
@@ -61,6 +68,9 @@ impl Field {
             Field::Inputs => "inputs",
             Field::Prescribed => "prescribed",
             Field::Lambda => "lambda",
+            Field::DirectionQ => "dq",
+            Field::DirectionU => "du",
+            Field::DirectionInputs => "dinputs",
         }
     }
 }
@@ -335,8 +345,13 @@ pub struct Settings {
     /// Large modal eliminations by dense loop kernels instead of unrolled
     /// scalar code: less code to compile, slower to run.
     pub compact: bool,
-    /// Also trace the Jacobian of the derivatives (forward mode, [`super::diff`]).
+    /// Also trace the Jacobian of the derivatives (forward mode, [`super::diff`],
+    /// one tangent per coordinate, speed and input: O(n) times the graph;
+    /// for evaluation at generation time).
     pub jacobian: bool,
+    /// Also trace the derivatives' directional derivative (one tangent along
+    /// the direction inputs: a few times the graph; for generated solvers).
+    pub directional: bool,
 }
 
 /// The graph: nodes in creation order (a topological order), their

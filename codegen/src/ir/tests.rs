@@ -11,11 +11,13 @@ const SPECIALIZED: Settings = Settings {
     specialize: true,
     compact: false,
     jacobian: false,
+    directional: false,
 };
 const ABLATION: Settings = Settings {
     specialize: false,
     compact: false,
     jacobian: false,
+    directional: false,
 };
 
 /// Values of the inputs q[0..] used by the tests.
@@ -28,6 +30,7 @@ fn point() -> Point<'static> {
         inputs: &[],
         prescribed: &[],
         lambda: &[],
+        direction: [&[], &[], &[]],
     }
 }
 
@@ -333,6 +336,7 @@ fn jacobians_of_nonlinear_and_linear_maps() {
         inputs: &[],
         prescribed: &[],
         lambda: &[],
+        direction: [&[], &[], &[]],
     };
     let v = evaluate(&g, &p);
     let [x, y, z, ..] = Q;
@@ -400,6 +404,7 @@ fn dense_kernels_match_dense_linear_algebra_and_differentiate_linearly() {
             inputs: &[],
             prescribed: &[],
             lambda: &[],
+            direction: [&[], &[], &[]],
         },
     );
     assert!(v.failures.is_empty());

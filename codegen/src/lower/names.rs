@@ -73,6 +73,9 @@ impl Names {
                         Field::Inputs => &slots.inputs,
                         Field::Prescribed => &slots.prescribed,
                         Field::Lambda => &slots.constraints,
+                        Field::DirectionQ => &slots.coordinates,
+                        Field::DirectionU => &slots.speeds,
+                        Field::DirectionInputs => &slots.inputs,
                     };
                     let slot = list.get(*i as usize).map_or_else(|| i.to_string(), |s| s.clone());
                     let part = slot.split_once('.').map_or(slot.as_str(), |(_, p)| p);
@@ -86,6 +89,10 @@ impl Names {
                         let (full, role) = (value_name(g, r, true), value_name(g, r, false));
                         // A derivative: ∂x/∂(seed), the seed an input or a named value.
                         let wrt = r.wrt.and_then(|w| match g.op(w) {
+                            // Along a direction: the tangent of x is `x_d_tan`.
+                            Op::Input(Field::DirectionQ | Field::DirectionU | Field::DirectionInputs, _) => {
+                                Some("tan".to_string())
+                            }
                             Op::Input(f, i) => Some(format!("{}{i}", f.name())),
                             _ => g.name_of(w).map(|s| value_name(g, s, false)),
                         });

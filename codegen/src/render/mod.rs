@@ -28,10 +28,11 @@ pub struct Options {
     /// of 17 s, release) and runs slower (30 µs instead of 17 µs per
     /// `derivatives` call). Off by default.
     pub compact: bool,
-    /// Also emit `Solver::jacobian`, the exact derivatives of q̇, U̇ and λ in
-    /// q, U and the inputs (forward mode over the traced graph): for
-    /// linearization and implicit integration. Off by default: it is O(n)
-    /// times the code of `derivatives`. Needs `compact` off.
+    /// Also emit `Solver::directional_derivative`: the exact derivative of
+    /// q̇, U̇ and λ along a direction (δq, δU, δinputs), forward mode over the
+    /// traced graph, from which the runtime's `Solver::jacobian` assembles
+    /// the Jacobian column by column. Off by default: it adds about twice
+    /// the code of `derivatives`. Needs `compact` off.
     pub jacobian: bool,
 }
 
@@ -50,7 +51,8 @@ impl Options {
         crate::ir::Settings {
             specialize: self.specialize,
             compact: self.compact,
-            jacobian: self.jacobian,
+            jacobian: false,
+            directional: self.jacobian,
         }
     }
 }
@@ -431,6 +433,9 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         l.inputs.len(),
         l.prescribed.len(),
         l.constraint_rows,
+        l.coordinates,
+        l.speeds,
+        l.inputs.len(),
     ];
     let lowered = lower(g, &names, &an.methods, &|m| solver::sources(m, &sizes));
     let methods: Vec<&crate::analyse::Method> = an.methods.iter().map(|(m, _)| m).collect();

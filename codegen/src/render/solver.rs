@@ -9,20 +9,23 @@ use std::fmt::Write;
 
 /// Where a method finds an input vector: its parameters are
 /// `(state, inputs)` for `derivatives`, `state` for `energy`, else `q`, `u`.
-pub fn sources(method: &Method, sizes: &[usize; 5]) -> Vec<(Field, &'static str, usize)> {
+pub fn sources(method: &Method, sizes: &[usize; 8]) -> Vec<(Field, &'static str, usize)> {
     Field::ALL
         .iter()
         .zip(sizes)
         .filter(|(f, _)| method.given.contains(f))
         .map(|(&f, &n)| {
             let source = match (method.name, f) {
-                ("derivatives" | "energy" | "nodes", Field::Q) => "state.q",
-                ("derivatives" | "energy" | "nodes", Field::U) => "state.u",
+                ("derivatives" | "energy" | "nodes" | "directional_derivative", Field::Q) => "state.q",
+                ("derivatives" | "energy" | "nodes" | "directional_derivative", Field::U) => "state.u",
                 (_, Field::Q) => "q",
                 (_, Field::U) => "u",
                 (_, Field::Inputs) => "inputs.loads",
                 (_, Field::Prescribed) => "inputs.prescribed",
                 (_, Field::Lambda) => "lambda",
+                (_, Field::DirectionQ) => "direction.q",
+                (_, Field::DirectionU) => "direction.u",
+                (_, Field::DirectionInputs) => "direction.inputs",
             };
             (f, source, n)
         })
@@ -77,6 +80,18 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
             r.value("response")
         )
     });
+    let tangent = get("directional_derivative").map(|t| {
+        format!(
+            "fn directional_derivative(&self, state: &State, inputs: &Inputs, direction: &::flexloop_runtime::Direction<NQ, NU, NI>) -> Result<Option<::flexloop_runtime::Tangent<NQ, NU, NC>>, SolverError> {{\n\
+             if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed) && finite(&direction.q) && finite(&direction.u) && finite(&direction.inputs)) {{ return Err(SolverError::NonFiniteState); }}\n\
+             {}let t = ::flexloop_runtime::Tangent {{ rate: State {{ q: {}, u: {} }}, lambda: {} }};\n\
+             if t.rate.is_finite() && finite(&t.lambda) {{ Ok(Some(t)) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n",
+            t.code(),
+            t.value("dqdot"),
+            t.value("dudot"),
+            t.value("dlambda")
+        )
+    });
     let loop_loads = get("loop_loads").map(|l| {
         format!(
             "fn loop_count(&self) -> usize {{ LOOPS.len() }}\n\
@@ -128,6 +143,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          for (slot, node) in out.iter_mut().zip(all.as_slice().chunks_exact(15)) {{\n\
          if let Some(n) = ::flexloop_runtime::NodeState::from_slice(node) {{ *slot = n; }}\n}}\nOk(())\n}}\n\
          {}\
+         {}\
          }}\n",
         d.code(),
         d.value("qdot"),
@@ -159,5 +175,6 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         nodes.code(),
         nodes.value("nodes"),
         loop_loads.unwrap_or_default(),
+        tangent.unwrap_or_default(),
     );
 }

@@ -87,6 +87,7 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
             specialize: true,
             compact: false,
             jacobian: false,
+            directional: false,
         },
     );
 }

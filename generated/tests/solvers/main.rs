@@ -31,7 +31,11 @@ include_test_solvers!(
     zoo_flexible_dense,
     loop_spherical_dense,
     loop_hooke_dense,
-    loop_hooke_flexible_dense
+    loop_hooke_flexible_dense,
+    four_bar_jacobian,
+    satellite_boom_jacobian,
+    zoo_rigid_jacobian,
+    loop_components_flexible_jacobian
 );
 
 /// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)` as a
@@ -99,6 +103,7 @@ mod against_reference;
 mod backward_error;
 mod common;
 mod dead_points;
+mod jacobian;
 mod mass_projection;
 mod power_balance;
 mod redundant;

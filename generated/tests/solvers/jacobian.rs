@@ -1,0 +1,111 @@
+//! The compiled directional derivative (built with `Builder::jacobian`) and
+//! the runtime's `Solver::jacobian` assembled from it, against central
+//! differences of the reference (`flexloop_testkit::differences`).
+
+use crate::common;
+use flexloop_runtime::{Jacobian, Solver};
+use flexloop_testkit::Rng;
+use flexloop_testkit::check::random_state;
+use flexloop_testkit::differences::{At, TOLERANCE, errors};
+use nalgebra::{DMatrix, DVector};
+
+/// The Jacobian's blocks as one matrix: rows (q̇, U̇, λ), columns (q, U, inputs).
+fn stacked<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
+    j: &Jacobian<NQ, NU, NC, NI>,
+) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(NQ + NU + NC, NQ + NU + NI);
+    let mut put = |r: usize, c: usize, b: DMatrix<f64>| m.view_mut((r, c), b.shape()).copy_from(&b);
+    put(0, 0, DMatrix::from_column_slice(NQ, NQ, j.qdot_q.as_slice()));
+    put(0, NQ, DMatrix::from_column_slice(NQ, NU, j.qdot_u.as_slice()));
+    put(NQ, 0, DMatrix::from_column_slice(NU, NQ, j.udot_q.as_slice()));
+    put(NQ, NQ, DMatrix::from_column_slice(NU, NU, j.udot_u.as_slice()));
+    put(
+        NQ,
+        NQ + NU,
+        DMatrix::from_column_slice(NU, NI, j.udot_inputs.as_slice()),
+    );
+    put(
+        NQ + NU,
+        0,
+        DMatrix::from_column_slice(NC, NQ, j.lambda_q.as_slice()),
+    );
+    put(
+        NQ + NU,
+        NQ,
+        DMatrix::from_column_slice(NC, NU, j.lambda_u.as_slice()),
+    );
+    put(
+        NQ + NU,
+        NQ + NU,
+        DMatrix::from_column_slice(NC, NI, j.lambda_inputs.as_slice()),
+    );
+    m
+}
+
+fn check<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &str,
+    solver: &S,
+    coordinates: &[&str],
+) where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let fixed = common::reference::<NQ, NU, NC, NI, NP>(file);
+    let reference = fixed.reference();
+    let mut rng = Rng::new(23);
+    let mut worst = [0.0f64; 3];
+    let mut done = 0;
+    while done < 3 {
+        let (state, inputs) = random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, solver.quaternions());
+        let q = DVector::from_column_slice(state.q.as_slice());
+        // Away from rank loss of the loops, as in the value comparisons.
+        if reference.constraint_conditioning(&q).unwrap() < 1e-3 {
+            continue;
+        }
+        done += 1;
+        let mut j = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
+        assert!(
+            solver.jacobian(&state, &inputs, &mut j).unwrap(),
+            "{file}: built with the Jacobian"
+        );
+        let at = At {
+            q,
+            u: DVector::from_column_slice(state.u.as_slice()),
+            inputs: DVector::from_column_slice(inputs.loads.as_slice()),
+            prescribed: DVector::from_column_slice(inputs.prescribed.as_slice()),
+        };
+        let errs = errors(reference, &stacked(&j), &at);
+        for (b, e) in errs.iter().enumerate() {
+            worst[b] = worst[b].max(*e);
+            assert!(
+                *e < TOLERANCE,
+                "{file}: block {} off by {e:e}",
+                ["q̇", "U̇", "λ"][b]
+            );
+        }
+        // ∂q̇/∂U is W(q), which the solver also computes by itself.
+        let w = solver.rate_matrix(&state.q).unwrap();
+        assert!((j.qdot_u - w).norm() <= 1e-14 * w.norm().max(1.0), "{file}: W");
+    }
+    eprintln!(
+        "{file}: compiled Jacobian, worst relative error q̇ {:.1e} U̇ {:.1e} λ {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
+per_mechanism! { check;
+    four_bar: crate::four_bar_jacobian, "mechanisms/four_bar.toml";
+    satellite_boom: crate::satellite_boom_jacobian, "mechanisms/satellite_boom.toml";
+    zoo_rigid: crate::zoo_rigid_jacobian, "reference/tests/data/zoo_rigid.toml";
+    loop_components_flexible: crate::loop_components_flexible_jacobian,
+        "reference/tests/data/loop_components_flexible.toml";
+}
+
+#[test]
+fn a_solver_built_without_it_has_no_jacobian() {
+    use flexloop_generated::pendulum as m;
+    let mut j = Jacobian::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }>::zeros();
+    let state = flexloop_runtime::State::zeros();
+    let inputs = flexloop_runtime::Inputs::zeros();
+    assert!(!m::Solver.jacobian(&state, &inputs, &mut j).unwrap());
+    assert_eq!(j, Jacobian::zeros());
+}

@@ -1,0 +1,119 @@
+//! Derivatives of the dynamics: along one direction (what a generated
+//! solver built with `Builder::jacobian` computes, exactly, by forward mode
+//! over its graph), and the whole Jacobian assembled from them column by
+//! column, into caller-owned storage (it can be large: keep it off small
+//! stacks).
+
+use crate::State;
+use nalgebra::{SMatrix, SVector};
+
+/// A direction in the state and inputs: (δq, δU, δinputs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Direction<const NQ: usize, const NU: usize, const NI: usize> {
+    pub q: SVector<f64, NQ>,
+    pub u: SVector<f64, NU>,
+    pub inputs: SVector<f64, NI>,
+}
+
+impl<const NQ: usize, const NU: usize, const NI: usize> Direction<NQ, NU, NI> {
+    pub fn zeros() -> Self {
+        Direction {
+            q: SVector::zeros(),
+            u: SVector::zeros(),
+            inputs: SVector::zeros(),
+        }
+    }
+}
+
+/// The derivatives along a direction: (δq̇, δU̇) and δλ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tangent<const NQ: usize, const NU: usize, const NC: usize> {
+    pub rate: State<NQ, NU>,
+    pub lambda: SVector<f64, NC>,
+}
+
+/// ∂(q̇, U̇, λ)/∂(q, U, inputs) by blocks. Derivatives in q are along every
+/// coordinate, quaternion entries included; on the unit sphere, multiply a
+/// quaternion's four columns by ½E(e) (ė = ½ e ⊗ (0, δθ)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jacobian<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
+    pub qdot_q: SMatrix<f64, NQ, NQ>,
+    /// W(q).
+    pub qdot_u: SMatrix<f64, NQ, NU>,
+    pub udot_q: SMatrix<f64, NU, NQ>,
+    pub udot_u: SMatrix<f64, NU, NU>,
+    pub udot_inputs: SMatrix<f64, NU, NI>,
+    pub lambda_q: SMatrix<f64, NC, NQ>,
+    pub lambda_u: SMatrix<f64, NC, NU>,
+    pub lambda_inputs: SMatrix<f64, NC, NI>,
+}
+
+impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Jacobian<NQ, NU, NC, NI> {
+    pub fn zeros() -> Self {
+        Jacobian {
+            qdot_q: SMatrix::zeros(),
+            qdot_u: SMatrix::zeros(),
+            udot_q: SMatrix::zeros(),
+            udot_u: SMatrix::zeros(),
+            udot_inputs: SMatrix::zeros(),
+            lambda_q: SMatrix::zeros(),
+            lambda_u: SMatrix::zeros(),
+            lambda_inputs: SMatrix::zeros(),
+        }
+    }
+}
+
+/// Which block of the Jacobian a unit direction fills.
+#[derive(Clone, Copy)]
+pub(crate) enum Column {
+    Q(usize),
+    U(usize),
+    Input(usize),
+}
+
+impl Column {
+    /// The unit direction of this column.
+    pub(crate) fn direction<const NQ: usize, const NU: usize, const NI: usize>(
+        self,
+    ) -> Direction<NQ, NU, NI> {
+        let mut d = Direction::zeros();
+        match self {
+            Column::Q(k) => d.q[k] = 1.0,
+            Column::U(k) => d.u[k] = 1.0,
+            Column::Input(k) => d.inputs[k] = 1.0,
+        }
+        d
+    }
+
+    /// Writes the tangent along this column's direction into `out`.
+    pub(crate) fn store<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
+        self,
+        t: &Tangent<NQ, NU, NC>,
+        out: &mut Jacobian<NQ, NU, NC, NI>,
+    ) {
+        match self {
+            Column::Q(k) => {
+                out.qdot_q.set_column(k, &t.rate.q);
+                out.udot_q.set_column(k, &t.rate.u);
+                out.lambda_q.set_column(k, &t.lambda);
+            }
+            Column::U(k) => {
+                out.qdot_u.set_column(k, &t.rate.q);
+                out.udot_u.set_column(k, &t.rate.u);
+                out.lambda_u.set_column(k, &t.lambda);
+            }
+            Column::Input(k) => {
+                out.udot_inputs.set_column(k, &t.rate.u);
+                out.lambda_inputs.set_column(k, &t.lambda);
+            }
+        }
+    }
+
+    /// Every column, in order: coordinates, speeds, inputs.
+    pub(crate) fn all(nq: usize, nu: usize, ni: usize) -> impl Iterator<Item = Column> {
+        (0..nq)
+            .map(Column::Q)
+            .chain((0..nu).map(Column::U))
+            .chain((0..ni).map(Column::Input))
+    }
+}
