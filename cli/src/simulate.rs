@@ -122,6 +122,10 @@ enum Method {
     KuttaMerson,
     /// Classical RK4, fixed step.
     Rk4,
+    /// Rosenbrock–W ROS34PW2 3(2), linearly implicit and L-stable: for
+    /// stiff mechanisms (high modal frequencies); on differences of the
+    /// solver's derivatives, or its exact Jacobian when generated with one.
+    Rosenbrock,
 }
 
 pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
@@ -236,6 +240,7 @@ fn options(args: &SimulateArgs) -> Options {
             Method::DormandPrince => Integrator::DormandPrince(adaptive),
             Method::KuttaMerson => Integrator::KuttaMerson(adaptive),
             Method::Rk4 => Integrator::Rk4 { step: args.step },
+            Method::Rosenbrock => Integrator::Rosenbrock(adaptive),
         },
         projection: Projection {
             every: args.project_every,
@@ -362,7 +367,8 @@ enum Failure {
     Stopped(String),
     /// Ctrl-C or SIGTERM ended the run at `t`; `summary` is up to there.
     Interrupted {
-        summary: Summary,
+        /// Boxed: a `Summary` is large beside the other variants.
+        summary: Box<Summary>,
         t: f64,
     },
 }
@@ -529,7 +535,7 @@ impl Run<'_> {
         csv.keep().map_err(Failure::Setup)?;
         match result {
             Ok(f) if f.stopped_by_observer => Err(Failure::Interrupted {
-                summary: f.summary,
+                summary: Box::new(f.summary),
                 t: f.t,
             }),
             Ok(f) => Ok(f.summary),
@@ -660,6 +666,12 @@ fn report(
         "steps {} accepted, {} rejected; {} evaluations; {} projections ({} builds of A_c)\n",
         s.stats.accepted, s.stats.rejected, s.stats.evaluations, s.projections, s.jacobians
     );
+    if s.dynamics_jacobians > 0 {
+        r += &format!(
+            "{} Jacobians of the dynamics (reused over steps)\n",
+            s.dynamics_jacobians
+        );
+    }
     if s.singular > 0 {
         r += &format!(
             "{} steps ended at a singular position of the loops (a dead point) and were left unprojected: \

@@ -7,10 +7,12 @@ use crate::State;
 use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 use crate::projection::{NewtonOptions, Weighting, joint_mask, project_positions, project_velocities};
+use crate::rosenbrock::Rosenbrock;
 use crate::solver::{Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 use crate::tableau::RK4;
 use core::ops::ControlFlow;
 use nalgebra::{Rotation3, SVector, UnitQuaternion};
+use std::boxed::Box;
 use std::io::Write;
 use std::string::{String, ToString};
 use std::time::{Duration, Instant};
@@ -26,6 +28,10 @@ pub enum Integrator {
     },
     KuttaMerson(AdaptiveOptions),
     DormandPrince(AdaptiveOptions),
+    /// The linearly implicit Rosenbrock–W method ROS34PW2
+    /// ([`crate::rosenbrock`]), for stiff mechanisms: on the solver's
+    /// Jacobian, or differences of `derivatives` without one.
+    Rosenbrock(AdaptiveOptions),
 }
 
 /// Projection onto the loop-closure constraints during the run.
@@ -119,7 +125,9 @@ impl Options {
                 return Err("the RK4 step must be a positive number");
             }
             Integrator::Rk4 { .. } => {}
-            Integrator::KuttaMerson(a) | Integrator::DormandPrince(a) => a.check()?,
+            Integrator::KuttaMerson(a) | Integrator::DormandPrince(a) | Integrator::Rosenbrock(a) => {
+                a.check()?
+            }
         }
         self.projection.newton.check()
     }
@@ -219,6 +227,30 @@ pub struct Finished<const NQ: usize, const NU: usize> {
     pub stopped_by_observer: bool,
 }
 
+/// The integrator of a run, with its state (one per run: its size is no
+/// concern).
+#[allow(clippy::large_enum_variant)]
+enum Stepper<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize> {
+    /// RK4 steps of at most this size.
+    Fixed(f64),
+    Explicit(Adaptive<NQ, NU, NI, NP>),
+    /// Boxed: it holds the Jacobian.
+    Implicit(Box<Rosenbrock<NQ, NU, NC, NI>>),
+}
+
+impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>
+    Stepper<NQ, NU, NC, NI, NP>
+{
+    /// The cap on steps between two samples (adaptive steppers only).
+    fn max_steps(&self) -> Option<u64> {
+        match self {
+            Stepper::Fixed(_) => None,
+            Stepper::Explicit(a) => Some(a.options.max_steps),
+            Stepper::Implicit(r) => Some(r.options.max_steps),
+        }
+    }
+}
+
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
@@ -228,6 +260,9 @@ pub struct Summary {
     pub projections: u64,
     /// Builds of A_c by those projections (reused in between).
     pub jacobians: u64,
+    /// Jacobians of the dynamics the Rosenbrock integrator built (each
+    /// NQ + NU evaluations or more; reused over several steps).
+    pub dynamics_jacobians: u64,
     /// Steps that ended at a singular position of the loops (a dead point),
     /// where the state was left unprojected ([`Chord::singular`]).
     pub singular: u64,
@@ -441,6 +476,7 @@ where
             samples: 0,
             projections: 0,
             jacobians: 0,
+            dynamics_jacobians: 0,
             singular: 0,
             max_position_drift: 0.0,
             max_velocity_drift: 0.0,
@@ -450,14 +486,11 @@ where
             wall_time: Duration::ZERO,
         },
     };
-    let mut adaptive = match o.integrator {
-        Integrator::Rk4 { .. } => None,
-        Integrator::KuttaMerson(a) => Some(Adaptive::new(Embedded::KuttaMerson, a)),
-        Integrator::DormandPrince(a) => Some(Adaptive::new(Embedded::DormandPrince, a)),
-    };
-    let fixed_h = match o.integrator {
-        Integrator::Rk4 { step } => step,
-        _ => 0.0,
+    let mut stepper = match o.integrator {
+        Integrator::Rk4 { step } => Stepper::Fixed(step),
+        Integrator::KuttaMerson(a) => Stepper::Explicit(Adaptive::new(Embedded::KuttaMerson, a)),
+        Integrator::DormandPrince(a) => Stepper::Explicit(Adaptive::new(Embedded::DormandPrince, a)),
+        Integrator::Rosenbrock(a) => Stepper::Implicit(Box::new(Rosenbrock::new(a))),
     };
     let all_free = SVector::<bool, NU>::repeat(true);
     let mut chord = Chord::<NC, NU>::holding(match o.projection.corrected {
@@ -522,24 +555,25 @@ where
             let t_next = (o.t_start + k as f64 * o.output_interval).min(o.t_end);
             let first_step = steps;
             while t < t_next {
-                t = match &mut adaptive {
-                    Some(a) if steps - first_step >= a.options.max_steps => {
-                        let steps = steps - first_step;
-                        return Err(fail(t, SimErrorKind::Step(StepError::TooManySteps { steps })));
-                    }
-                    Some(a) => a
-                        .step(solver, t, &mut y, t_next, &mut inputs)
-                        .map_err(|e| fail(t, SimErrorKind::Step(e)))?,
-                    None => {
+                if let Some(max) = stepper.max_steps()
+                    && steps - first_step >= max
+                {
+                    let steps = steps - first_step;
+                    return Err(fail(t, SimErrorKind::Step(StepError::TooManySteps { steps })));
+                }
+                t = match &mut stepper {
+                    Stepper::Explicit(a) => a.step(solver, t, &mut y, t_next, &mut inputs),
+                    Stepper::Implicit(r) => r.step(solver, t, &mut y, t_next, &mut inputs),
+                    Stepper::Fixed(fixed_h) => {
                         // Equal steps of at most `fixed_h` that land on t_next
                         // (a relative slack absorbs round-off in t).
-                        let n = libm::ceil((t_next - t) / fixed_h * (1.0 - 1e-9)).max(1.0);
+                        let n = libm::ceil((t_next - t) / *fixed_h * (1.0 - 1e-9)).max(1.0);
                         let h = (t_next - t) / n;
                         fixed_step(solver, &RK4, t, &mut y, h, &mut inputs, &mut run.summary.stats)
-                            .map_err(|e| fail(t, SimErrorKind::Step(e)))?;
-                        if n <= 1.0 { t_next } else { t + h }
+                            .map(|()| if n <= 1.0 { t_next } else { t + h })
                     }
-                };
+                }
+                .map_err(|e| fail(t, SimErrorKind::Step(e)))?;
                 if !y.is_finite() {
                     return Err(fail(t, SimErrorKind::NonFiniteState));
                 }
@@ -583,7 +617,7 @@ where
                     }
                     if changed {
                         run.summary.projections += 1;
-                        if let Some(a) = &mut adaptive {
+                        if let Stepper::Explicit(a) = &mut stepper {
                             a.state_changed();
                         }
                     }
@@ -593,8 +627,13 @@ where
     })();
     run.summary.jacobians = chord.builds;
     run.summary.singular = chord.singular;
-    if let Some(a) = &adaptive {
-        run.summary.stats = a.stats;
+    match &stepper {
+        Stepper::Explicit(a) => run.summary.stats = a.stats,
+        Stepper::Implicit(r) => {
+            run.summary.stats = r.stats;
+            run.summary.dynamics_jacobians = r.jacobians;
+        }
+        Stepper::Fixed(_) => {}
     }
     run.summary.wall_time = started.elapsed();
     let flushed = run.out.flush().map_err(io(t));

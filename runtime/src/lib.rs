@@ -25,6 +25,7 @@ pub mod integrate;
 pub mod jacobian;
 pub mod linalg;
 pub mod projection;
+pub mod rosenbrock;
 pub mod solver;
 pub mod spatial;
 mod state;
@@ -37,6 +38,7 @@ pub use projection::{
     NewtonOptions, NewtonReport, Weighting, assemble, closing_mask, joint_mask, project_positions,
     project_velocities,
 };
+pub use rosenbrock::Rosenbrock;
 pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 pub use state::State;
 pub use tableau::{DORMAND_PRINCE, KUTTA_MERSON, RK4, Tableau};

@@ -102,16 +102,16 @@ impl<const N: usize> Semidefinite<N> {
     }
 }
 
-/// Solves A X = B in place by LU with partial pivoting: `a` is n×n and `b`
-/// n×m, both row-major; on success `b` holds X. False (and the buffers
-/// overwritten) when a pivot is zero or not finite, or the lengths do not
-/// match. Generated solvers call it through [`inverse`]; the generator's
-/// interpreter calls it directly, so both round alike.
+/// Gaussian elimination with partial pivoting of `a` (n×n, row-major) in
+/// place, leaving U on and above the diagonal and applying each row
+/// exchange and multiplier to `b` (n×m) as it goes. With `rows` (n
+/// entries) it also records the exchanges and keeps the multipliers below
+/// the diagonal, for [`Lu::solve`] to replay in the same order (so both
+/// round alike). Rows are exchanged from the pivot column on: the entries
+/// left of it hold multipliers. False at a pivot that is zero or not finite.
 #[inline]
-pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bool {
-    if a.len() != n * n || b.len() != n * m {
-        return false;
-    }
+fn eliminate(a: &mut [f64], n: usize, b: &mut [f64], m: usize, rows: &mut [usize]) -> bool {
+    let keep = rows.len() == n;
     for k in 0..n {
         let mut p = k;
         for i in k + 1..n {
@@ -124,12 +124,15 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
             return false;
         }
         if p != k {
-            for j in 0..n {
+            for j in k..n {
                 a.swap(p * n + j, k * n + j);
             }
             for j in 0..m {
                 b.swap(p * m + j, k * m + j);
             }
+        }
+        if keep {
+            rows[k] = p;
         }
         for i in k + 1..n {
             let f = a[i * n + k] / pivot;
@@ -139,10 +142,81 @@ pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bo
             for j in 0..m {
                 b[i * m + j] -= f * b[k * m + j];
             }
+            if keep {
+                a[i * n + k] = f;
+            }
         }
     }
-    upper_solve(a, n, n, b, m);
     true
+}
+
+/// Solves A X = B in place by LU with partial pivoting: `a` is n×n and `b`
+/// n×m, both row-major; on success `b` holds X. False (and the buffers
+/// overwritten) when a pivot is zero or not finite, or the lengths do not
+/// match. Generated solvers call it through [`inverse`]; the generator's
+/// interpreter calls it directly, so both round alike.
+#[inline]
+pub fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64], m: usize) -> bool {
+    if a.len() != n * n || b.len() != n * m {
+        return false;
+    }
+    let ok = eliminate(a, n, b, m, &mut []);
+    if ok {
+        upper_solve(a, n, n, b, m);
+    }
+    ok
+}
+
+/// A factored once and solved with many right-hand sides: LU with partial
+/// pivoting at a compile-time size (the stage solves of
+/// [`crate::rosenbrock`]), the same elimination as [`lu_solve_in_place`].
+#[derive(Debug, Clone)]
+pub struct Lu<const N: usize> {
+    /// U on and above the diagonal, the multipliers below; row-major.
+    a: [[f64; N]; N],
+    /// The row exchanged with row k at step k.
+    rows: [usize; N],
+}
+
+impl<const N: usize> Lu<N> {
+    /// `None` when A is singular (a zero or non-finite pivot).
+    pub fn factor(m: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut a = [[0.0; N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = m[(i, j)];
+            }
+        }
+        let mut rows = [0usize; N];
+        eliminate(a.as_flattened_mut(), N, &mut [], 0, &mut rows).then_some(Lu { a, rows })
+    }
+
+    /// A⁻¹ B.
+    pub fn solve<const M: usize>(&self, b: &SMatrix<f64, N, M>) -> SMatrix<f64, N, M> {
+        let mut x = [[0.0; M]; N];
+        for (i, row) in x.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = b[(i, j)];
+            }
+        }
+        let flat = x.as_flattened_mut();
+        for k in 0..N {
+            let p = self.rows[k];
+            if p != k {
+                for j in 0..M {
+                    flat.swap(p * M + j, k * M + j);
+                }
+            }
+            for i in k + 1..N {
+                let f = self.a[i][k];
+                for j in 0..M {
+                    flat[i * M + j] -= f * flat[k * M + j];
+                }
+            }
+        }
+        upper_solve(self.a.as_flattened(), N, N, flat, M);
+        SMatrix::from_fn(|i, j| x[i][j])
+    }
 }
 
 /// B ← U⁻¹B for U the leading r×r upper triangle of `a` (n×n, row-major)
@@ -556,6 +630,42 @@ mod tests {
         let b = s * nalgebra::SVector::<f64, 6>::from([1.0, -2.0, 0.5, 0.3, -0.7, 2.0]);
         let (x, _) = solve_semidefinite(&s, &b, 1e-12);
         assert!((s * x - b).amax() < 1e-12 * b.amax(), "{}", (s * x - b).amax());
+    }
+
+    #[test]
+    fn a_factored_lu_solves_like_the_one_shot_elimination() {
+        // Rows ordered so that every step pivots (the largest entry of
+        // each column sits below the diagonal).
+        let a = nalgebra::SMatrix::<f64, 5, 5>::from_fn(|i, j| {
+            1.0 / (1.0 + i as f64 + 2.0 * j as f64) + if (i + 2) % 5 == j { 3.0 } else { 0.0 }
+        });
+        let b = nalgebra::SMatrix::<f64, 5, 2>::from_fn(|i, j| (i as f64 - 2.0) * (j as f64 + 0.5));
+        let x = Lu::factor(&a).expect("regular").solve(&b);
+        assert!((a * x - b).amax() < 1e-14, "{}", (a * x - b).amax());
+        // The same operations in the same order as lu_solve_in_place: the same bits.
+        let mut rows = [[0.0; 5]; 5];
+        let mut rhs = [[0.0; 2]; 5];
+        for i in 0..5 {
+            for j in 0..5 {
+                rows[i][j] = a[(i, j)];
+            }
+            for j in 0..2 {
+                rhs[i][j] = b[(i, j)];
+            }
+        }
+        assert!(lu_solve_in_place(
+            rows.as_flattened_mut(),
+            5,
+            rhs.as_flattened_mut(),
+            2
+        ));
+        for i in 0..5 {
+            for j in 0..2 {
+                assert_eq!(x[(i, j)], rhs[i][j]);
+            }
+        }
+        let singular = nalgebra::SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 4.0);
+        assert!(Lu::factor(&singular).is_none());
     }
 
     /// x and rank of A x = b by the rank-revealing routine.

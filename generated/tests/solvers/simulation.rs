@@ -7,8 +7,8 @@ use crate::common::reference;
 use flexloop_generated::{four_bar, satellite_boom};
 use flexloop_runtime::driver::{self, Columns, Corrected, Options, Projection};
 use flexloop_runtime::{
-    Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
-    project_positions, project_velocities,
+    Adaptive, AdaptiveOptions, Embedded, Inputs, NewtonOptions, Rosenbrock, Solver, State, Weighting,
+    assemble, project_positions, project_velocities,
 };
 use nalgebra::SVector;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -309,4 +309,96 @@ fn projections_through_the_joints_keep_a_flexible_loops_energy() {
     let all = whirling_chain_energy_drift(Corrected::All);
     assert!(joints < 3e-9, "{joints:e} J through the joints");
     assert!(all > 2.5e-6, "{all:e} J through every speed");
+}
+
+/// The four-bar of [`four_bar_start`] integrated for 3 s with projections
+/// after every step by `step`; (crank angle at the end, worst relative
+/// energy drift).
+fn four_bar_run<S>(solver: &S, mut step: impl FnMut(&S, f64, &mut FourBarState) -> f64) -> (f64, f64)
+where
+    S: Solver<{ four_bar::NQ }, { four_bar::NU }, { four_bar::NC }, { four_bar::NI }, { four_bar::NP }>,
+{
+    let mut y = four_bar_start();
+    let e0 = solver.energy(&y).unwrap();
+    let free = SVector::from_element(true);
+    let (mut t, mut worst) = (0.0, 0.0f64);
+    while t < 3.0 {
+        t = step(solver, t, &mut y);
+        project_positions(
+            solver,
+            &mut y.q,
+            &free,
+            Weighting::Euclidean,
+            &NewtonOptions::default(),
+        )
+        .unwrap();
+        project_velocities(solver, &mut y, &free, Weighting::Euclidean).unwrap();
+        worst = worst.max((solver.energy(&y).unwrap() - e0).abs() / e0.abs().max(1.0));
+    }
+    (y.q[0], worst)
+}
+
+/// The Rosenbrock–W integrator on a loop mechanism, on the solver's exact
+/// Jacobian and on differences of a solver without one, against
+/// Dormand–Prince at rtol 1e-11: the crank's angle after 3 s (two turns)
+/// and the energy, which the L-stable method damps only at its error level.
+#[test]
+fn rosenbrock_follows_the_four_bar_on_either_jacobian() {
+    let tight = AdaptiveOptions {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..AdaptiveOptions::default()
+    };
+    let mut dp = Adaptive::new(Embedded::DormandPrince, tight);
+    let (want, _) = four_bar_run(&four_bar::Solver, |s, t, y| {
+        let t = dp.step(s, t, y, 3.0, &mut no_inputs).unwrap();
+        dp.state_changed();
+        t
+    });
+    let options = AdaptiveOptions {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..AdaptiveOptions::default()
+    };
+    let mut exact = Rosenbrock::new(options);
+    let (angle, drift) = four_bar_run(&crate::four_bar_jacobian::Solver, |s, t, y| {
+        exact.step(s, t, y, 3.0, &mut no_inputs).unwrap()
+    });
+    let mut differenced = Rosenbrock::new(options);
+    let (angle_fd, drift_fd) = four_bar_run(&four_bar::Solver, |s, t, y| {
+        differenced.step(s, t, y, 3.0, &mut no_inputs).unwrap()
+    });
+    eprintln!(
+        "four-bar 3 s: exact Jacobian {} steps, {} Jacobians, angle error {:.1e}, energy {drift:.1e}; \
+         differences {} steps, angle error {:.1e}, energy {drift_fd:.1e}",
+        exact.stats.accepted,
+        exact.jacobians,
+        (angle - want).abs(),
+        differenced.stats.accepted,
+        (angle_fd - want).abs()
+    );
+    assert_eq!(exact.differenced, 0);
+    assert_eq!(differenced.differenced, differenced.jacobians);
+    // rtol 1e-8 per step over ~5e3 steps: measured 4.9e-8 rad and 5.3e-9
+    // of the energy on both Jacobians; 1e-5 and 1e-6 allow for another
+    // platform's rounding of the step sequence.
+    for (a, e) in [(angle, drift), (angle_fd, drift_fd)] {
+        assert!((a - want).abs() < 1e-5, "angle {a} vs {want}");
+        assert!(e < 1e-6, "energy drift {e:e}");
+    }
+}
+
+#[test]
+fn rosenbrock_steps_do_not_allocate() {
+    let solver = crate::four_bar_jacobian::Solver;
+    let mut y = four_bar_start();
+    let mut integrator = Box::new(Rosenbrock::new(AdaptiveOptions::default()));
+    let n = allocations_in(|| {
+        let mut t = 0.0;
+        for _ in 0..10 {
+            t = integrator.step(&solver, t, &mut y, 1.0, &mut no_inputs).unwrap();
+        }
+    });
+    assert!(integrator.jacobians > 0 && integrator.stats.accepted == 10);
+    assert_eq!(n, 0, "{n} heap allocations");
 }

@@ -204,3 +204,77 @@ impl Solver<2, 2, 2, 0, 0> for TwoCircles {
 pub fn no_inputs<const NQ: usize, const NU: usize>() -> impl FnMut(f64, &State<NQ, NU>) -> Inputs<0, 0> {
     |_, _| Inputs::zeros()
 }
+
+/// q̈ = −ω²q − c q̇: with c ≫ ω, one slow mode (λ ≈ −ω²/c) and one fast,
+/// stiff one (λ ≈ −c). `exact`: it also has the (exact) directional
+/// derivative, so `Solver::jacobian` returns the Jacobian.
+pub struct Damped {
+    pub omega: f64,
+    pub c: f64,
+    pub exact: bool,
+}
+
+impl Damped {
+    /// The eigenvalues λ₁ (slow), λ₂ (fast) of s² + c s + ω² = 0.
+    pub fn eigenvalues(&self) -> (f64, f64) {
+        let d = (self.c * self.c - 4.0 * self.omega * self.omega).sqrt();
+        ((-self.c + d) / 2.0, (-self.c - d) / 2.0)
+    }
+
+    /// q(t), u(t) from (1, 0).
+    pub fn exact(&self, t: f64) -> State<1, 1> {
+        let (l1, l2) = self.eigenvalues();
+        // q = A e^{λ₁t} + B e^{λ₂t}, A + B = 1, λ₁A + λ₂B = 0.
+        let a = l2 / (l2 - l1);
+        let b = 1.0 - a;
+        State {
+            q: Vector1::new(a * (l1 * t).exp() + b * (l2 * t).exp()),
+            u: Vector1::new(a * l1 * (l1 * t).exp() + b * l2 * (l2 * t).exp()),
+        }
+    }
+}
+
+impl Solver<1, 1, 0, 0, 0> for Damped {
+    fn quaternions(&self) -> &[usize] {
+        &[]
+    }
+    fn derivatives(&self, s: &State<1, 1>, _: &Inputs<0, 0>) -> Result<Derivatives<1, 1, 0, 0>, SolverError> {
+        let rate = State {
+            q: s.u,
+            u: -s.q * self.omega * self.omega - s.u * self.c,
+        };
+        Ok(Derivatives {
+            rate,
+            lambda: SVector::zeros(),
+            prescribed_loads: SVector::zeros(),
+            rank: 0,
+        })
+    }
+    fn directional_derivative(
+        &self,
+        _: &State<1, 1>,
+        _: &Inputs<0, 0>,
+        d: &flexloop_runtime::Direction<1, 1, 0>,
+    ) -> Result<Option<flexloop_runtime::Tangent<1, 1, 0>>, SolverError> {
+        // Linear: the derivative along d is f(d).
+        Ok(self.exact.then(|| flexloop_runtime::Tangent {
+            rate: State {
+                q: d.u,
+                u: -d.q * self.omega * self.omega - d.u * self.c,
+            },
+            lambda: SVector::zeros(),
+        }))
+    }
+    fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
+        Ok(SMatrix::identity())
+    }
+    fn constraints(&self, _: &SVector<f64, 1>) -> Result<Constraints<0, 1>, SolverError> {
+        Ok(Constraints {
+            residual: SVector::zeros(),
+            jacobian: SMatrix::zeros(),
+        })
+    }
+    fn energy(&self, s: &State<1, 1>) -> Result<f64, SolverError> {
+        Ok(0.5 * (s.u[0] * s.u[0] + self.omega * self.omega * s.q[0] * s.q[0]))
+    }
+}

@@ -1,0 +1,327 @@
+//! Linearly implicit integration for stiff runs: the Rosenbrock–W method
+//! ROS34PW2 (Rang & Angermann 2005: 4 stages, order 3 with an embedded
+//! order 2, L-stable and stiffly accurate), with error control.
+//!
+//! Each stage solves (I − hγJ) kᵢ = h f(y + Σ αᵢⱼkⱼ) + hJ Σ γᵢⱼkⱼ. As a
+//! W-method it keeps its order for any matrix J, so a Jacobian is reused
+//! over several steps ([`REUSE`]) and only refactored when h changes. J is
+//! the solver's own ([`Solver::jacobian`], exact) or, for a solver built
+//! without it, forward differences of `derivatives`.
+//!
+//! The system (I − hγJ) k = r is solved by blocks, so that every matrix has
+//! the solver's compile-time sizes: with P = I − hγJ_qq and Y = P⁻¹W,
+//! k_U = S⁻¹(r_U + hγ J_uq P⁻¹ r_q), S = I − hγJ_uu − (hγ)² J_uq Y, and
+//! k_q = P⁻¹ r_q + hγ Y k_U.
+
+use crate::State;
+use crate::integrate::{AdaptiveOptions, Stats, StepError};
+use crate::jacobian::Jacobian;
+use crate::linalg::Lu;
+use crate::solver::{Inputs, Solver, SolverError};
+use nalgebra::SMatrix;
+
+/// γ, the diagonal of Γ.
+const GAMMA: f64 = 0.435_866_521_508_459;
+/// αᵢⱼ (strictly lower), row-major by stage.
+const ALPHA: [[f64; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [0.871_733_043_016_918, 0.0, 0.0],
+    [0.844_570_600_153_694_2, -0.112_990_642_364_841_85, 0.0],
+    [0.0, 0.0, 1.0],
+];
+/// γᵢⱼ below the diagonal.
+const GAMMAS: [[f64; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [-0.871_733_043_016_918, 0.0, 0.0],
+    [-0.903_380_570_130_440_8, 0.054_180_672_388_095_326, 0.0],
+    [
+        0.242_123_807_060_953_46,
+        -1.223_250_583_904_514_7,
+        0.545_260_255_335_102_1,
+    ],
+];
+/// Weights of the order-3 solution and of the embedded order-2 one.
+const B: [f64; 4] = [
+    0.242_123_807_060_953_46,
+    -1.223_250_583_904_514_7,
+    1.545_260_255_335_102,
+    0.435_866_521_508_459,
+];
+const B_EMBEDDED: [f64; 4] = [
+    0.378_109_031_458_193_7,
+    -0.096_042_292_212_423_18,
+    0.5,
+    0.217_933_260_754_229_5,
+];
+
+/// Accepted steps a Jacobian serves before it is rebuilt (a rejected step
+/// rebuilds it too): a Jacobian costs NQ + NU evaluations or more, a step
+/// four.
+pub const REUSE: u32 = 10;
+
+/// The step-size exponent: 1 / (embedded order + 1).
+const EXPONENT: f64 = 1.0 / 3.0;
+
+/// A Rosenbrock–W integrator and its state: the step proposed, the
+/// Jacobian in use and its age. Large (the Jacobian's blocks are inline):
+/// keep it in a static or a box.
+#[derive(Debug, Clone)]
+pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
+    pub options: AdaptiveOptions,
+    h: f64,
+    jacobian: Jacobian<NQ, NU, NC, NI>,
+    /// Accepted steps since the Jacobian was built; `None` without one.
+    age: Option<u32>,
+    pub stats: Stats,
+    /// Jacobians built, and how many of them by differences.
+    pub jacobians: u64,
+    pub differenced: u64,
+}
+
+/// The factored iteration matrix of one (J, h).
+struct Factored<const NQ: usize, const NU: usize> {
+    hg: f64,
+    p: Lu<NQ>,
+    y: SMatrix<f64, NQ, NU>,
+    s: Lu<NU>,
+}
+
+impl<const NQ: usize, const NU: usize> Factored<NQ, NU> {
+    /// `None` when I − hγJ is singular.
+    fn new<const NC: usize, const NI: usize>(j: &Jacobian<NQ, NU, NC, NI>, h: f64) -> Option<Self> {
+        let hg = h * GAMMA;
+        let p = Lu::factor(&(SMatrix::<f64, NQ, NQ>::identity() - j.qdot_q * hg))?;
+        let y = p.solve(&j.qdot_u);
+        let s = Lu::factor(&(SMatrix::<f64, NU, NU>::identity() - j.udot_u * hg - j.udot_q * y * (hg * hg)))?;
+        Some(Factored { hg, p, y, s })
+    }
+
+    /// k with (I − hγJ) k = r.
+    fn solve<const NC: usize, const NI: usize>(
+        &self,
+        j: &Jacobian<NQ, NU, NC, NI>,
+        r: &State<NQ, NU>,
+    ) -> State<NQ, NU> {
+        let z = self.p.solve(&r.q);
+        let u = self.s.solve(&(r.u + j.udot_q * z * self.hg));
+        State {
+            q: z + self.y * u * self.hg,
+            u,
+        }
+    }
+}
+
+/// J v.
+fn times<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
+    j: &Jacobian<NQ, NU, NC, NI>,
+    v: &State<NQ, NU>,
+) -> State<NQ, NU> {
+    State {
+        q: j.qdot_q * v.q + j.qdot_u * v.u,
+        u: j.udot_q * v.q + j.udot_u * v.u,
+    }
+}
+
+impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbrock<NQ, NU, NC, NI> {
+    pub fn new(options: AdaptiveOptions) -> Self {
+        Rosenbrock {
+            options,
+            h: options.h_initial,
+            jacobian: Jacobian::zeros(),
+            age: None,
+            stats: Stats::default(),
+            jacobians: 0,
+            differenced: 0,
+        }
+    }
+
+    /// The step the controller proposes next.
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// Builds J at (y, inputs): the solver's, else forward differences of
+    /// `derivatives` with steps √ε·max(1, |x|) (the W-method needs no more).
+    fn build<S, const NP: usize>(
+        &mut self,
+        solver: &S,
+        y: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+    ) -> Result<(), SolverError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        self.jacobians += 1;
+        if solver.jacobian(y, inputs, &mut self.jacobian)? {
+            self.stats.evaluations += (NQ + NU + NI) as u64;
+            return Ok(());
+        }
+        self.differenced += 1;
+        let f0 = solver.derivatives(y, inputs)?.rate;
+        let j = &mut self.jacobian;
+        for k in 0..NQ + NU {
+            let mut x = *y;
+            let value = if k < NQ { &mut x.q[k] } else { &mut x.u[k - NQ] };
+            let h = libm::sqrt(f64::EPSILON) * libm::fmax(1.0, libm::fabs(*value));
+            *value += h;
+            let f = solver.derivatives(&x, inputs)?.rate;
+            let dq = (f.q - f0.q) / h;
+            let du = (f.u - f0.u) / h;
+            if k < NQ {
+                j.qdot_q.set_column(k, &dq);
+                j.udot_q.set_column(k, &du);
+            } else {
+                j.qdot_u.set_column(k - NQ, &dq);
+                j.udot_u.set_column(k - NQ, &du);
+            }
+        }
+        self.stats.evaluations += (NQ + NU + 1) as u64;
+        Ok(())
+    }
+
+    /// Takes one accepted step from (t, y), not past `t_stop`, with the
+    /// inputs at (t, y) held over the step; returns the new time.
+    pub fn step<S, const NP: usize>(
+        &mut self,
+        solver: &S,
+        t: f64,
+        y: &mut State<NQ, NU>,
+        t_stop: f64,
+        inputs: &mut impl FnMut(f64, &State<NQ, NU>) -> Inputs<NI, NP>,
+    ) -> Result<f64, StepError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let o = self.options;
+        o.check().map_err(StepError::InvalidOptions)?;
+        let input = inputs(t, y);
+        loop {
+            let remaining = t_stop - t;
+            let limited = self.h >= remaining;
+            let h = if limited { remaining } else { self.h.min(o.h_max) };
+            if h < o.h_min && !limited {
+                return Err(StepError::StepSizeUnderflow { h });
+            }
+            if self.age.is_none_or(|a| a >= REUSE) {
+                self.build(solver, y, &input)?;
+                self.age = Some(0);
+            }
+            let trial = Factored::new(&self.jacobian, h).map(|f| self.stages(solver, &f, y, h, &input));
+            let (y_new, err) = match trial {
+                Some(Ok(r)) if r.0.is_finite() => r,
+                Some(Err(e))
+                    if !matches!(e, SolverError::NonFiniteResult | SolverError::SingularMassMatrix) =>
+                {
+                    return Err(StepError::Solver(e));
+                }
+                _ => {
+                    self.reject(h * o.factor_min)?;
+                    continue;
+                }
+            };
+            let norm = y.error_norm(&y_new, &err, o.rtol, o.atol);
+            let factor = if !norm.is_finite() {
+                o.factor_min
+            } else if norm == 0.0 {
+                o.factor_max
+            } else {
+                (o.safety * libm::pow(norm, -EXPONENT)).clamp(o.factor_min, o.factor_max)
+            };
+            if norm <= 1.0 {
+                *y = y_new;
+                y.normalize_quaternions(solver.quaternions());
+                self.stats.accepted += 1;
+                self.age = self.age.map(|a| a + 1);
+                self.h = if limited {
+                    self.h.max(h * factor)
+                } else {
+                    h * factor
+                };
+                return Ok(if limited { t_stop } else { t + h });
+            }
+            self.reject(h * factor.min(1.0))?;
+        }
+    }
+
+    /// A rejected trial: the next is `h`, with a fresh Jacobian (a stale
+    /// one may be why).
+    fn reject(&mut self, h: f64) -> Result<(), StepError> {
+        self.stats.rejected += 1;
+        self.h = h;
+        if self.age.is_some_and(|a| a > 0) {
+            self.age = None;
+        }
+        if self.h < self.options.h_min {
+            return Err(StepError::StepSizeUnderflow { h: self.h });
+        }
+        Ok(())
+    }
+
+    /// The four stages: the order-3 solution and its error estimate.
+    fn stages<S, const NP: usize>(
+        &mut self,
+        solver: &S,
+        factored: &Factored<NQ, NU>,
+        y: &State<NQ, NU>,
+        h: f64,
+        input: &Inputs<NI, NP>,
+    ) -> Result<(State<NQ, NU>, State<NQ, NU>), SolverError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        let mut k = [State::<NQ, NU>::zeros(); 4];
+        for i in 0..4 {
+            let (mut x, mut g) = (*y, State::zeros());
+            for j in 0..i {
+                x = x.add_scaled(ALPHA[i][j], &k[j]);
+                g = g.add_scaled(GAMMAS[i][j], &k[j]);
+            }
+            self.stats.evaluations += 1;
+            let f = solver.derivatives(&x, input)?.rate;
+            let r = State::zeros()
+                .add_scaled(h, &f)
+                .add_scaled(h, &times(&self.jacobian, &g));
+            k[i] = factored.solve(&self.jacobian, &r);
+        }
+        let (mut next, mut err) = (*y, State::zeros());
+        for i in 0..4 {
+            next = next.add_scaled(B[i], &k[i]);
+            err = err.add_scaled(B[i] - B_EMBEDDED[i], &k[i]);
+        }
+        Ok((next, err))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The order conditions the coefficients must meet (Hairer & Wanner,
+    /// Table IV.7.1, with βᵢⱼ = αᵢⱼ + γᵢⱼ), and L-stability R(∞) = 0.
+    #[test]
+    fn the_tableau_has_order_three_and_is_l_stable() {
+        let beta = |i: usize, j: usize| ALPHA[i][j] + GAMMAS[i][j];
+        let alpha_sum = |i: usize| (0..i).map(|j| ALPHA[i][j]).sum::<f64>();
+        let beta_sum = |i: usize| (0..i).map(|j| beta(i, j)).sum::<f64>();
+        for (w, order) in [(B, 3), (B_EMBEDDED, 2)] {
+            let sum = |f: &dyn Fn(usize) -> f64| (0..4).map(|i| w[i] * f(i)).sum::<f64>();
+            assert!((sum(&|_| 1.0) - 1.0).abs() < 1e-15);
+            assert!((sum(&beta_sum) - (0.5 - GAMMA)).abs() < 1e-15);
+            // The W-method's own order-2 condition (J arbitrary): Σ bᵢαᵢ = ½.
+            assert!((sum(&alpha_sum) - 0.5).abs() < 1e-15);
+            if order == 3 {
+                assert!((sum(&|i| alpha_sum(i).powi(2)) - 1.0 / 3.0).abs() < 1e-15);
+                let nested = sum(&|i| (0..i).map(|j| beta(i, j) * beta_sum(j)).sum());
+                assert!((nested - (1.0 / 6.0 - GAMMA + GAMMA * GAMMA)).abs() < 1e-15);
+            }
+        }
+        // R(∞) = 1 − bᵀ(B + γI)⁻¹𝟙 with B = (βᵢⱼ) lower triangular.
+        let mut x = [0.0; 4];
+        for i in 0..4 {
+            let s: f64 = (0..i).map(|j| beta(i, j) * x[j]).sum();
+            x[i] = (1.0 - s) / GAMMA;
+        }
+        let r_inf = 1.0 - (0..4).map(|i| B[i] * x[i]).sum::<f64>();
+        assert!(r_inf.abs() < 1e-14, "R(∞) = {r_inf}");
+    }
+}

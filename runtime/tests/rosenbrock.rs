@@ -1,0 +1,116 @@
+//! The Rosenbrock–W integrator against closed forms: a stiff damped
+//! oscillator (slow and fast modes 1e8 apart) in far fewer steps than the
+//! explicit pair needs, errors proportional to the tolerance, the order-3
+//! accuracy on a smooth oscillation, and the solver's own Jacobian used
+//! when it has one.
+
+mod common;
+
+use common::{Damped, Oscillator, no_inputs};
+use flexloop_runtime::{Adaptive, AdaptiveOptions, Embedded, Rosenbrock, Solver, State};
+use nalgebra::Vector1;
+
+fn start() -> State<1, 1> {
+    State {
+        q: Vector1::new(1.0),
+        u: Vector1::new(0.0),
+    }
+}
+
+fn options(rtol: f64) -> AdaptiveOptions {
+    AdaptiveOptions {
+        rtol,
+        atol: rtol * 1e-2,
+        ..AdaptiveOptions::default()
+    }
+}
+
+/// Integrates to `t_end`; (final state, accepted steps, Jacobians, by differences).
+fn run<S: Solver<1, 1, 0, 0, 0>>(s: &S, rtol: f64, t_end: f64) -> (State<1, 1>, u64, u64, u64) {
+    let mut r = Rosenbrock::<1, 1, 0, 0>::new(options(rtol));
+    let (mut t, mut y) = (0.0, start());
+    while t < t_end {
+        t = r.step(s, t, &mut y, t_end, &mut no_inputs()).unwrap();
+    }
+    (y, r.stats.accepted, r.jacobians, r.differenced)
+}
+
+fn error(y: &State<1, 1>, want: &State<1, 1>) -> f64 {
+    (y.q[0] - want.q[0]).abs().max((y.u[0] - want.u[0]).abs())
+}
+
+#[test]
+fn a_stiff_damped_oscillator_takes_few_steps_and_meets_its_tolerance() {
+    // λ ≈ −1e-4 and −1e4: the explicit pair is held to h < 3.3/1e4 by
+    // stability over the whole slow decay; the L-stable method is not.
+    let s = Damped {
+        omega: 1.0,
+        c: 1e4,
+        exact: false,
+    };
+    let t_end = 100.0;
+    let want = s.exact(t_end);
+    let (y, steps, jacobians, differenced) = run(&s, 1e-8, t_end);
+    // The local errors are held to rtol; over 100 s of decay they add up
+    // to a few times it.
+    assert!(error(&y, &want) < 1e-7, "{:e}", error(&y, &want));
+    assert!(steps < 400, "{steps} steps");
+    assert_eq!(jacobians, differenced, "no Jacobian of its own: differences");
+    let mut a = Adaptive::<1, 1, 0, 0>::new(Embedded::DormandPrince, options(1e-8));
+    let (mut t, mut y) = (0.0, start());
+    while t < t_end {
+        t = a.step(&s, t, &mut y, t_end, &mut no_inputs()).unwrap();
+    }
+    eprintln!(
+        "stiff decay: Rosenbrock {steps} steps ({jacobians} Jacobians), error {:.1e}; Dormand–Prince {}",
+        error(&y, &want),
+        a.stats.accepted
+    );
+    assert!(
+        a.stats.accepted > 100 * steps,
+        "{} against {steps}",
+        a.stats.accepted
+    );
+    assert!(error(&y, &want) < 1e-7);
+}
+
+#[test]
+fn errors_shrink_with_the_tolerance_at_order_three() {
+    // A smooth oscillation: the error control keeps the global error near
+    // proportional to rtol (local error ∝ h⁴ per step, h ∝ rtol^(1/3)).
+    let s = Oscillator { omega: 2.0 };
+    let t_end: f64 = 10.0;
+    let want = State {
+        q: Vector1::new((2.0 * t_end).cos()),
+        u: Vector1::new(-2.0 * (2.0 * t_end).sin()),
+    };
+    let errors: Vec<f64> = [1e-5, 1e-7, 1e-9]
+        .iter()
+        .map(|&rtol| error(&run(&s, rtol, t_end).0, &want))
+        .collect();
+    for (e, rtol) in errors.iter().zip([1e-5, 1e-7, 1e-9]) {
+        assert!(*e < 1e3 * rtol, "rtol {rtol:e}: error {e:e}");
+    }
+    eprintln!("oscillation: errors {errors:?} at rtol 1e-5, 1e-7, 1e-9");
+    assert!(
+        errors[0] > 30.0 * errors[1] && errors[1] > 30.0 * errors[2],
+        "{errors:?}"
+    );
+    // Steps grow like rtol^(-1/3): 10⁴× tighter is ~21.5× the steps.
+    let (s5, s9) = (run(&s, 1e-5, t_end).1, run(&s, 1e-9, t_end).1);
+    let ratio = s9 as f64 / s5 as f64;
+    eprintln!("oscillation: {s5} steps at rtol 1e-5, {s9} at 1e-9");
+    assert!((10.0..40.0).contains(&ratio), "steps {s5} → {s9}");
+}
+
+#[test]
+fn the_solvers_own_jacobian_is_used_when_it_has_one() {
+    let s = Damped {
+        omega: 1.0,
+        c: 1e4,
+        exact: true,
+    };
+    let (y, _, jacobians, differenced) = run(&s, 1e-8, 100.0);
+    assert!(jacobians > 0 && differenced == 0);
+    assert!(error(&y, &s.exact(100.0)) < 1e-7);
+}
