@@ -2,23 +2,30 @@
 //! ROS34PW2 (Rang & Angermann 2005: 4 stages, order 3 with an embedded
 //! order 2, L-stable and stiffly accurate), with error control.
 //!
-//! Each stage solves (I − hγJ) kᵢ = h f(y + Σ αᵢⱼkⱼ) + hJ Σ γᵢⱼkⱼ. As a
-//! W-method it keeps its order for any matrix J, so a Jacobian is reused
-//! over several steps ([`REUSE`]) and only refactored when h changes. J is
-//! the solver's own ([`Solver::jacobian`], exact) or, for a solver built
-//! without it, forward differences of `derivatives`.
+//! Each stage solves (I − hγA) kᵢ = h f(y + Σ αᵢⱼkⱼ) + hA Σ γᵢⱼkⱼ. As a
+//! W-method it keeps its order for any matrix A, which is what makes it
+//! cheap here:
+//! - A is the Jacobian of (q̇, U̇) with ∂q̇/∂q dropped: A = [[0, W], [J_uq,
+//!   J_uu]]. The stiffness is in J_uq (modal stiffness) and J_uu (damping);
+//!   ∂(W U)/∂q is of the order of the angular speeds.
+//! - Then (I − hγA) k = r reduces to one NU × NU system: with
+//!   S = I − hγJ_uu − (hγ)² J_uq W, k_U = S⁻¹(r_U + hγ J_uq r_q) and
+//!   k_q = r_q + hγ W k_U. J_uq W is formed once per Jacobian, S factored
+//!   once per step size, and every matrix has the solver's compile-time
+//!   sizes.
+//! - A Jacobian serves [`REUSE`] accepted steps (a rejection rebuilds it),
+//!   and the step size is held while the controller would grow it by less
+//!   than [`HOLD`], so that S is refactored only when h changes.
 //!
-//! The system (I − hγJ) k = r is solved by blocks, so that every matrix has
-//! the solver's compile-time sizes: with P = I − hγJ_qq and Y = P⁻¹W,
-//! k_U = S⁻¹(r_U + hγ J_uq P⁻¹ r_q), S = I − hγJ_uu − (hγ)² J_uq Y, and
-//! k_q = P⁻¹ r_q + hγ Y k_U.
+//! J is the solver's own ([`Solver::jacobian`], exact) or, for a solver
+//! built without it, forward differences of `derivatives`.
 
 use crate::State;
 use crate::integrate::{AdaptiveOptions, Stats, StepError};
 use crate::jacobian::Jacobian;
 use crate::linalg::Lu;
 use crate::solver::{Inputs, Solver, SolverError};
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 /// γ, the diagonal of Γ.
 const GAMMA: f64 = 0.435_866_521_508_459;
@@ -59,67 +66,32 @@ const B_EMBEDDED: [f64; 4] = [
 /// four.
 pub const REUSE: u32 = 10;
 
+/// Growth of the step the controller may propose without it being taken:
+/// below it h is held and S reused.
+pub const HOLD: f64 = 1.2;
+
 /// The step-size exponent: 1 / (embedded order + 1).
 const EXPONENT: f64 = 1.0 / 3.0;
 
 /// A Rosenbrock–W integrator and its state: the step proposed, the
-/// Jacobian in use and its age. Large (the Jacobian's blocks are inline):
-/// keep it in a static or a box.
+/// Jacobian in use and its age, the factored S. Large (the Jacobian's
+/// blocks are inline): keep it in a static or a box.
 #[derive(Debug, Clone)]
 pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
     pub options: AdaptiveOptions,
     h: f64,
     jacobian: Jacobian<NQ, NU, NC, NI>,
+    /// J_uq W, of the Jacobian in use.
+    coupling: SMatrix<f64, NU, NU>,
     /// Accepted steps since the Jacobian was built; `None` without one.
     age: Option<u32>,
+    /// S factored, and the h it was factored for.
+    factored: Option<(f64, Lu<NU>)>,
     pub stats: Stats,
-    /// Jacobians built, and how many of them by differences.
+    /// Jacobians built, how many of them by differences, and factorizations of S.
     pub jacobians: u64,
     pub differenced: u64,
-}
-
-/// The factored iteration matrix of one (J, h).
-struct Factored<const NQ: usize, const NU: usize> {
-    hg: f64,
-    p: Lu<NQ>,
-    y: SMatrix<f64, NQ, NU>,
-    s: Lu<NU>,
-}
-
-impl<const NQ: usize, const NU: usize> Factored<NQ, NU> {
-    /// `None` when I − hγJ is singular.
-    fn new<const NC: usize, const NI: usize>(j: &Jacobian<NQ, NU, NC, NI>, h: f64) -> Option<Self> {
-        let hg = h * GAMMA;
-        let p = Lu::factor(&(SMatrix::<f64, NQ, NQ>::identity() - j.qdot_q * hg))?;
-        let y = p.solve(&j.qdot_u);
-        let s = Lu::factor(&(SMatrix::<f64, NU, NU>::identity() - j.udot_u * hg - j.udot_q * y * (hg * hg)))?;
-        Some(Factored { hg, p, y, s })
-    }
-
-    /// k with (I − hγJ) k = r.
-    fn solve<const NC: usize, const NI: usize>(
-        &self,
-        j: &Jacobian<NQ, NU, NC, NI>,
-        r: &State<NQ, NU>,
-    ) -> State<NQ, NU> {
-        let z = self.p.solve(&r.q);
-        let u = self.s.solve(&(r.u + j.udot_q * z * self.hg));
-        State {
-            q: z + self.y * u * self.hg,
-            u,
-        }
-    }
-}
-
-/// J v.
-fn times<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
-    j: &Jacobian<NQ, NU, NC, NI>,
-    v: &State<NQ, NU>,
-) -> State<NQ, NU> {
-    State {
-        q: j.qdot_q * v.q + j.qdot_u * v.u,
-        u: j.udot_q * v.q + j.udot_u * v.u,
-    }
+    pub factorizations: u64,
 }
 
 impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbrock<NQ, NU, NC, NI> {
@@ -128,10 +100,13 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             options,
             h: options.h_initial,
             jacobian: Jacobian::zeros(),
+            coupling: SMatrix::zeros(),
             age: None,
+            factored: None,
             stats: Stats::default(),
             jacobians: 0,
             differenced: 0,
+            factorizations: 0,
         }
     }
 
@@ -152,8 +127,10 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         S: Solver<NQ, NU, NC, NI, NP>,
     {
         self.jacobians += 1;
+        self.factored = None;
         if solver.jacobian(y, inputs, &mut self.jacobian)? {
             self.stats.evaluations += (NQ + NU + NI) as u64;
+            self.coupling = self.jacobian.udot_q * self.jacobian.qdot_u;
             return Ok(());
         }
         self.differenced += 1;
@@ -176,7 +153,44 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             }
         }
         self.stats.evaluations += (NQ + NU + 1) as u64;
+        self.coupling = j.udot_q * j.qdot_u;
         Ok(())
+    }
+
+    /// S = I − hγJ_uu − (hγ)² J_uq W factored for `h` (reused while h is);
+    /// false when S is singular.
+    fn factor(&mut self, h: f64) -> bool {
+        if self.factored.as_ref().is_some_and(|(at, _)| *at == h) {
+            return true;
+        }
+        let hg = h * GAMMA;
+        let s = SMatrix::<f64, NU, NU>::identity() - self.jacobian.udot_u * hg - self.coupling * (hg * hg);
+        self.factorizations += 1;
+        self.factored = Lu::factor(&s).map(|lu| (h, lu));
+        self.factored.is_some()
+    }
+
+    /// k with (I − hγA) k = r, S factored.
+    fn solve(&self, h: f64, r: &State<NQ, NU>) -> State<NQ, NU> {
+        let hg = h * GAMMA;
+        let j = &self.jacobian;
+        let u = match &self.factored {
+            Some((_, lu)) => lu.solve(&(r.u + j.udot_q * r.q * hg)),
+            None => SVector::repeat(f64::NAN),
+        };
+        State {
+            q: r.q + j.qdot_u * u * hg,
+            u,
+        }
+    }
+
+    /// A v, with A = [[0, W], [J_uq, J_uu]].
+    fn times(&self, v: &State<NQ, NU>) -> State<NQ, NU> {
+        let j = &self.jacobian;
+        State {
+            q: j.qdot_u * v.u,
+            u: j.udot_q * v.q + j.udot_u * v.u,
+        }
     }
 
     /// Takes one accepted step from (t, y), not past `t_stop`, with the
@@ -206,7 +220,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                 self.build(solver, y, &input)?;
                 self.age = Some(0);
             }
-            let trial = Factored::new(&self.jacobian, h).map(|f| self.stages(solver, &f, y, h, &input));
+            let trial = self.factor(h).then(|| self.stages(solver, y, h, &input));
             let (y_new, err) = match trial {
                 Some(Ok(r)) if r.0.is_finite() => r,
                 Some(Err(e))
@@ -232,11 +246,14 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                 y.normalize_quaternions(solver.quaternions());
                 self.stats.accepted += 1;
                 self.age = self.age.map(|a| a + 1);
-                self.h = if limited {
-                    self.h.max(h * factor)
+                // Growth below HOLD keeps h (and S); a step cut short to hit
+                // t_stop says nothing about the step the error allows.
+                let grown = if (1.0..HOLD).contains(&factor) {
+                    h
                 } else {
                     h * factor
                 };
+                self.h = if limited { self.h.max(grown) } else { grown };
                 return Ok(if limited { t_stop } else { t + h });
             }
             self.reject(h * factor.min(1.0))?;
@@ -261,7 +278,6 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
     fn stages<S, const NP: usize>(
         &mut self,
         solver: &S,
-        factored: &Factored<NQ, NU>,
         y: &State<NQ, NU>,
         h: f64,
         input: &Inputs<NI, NP>,
@@ -278,10 +294,8 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             }
             self.stats.evaluations += 1;
             let f = solver.derivatives(&x, input)?.rate;
-            let r = State::zeros()
-                .add_scaled(h, &f)
-                .add_scaled(h, &times(&self.jacobian, &g));
-            k[i] = factored.solve(&self.jacobian, &r);
+            let r = State::zeros().add_scaled(h, &f).add_scaled(h, &self.times(&g));
+            k[i] = self.solve(h, &r);
         }
         let (mut next, mut err) = (*y, State::zeros());
         for i in 0..4 {

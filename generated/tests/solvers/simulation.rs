@@ -379,7 +379,7 @@ fn rosenbrock_follows_the_four_bar_on_either_jacobian() {
     );
     assert_eq!(exact.differenced, 0);
     assert_eq!(differenced.differenced, differenced.jacobians);
-    // rtol 1e-8 per step over ~5e3 steps: measured 4.9e-8 rad and 5.3e-9
+    // rtol 1e-8 per step over ~5e3 steps: measured 5.0e-8 rad and 5.2e-9
     // of the energy on both Jacobians; 1e-5 and 1e-6 allow for another
     // platform's rounding of the step sequence.
     for (a, e) in [(angle, drift), (angle_fd, drift_fd)] {
