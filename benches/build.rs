@@ -2,7 +2,8 @@
 //! `flexloop-generated`): the test mechanisms with every joint kind and a
 //! flexible Hooke loop, the dense ablation of each (with feature
 //! `ablation`, for the solvers bench), and the peer benchmark's rigid
-//! spherical chains and URDF robots (`benches/peers`), generated into OUT_DIR.
+//! spherical chains and URDF robots (`benches/peers`), and with feature
+//! `stiff` the paper mechanisms with their Jacobians, generated into OUT_DIR.
 
 use std::path::Path;
 
@@ -21,6 +22,14 @@ const BUNDLED: [&str; 12] = [
     "solar_sail",
 ];
 const TEST: [&str; 3] = ["zoo_rigid", "zoo_flexible", "loop_hooke_flexible"];
+
+/// The paper mechanisms the stiff bench integrates with their Jacobians.
+const STIFF: [&str; 4] = [
+    "whirling_chain_4",
+    "whirling_chain_12",
+    "multiloop_4",
+    "multiloop_12",
+];
 
 /// The peer benchmark's robots, read through the URDF import (`mechanisms/urdf/`).
 const ROBOTS: [&str; 2] = ["ur5", "panda"];
@@ -78,6 +87,16 @@ fn main() {
     }
     for m in ROBOTS {
         flexloop_codegen::mechanism(root.join(format!("mechanisms/urdf/{m}.urdf"))).build();
+    }
+    // The stiff bench (feature `stiff`) alone needs the paper mechanisms
+    // with their Jacobians.
+    if std::env::var_os("CARGO_FEATURE_STIFF").is_some() {
+        for m in STIFF {
+            flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml")))
+                .module(format!("{m}_jacobian"))
+                .jacobian(true)
+                .build();
+        }
     }
     // The solvers bench (feature `ablation`) alone needs these.
     if std::env::var_os("CARGO_FEATURE_ABLATION").is_none() {
