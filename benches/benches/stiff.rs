@@ -1,4 +1,5 @@
-//! Whole runs of the stiff paper mechanisms (modes to 0.1–1.3 kHz):
+//! The cost of the generated Jacobian against one evaluation, and whole
+//! runs of the stiff paper mechanisms (modes to 0.1–1.3 kHz):
 //! Dormand–Prince against the Rosenbrock–W integrator on the solver's exact
 //! Jacobian and on differences of `derivatives`, side by side in one run,
 //! from the same assembled start with the same projection after every step.
@@ -114,6 +115,22 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
         ("dormand-prince", Integrator::DormandPrince(adaptive(RTOL, ATOL))),
         ("rosenbrock", Integrator::Rosenbrock(adaptive(RTOL, ATOL))),
     ];
+    // One evaluation, one directional derivative, one exact Jacobian.
+    let inputs = Inputs::<NI, NP>::zeros();
+    let mut j = Box::new(flexloop_runtime::Jacobian::<NQ, NU, NC, NI>::zeros());
+    let mut d = flexloop_runtime::Direction::<NQ, NU, NI>::zeros();
+    d.u[0] = 1.0;
+    let mut g = c.benchmark_group(format!("jacobian/{name}"));
+    g.bench_function("derivatives", |b| {
+        b.iter(|| exact.derivatives(black_box(&state), &inputs))
+    });
+    g.bench_function("directional_derivative", |b| {
+        b.iter(|| exact.directional_derivative(black_box(&state), &inputs, &d))
+    });
+    g.bench_function("jacobian", |b| {
+        b.iter(|| exact.jacobian(black_box(&state), &inputs, &mut j))
+    });
+    g.finish();
     let mut g = c.benchmark_group(format!("stiff/{name}"));
     g.sample_size(10).warm_up_time(Duration::from_millis(200));
     for (label, integrator) in methods {
