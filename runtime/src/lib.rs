@@ -6,6 +6,8 @@
 //!   reference solver through an adapter), with compile-time sizes;
 //! - [`integrate`]: RK4 fixed steps, and Kutta–Merson 4(5) (the paper's)
 //!   and Dormand–Prince 5(4) adaptive steps with error control;
+//! - [`rosenbrock`]: the linearly implicit Rosenbrock–W ROS34PW2 for stiff
+//!   runs, on [`Solver::jacobian`] ([`jacobian`]) or differences;
 //! - [`projection`]: Newton projection onto the loop-closure constraints,
 //!   velocity projection, and assembly of consistent initial states.
 //!
