@@ -27,9 +27,15 @@ mod with_jacobian {
     flexloop_runtime::include_solver!("multiloop_12_jacobian");
 }
 
-/// The tolerances of every timed run.
-const RTOL: f64 = 1e-6;
-const ATOL: f64 = 1e-8;
+/// The tolerances of every timed run: rtol 1e-6 and atol 1e-8, or
+/// `FLEXLOOP_STIFF_RTOL` and atol 1e-2 of it.
+fn tolerances() -> (f64, f64) {
+    let rtol = std::env::var("FLEXLOOP_STIFF_RTOL")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1e-6);
+    (rtol, rtol * 1e-2)
+}
 
 fn options(span: f64, integrator: Integrator) -> Options {
     Options {
@@ -111,9 +117,10 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
         &options(span, Integrator::DormandPrince(adaptive(1e-10, 1e-12))),
     );
     let joints: Vec<usize> = (0..NQ).filter(|&i| !coordinates[i].contains(".mode")).collect();
+    let (rtol, atol) = tolerances();
     let methods: [(&str, Integrator); 2] = [
-        ("dormand-prince", Integrator::DormandPrince(adaptive(RTOL, ATOL))),
-        ("rosenbrock", Integrator::Rosenbrock(adaptive(RTOL, ATOL))),
+        ("dormand-prince", Integrator::DormandPrince(adaptive(rtol, atol))),
+        ("rosenbrock", Integrator::Rosenbrock(adaptive(rtol, atol))),
     ];
     // One evaluation, one directional derivative, one exact Jacobian.
     let inputs = Inputs::<NI, NP>::zeros();
