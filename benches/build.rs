@@ -37,6 +37,9 @@ const ROBOTS: [&str; 2] = ["ur5", "panda"];
 /// Links of the peer benchmark's chains.
 const CHAINS: [usize; 4] = [8, 16, 32, 64];
 
+/// Links of the chains whose Jacobians the stiff bench times.
+const JACOBIAN_CHAINS: [usize; 3] = [8, 16, 32];
+
 /// Links of the chains the generator bench checks and generates (their
 /// files only: compiling them is not what it measures).
 const GENERATOR_CHAINS: [usize; 2] = [200, 2000];
@@ -94,6 +97,14 @@ fn main() {
         for m in STIFF {
             flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml")))
                 .module(format!("{m}_jacobian"))
+                .jacobian(true)
+                .build();
+        }
+        // The peer chains with their Jacobians, against Pinocchio's
+        // computeABADerivatives (benches/peers/derivatives.sh).
+        for n in JACOBIAN_CHAINS {
+            flexloop_codegen::mechanism(out.join(format!("chain_{n}.toml")))
+                .module(format!("chain_{n}_jacobian"))
                 .jacobian(true)
                 .build();
         }

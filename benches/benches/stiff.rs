@@ -25,6 +25,9 @@ mod with_jacobian {
     flexloop_runtime::include_solver!("whirling_chain_12_jacobian");
     flexloop_runtime::include_solver!("multiloop_4_jacobian");
     flexloop_runtime::include_solver!("multiloop_12_jacobian");
+    flexloop_runtime::include_solver!("chain_8_jacobian");
+    flexloop_runtime::include_solver!("chain_16_jacobian");
+    flexloop_runtime::include_solver!("chain_32_jacobian");
 }
 
 /// The tolerances of every timed run: rtol 1e-6 and atol 1e-8, or
@@ -185,7 +188,47 @@ macro_rules! stiff {
     }};
 }
 
+/// The Jacobian of a peer chain at a random state (unit quaternions,
+/// speeds in [−1, 1]): what `benches/peers/derivatives.sh` sets beside
+/// Pinocchio's `computeABADerivatives` on the same chain.
+fn chain_jacobian<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    c: &mut Criterion,
+    n: usize,
+    solver: &S,
+    coordinates: &[&str],
+) where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
+    let mut rng = flexloop_testkit::Rng::new(7);
+    let (state, inputs) =
+        flexloop_testkit::check::random_state::<NQ, NU, NI, NP>(&mut rng, coordinates, solver.quaternions());
+    let mut j = Box::new(flexloop_runtime::Jacobian::<NQ, NU, NC, NI>::zeros());
+    let mut g = c.benchmark_group("chain_jacobian");
+    g.bench_function(BenchmarkId::new("derivatives", n), |b| {
+        b.iter(|| solver.derivatives(black_box(&state), &inputs))
+    });
+    g.bench_function(BenchmarkId::new("jacobian", n), |b| {
+        b.iter(|| solver.jacobian(black_box(&state), &inputs, &mut j))
+    });
+    g.finish();
+}
+
+macro_rules! chain {
+    ($c:ident, $n:literal, $m:ident) => {{
+        use with_jacobian::$m as m;
+        chain_jacobian::<_, { m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>(
+            $c,
+            $n,
+            &m::Solver,
+            &m::COORDINATES,
+        );
+    }};
+}
+
 fn stiff(c: &mut Criterion) {
+    chain!(c, 8, chain_8_jacobian);
+    chain!(c, 16, chain_16_jacobian);
+    chain!(c, 32, chain_32_jacobian);
     let span: f64 = std::env::var("FLEXLOOP_STIFF_SPAN")
         .ok()
         .and_then(|s| s.parse().ok())

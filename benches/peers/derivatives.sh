@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Jacobians of the dynamics, flexloop against Pinocchio (not part of CI):
+# flexloop's generated Jacobian (`Solver::jacobian`, NQ + NU directional
+# derivatives, `Builder::jacobian`) against Pinocchio's analytical ABA
+# derivatives (`computeABADerivatives`) on the peer chains of 8, 16 and 32
+# spherical links, with each library's forward dynamics beside it, in one
+# run. Both are built for the baseline x86-64 target (no -march=native),
+# the way the workspace's benches are.
+#
+#   benches/peers/derivatives.sh [ROUNDS]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root=$(pwd)
+rounds=${1:-31}
+work="$root/target/peers"
+mkdir -p "$work"
+if [ ! -x "$work/venv/bin/python" ]; then
+    python3 -m venv "$work/venv"
+fi
+"$work/venv/bin/pip" install --quiet pin cmeel-eigen
+prefix=$("$work/venv/bin/python" -c 'import cmeel, os; print(os.path.join(os.path.dirname(cmeel.__file__), "..", "cmeel.prefix"))' 2>/dev/null ||
+    "$work/venv/bin/python" -c 'import site; print(site.getsitepackages()[0] + "/cmeel.prefix")')
+prefix=$(cd "$prefix" && pwd)
+version=$("$work/venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')
+
+echo "== building the Pinocchio $version derivatives program (g++ -O3)"
+g++ -std=c++17 -O3 -DNDEBUG -w \
+    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+    -I"$prefix/include" -I"$prefix/include/eigen3" \
+    benches/peers/pinocchio_derivatives.cpp -o "$work/pinocchio_derivatives"
+
+echo "== building flexloop's stiff bench (the chains' Jacobians)"
+cargo bench -q -p flexloop-benches --features stiff --bench stiff --no-run
+
+echo "== timing: Pinocchio, flexloop, Pinocchio"
+"$work/pinocchio_derivatives" "$rounds" > "$work/derivatives_1.txt"
+cargo bench -q -p flexloop-benches --features stiff --bench stiff -- \
+    --warm-up-time 1 --measurement-time 3 chain_jacobian 2>&1 | tee "$work/derivatives_flexloop.txt" | grep -E "time:"
+"$work/pinocchio_derivatives" "$rounds" > "$work/derivatives_2.txt"
+
+"$work/venv/bin/python" - "$work" <<'PY'
+import json, os, sys
+work = sys.argv[1]
+runs = [dict((int(l.split()[0]), list(map(float, l.split()[1:]))) for l in open(f"{work}/derivatives_{k}.txt")) for k in (1, 2)]
+crit = os.path.join(os.getcwd(), "target", "criterion", "chain_jacobian")
+def median(what, n):
+    with open(os.path.join(crit, what, str(n), "new", "estimates.json")) as f:
+        return json.load(f)["median"]["point_estimate"]
+print("| links | flexloop derivatives | flexloop Jacobian | Pinocchio aba | Pinocchio computeABADerivatives | Jacobian / computeABADerivatives |")
+print("|---:|---:|---:|---:|---:|---:|")
+for n in (8, 16, 32):
+    aba = (runs[0][n][0] + runs[1][n][0]) / 2
+    der = (runs[0][n][1] + runs[1][n][1]) / 2
+    fd, fj = median("derivatives", n), median("jacobian", n)
+    print(f"| {n} | {fd/1e3:.2f} µs | {fj/1e3:.1f} µs | {aba/1e3:.2f} µs | {der/1e3:.2f} µs | {fj/der:.1f} |")
+PY
