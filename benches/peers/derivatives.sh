@@ -10,23 +10,11 @@
 #   benches/peers/derivatives.sh [ROUNDS]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-root=$(pwd)
 rounds=${1:-31}
-work="$root/target/peers"
-mkdir -p "$work"
-if [ ! -x "$work/venv/bin/python" ]; then
-    python3 -m venv "$work/venv"
-fi
-"$work/venv/bin/pip" install --quiet pin cmeel-eigen
-prefix=$("$work/venv/bin/python" -c 'import cmeel, os; print(os.path.join(os.path.dirname(cmeel.__file__), "..", "cmeel.prefix"))' 2>/dev/null ||
-    "$work/venv/bin/python" -c 'import site; print(site.getsitepackages()[0] + "/cmeel.prefix")')
-prefix=$(cd "$prefix" && pwd)
-version=$("$work/venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')
+source benches/peers/setup.sh
 
 echo "== building the Pinocchio $version derivatives program (g++ -O3)"
-g++ -std=c++17 -O3 -DNDEBUG -w \
-    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
-    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+g++ -std=c++17 -O3 -DNDEBUG -w "${defines[@]}" \
     -I"$prefix/include" -I"$prefix/include/eigen3" \
     benches/peers/pinocchio_derivatives.cpp -o "$work/pinocchio_derivatives"
 

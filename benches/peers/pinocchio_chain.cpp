@@ -20,6 +20,7 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
+#include "chain.hpp"
 #include "timing.hpp"
 
 #include <algorithm>
@@ -30,21 +31,6 @@
 #include <vector>
 
 using namespace pinocchio;
-
-static Model chain(int n) {
-  Model m;
-  m.gravity.linear(Eigen::Vector3d(0, 0, -9.81));
-  JointIndex parent = 0;
-  for (int i = 0; i < n; ++i) {
-    SE3 placement = SE3::Identity();
-    if (i > 0) placement.translation() = Eigen::Vector3d(1, 0, 0);
-    JointIndex j = m.addJoint(parent, JointModelSpherical(), placement, "j" + std::to_string(i));
-    Eigen::Matrix3d inertia = Eigen::Vector3d(0.01, 1.0 / 12.0, 1.0 / 12.0).asDiagonal();
-    m.appendBodyToJoint(j, Inertia(1.0, Eigen::Vector3d(0.5, 0, 0), inertia), SE3::Identity());
-    parent = j;
-  }
-  return m;
-}
 
 int main(int argc, char **argv) {
   int rounds = argc > 1 ? std::atoi(argv[1]) : 31;

@@ -14,27 +14,13 @@
 # ratio table and the accuracy of both against flexloop's dense reference.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-root=$(pwd)
 rounds=${1:-31}
-work="$root/target/peers"
-mkdir -p "$work"
-
-if [ ! -x "$work/venv/bin/python" ]; then
-    python3 -m venv "$work/venv"
-fi
-"$work/venv/bin/pip" install --quiet pin cmeel-eigen
-prefix=$("$work/venv/bin/python" -c 'import cmeel, os; print(os.path.join(os.path.dirname(cmeel.__file__), "..", "cmeel.prefix"))' 2>/dev/null ||
-    "$work/venv/bin/python" -c 'import site; print(site.getsitepackages()[0] + "/cmeel.prefix")')
-prefix=$(cd "$prefix" && pwd)
-version=$("$work/venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')
+source benches/peers/setup.sh
 
 echo "== building the Pinocchio $version timing program (g++ -O3 -march=native)"
-# Pinocchio's CMake targets define these for its boost::variant of joints;
 # PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION is left undefined, so `aba` is
 # compiled here, with -march=native, and not taken from the library.
-cxx=(g++ -std=c++17 -O3 -march=native -DNDEBUG -w
-    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
-    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12
+cxx=(g++ -std=c++17 -O3 -march=native -DNDEBUG -w "${defines[@]}"
     -I"$prefix/include" -I"$prefix/include/eigen3")
 "${cxx[@]}" benches/peers/pinocchio_chain.cpp -o "$work/pinocchio_chain"
 

@@ -192,6 +192,37 @@ impl AdaptiveOptions {
     }
 }
 
+impl AdaptiveOptions {
+    /// The step to try from t toward `t_stop` given the `proposed` one, and
+    /// whether it was cut to land on `t_stop`; an error below `h_min`.
+    pub(crate) fn trial(&self, proposed: f64, t: f64, t_stop: f64) -> Result<(f64, bool), StepError> {
+        let remaining = t_stop - t;
+        let limited = proposed >= remaining;
+        let h = if limited {
+            remaining
+        } else {
+            proposed.min(self.h_max)
+        };
+        if h < self.h_min && !limited {
+            return Err(StepError::StepSizeUnderflow { h });
+        }
+        Ok((h, limited))
+    }
+
+    /// The step-size factor for an error norm: safety · norm^(−exponent)
+    /// (exponent 1 / (embedded order + 1)) within the bounds; the smallest
+    /// for an estimate that overflowed.
+    pub(crate) fn factor(&self, norm: f64, exponent: f64) -> f64 {
+        if !norm.is_finite() {
+            self.factor_min
+        } else if norm == 0.0 {
+            self.factor_max
+        } else {
+            (self.safety * libm::pow(norm, -exponent)).clamp(self.factor_min, self.factor_max)
+        }
+    }
+}
+
 impl Default for AdaptiveOptions {
     fn default() -> Self {
         AdaptiveOptions {
@@ -282,12 +313,7 @@ impl<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> Adaptiv
         o.check().map_err(StepError::InvalidOptions)?;
         let exponent = 1.0 / (self.tab.order_low as f64 + 1.0);
         loop {
-            let remaining = t_stop - t;
-            let limited = self.h >= remaining;
-            let h = if limited { remaining } else { self.h.min(o.h_max) };
-            if h < o.h_min && !limited {
-                return Err(StepError::StepSizeUnderflow { h });
-            }
+            let (h, limited) = o.trial(self.h, t, t_stop)?;
             let first = self
                 .first
                 .filter(|(tf, used, _)| *tf == t && *used == inputs(t, y))
@@ -306,14 +332,7 @@ impl<const NQ: usize, const NU: usize, const NI: usize, const NP: usize> Adaptiv
                 Err(e) => return Err(StepError::Solver(e)),
             };
             let norm = y.error_norm(&y_new, &err, o.rtol, o.atol);
-            let factor = if !norm.is_finite() {
-                // An error estimate that overflowed: reject and shrink.
-                o.factor_min
-            } else if norm == 0.0 {
-                o.factor_max
-            } else {
-                (o.safety * libm::pow(norm, -exponent)).clamp(o.factor_min, o.factor_max)
-            };
+            let factor = o.factor(norm, exponent);
             if norm <= 1.0 {
                 *y = y_new;
                 y.normalize_quaternions(solver.quaternions());

@@ -210,12 +210,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         o.check().map_err(StepError::InvalidOptions)?;
         let input = inputs(t, y);
         loop {
-            let remaining = t_stop - t;
-            let limited = self.h >= remaining;
-            let h = if limited { remaining } else { self.h.min(o.h_max) };
-            if h < o.h_min && !limited {
-                return Err(StepError::StepSizeUnderflow { h });
-            }
+            let (h, limited) = o.trial(self.h, t, t_stop)?;
             if self.age.is_none_or(|a| a >= REUSE) {
                 self.build(solver, y, &input)?;
                 self.age = Some(0);
@@ -234,13 +229,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                 }
             };
             let norm = y.error_norm(&y_new, &err, o.rtol, o.atol);
-            let factor = if !norm.is_finite() {
-                o.factor_min
-            } else if norm == 0.0 {
-                o.factor_max
-            } else {
-                (o.safety * libm::pow(norm, -EXPONENT)).clamp(o.factor_min, o.factor_max)
-            };
+            let factor = o.factor(norm, EXPONENT);
             if norm <= 1.0 {
                 *y = y_new;
                 y.normalize_quaternions(solver.quaternions());
