@@ -213,8 +213,9 @@ fn table(name: &str, basis: &DMatrix<f64>, modes: &[modes::Mode], notes: &str) -
     let (dof, speeds) = (basis.ncols(), basis.nrows());
     let _ = writeln!(
         s,
-        "{name}: {dof} degree{} of freedom ({speeds} speeds, {} taken by the loops or prescribed)",
+        "{name}: {dof} degree{} of freedom ({speeds} speed{}, {} taken by the loops or prescribed)",
         if dof == 1 { "" } else { "s" },
+        if speeds == 1 { "" } else { "s" },
         speeds - dof.min(speeds),
     );
     let zeros = modes.iter().filter(|m| m.damping_ratio.is_none()).count();
