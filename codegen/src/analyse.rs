@@ -103,6 +103,24 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             passes: &[Pass::Kinematics, Pass::Articulated, Pass::ConstraintResponse],
         });
     }
+    if let Some(j) = &o.jacobian {
+        let mut outputs: Vec<(&'static str, Mat)> =
+            j.blocks().into_iter().map(|(n, b)| (n, b.clone())).collect();
+        outputs.push(("qdot_u", o.rate_matrix.clone()));
+        m.push(Method {
+            name: "jacobian",
+            outputs,
+            given: &[Q, U, Inputs, Prescribed],
+            passes: &[
+                Pass::Kinematics,
+                Pass::Articulated,
+                Pass::LoopForces,
+                Pass::Accelerations,
+                Pass::RateMatrix,
+                Pass::Jacobian,
+            ],
+        });
+    }
     if let Some(d) = &o.directional {
         let (nq, nu) = (o.qdot.rows(), o.udot.rows());
         m.push(Method {

@@ -5,6 +5,7 @@
 //! stacks).
 
 use crate::State;
+use crate::solver::{Inputs, Solver, SolverError};
 use nalgebra::{SMatrix, SVector};
 
 /// A direction in the state and inputs: (δq, δU, δinputs).
@@ -65,7 +66,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Jacobia
 
 /// Which block of the Jacobian a unit direction fills.
 #[derive(Clone, Copy)]
-pub(crate) enum Column {
+enum Column {
     Q(usize),
     U(usize),
     Input(usize),
@@ -73,9 +74,7 @@ pub(crate) enum Column {
 
 impl Column {
     /// The unit direction of this column.
-    pub(crate) fn direction<const NQ: usize, const NU: usize, const NI: usize>(
-        self,
-    ) -> Direction<NQ, NU, NI> {
+    fn direction<const NQ: usize, const NU: usize, const NI: usize>(self) -> Direction<NQ, NU, NI> {
         let mut d = Direction::zeros();
         match self {
             Column::Q(k) => d.q[k] = 1.0,
@@ -86,7 +85,7 @@ impl Column {
     }
 
     /// Writes the tangent along this column's direction into `out`.
-    pub(crate) fn store<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
+    fn store<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
         self,
         t: &Tangent<NQ, NU, NC>,
         out: &mut Jacobian<NQ, NU, NC, NI>,
@@ -110,10 +109,31 @@ impl Column {
     }
 
     /// Every column, in order: coordinates, speeds, inputs.
-    pub(crate) fn all(nq: usize, nu: usize, ni: usize) -> impl Iterator<Item = Column> {
+    fn all(nq: usize, nu: usize, ni: usize) -> impl Iterator<Item = Column> {
         (0..nq)
             .map(Column::Q)
             .chain((0..nu).map(Column::U))
             .chain((0..ni).map(Column::Input))
     }
+}
+
+/// The Jacobian from one [`Solver::directional_derivative`] per column
+/// (NQ + NU + NI of them), into `out`; `Ok(false)`, `out` untouched, when
+/// the solver has no directional derivative.
+pub fn assemble<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    state: &State<NQ, NU>,
+    inputs: &Inputs<NI, NP>,
+    out: &mut Jacobian<NQ, NU, NC, NI>,
+) -> Result<bool, SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP> + ?Sized,
+{
+    for column in Column::all(NQ, NU, NI) {
+        match solver.directional_derivative(state, inputs, &column.direction())? {
+            Some(t) => column.store(&t, out),
+            None => return Ok(false),
+        }
+    }
+    Ok(true)
 }

@@ -2,7 +2,7 @@
 //! adapter) and the integrators, projections and driver.
 
 use crate::State;
-use crate::jacobian::{Column, Direction, Jacobian, Tangent};
+use crate::jacobian::{Direction, Jacobian, Tangent, assemble};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Why a solver could not evaluate. Copyable and allocation-free.
@@ -220,23 +220,17 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
         Ok(None)
     }
 
-    /// The Jacobian of q̇, U̇ and λ in q, U and the inputs, into `out`:
-    /// one [`Solver::directional_derivative`] per column (NQ + NU + NI of
-    /// them). `Ok(false)`, `out` untouched, when the solver has no
-    /// directional derivative.
+    /// The Jacobian of q̇, U̇ and λ in q, U and the inputs, into `out`.
+    /// `Ok(false)`, `out` untouched, when the solver has none. By default
+    /// [`assemble`]d from directional derivatives; a generated solver small
+    /// enough has it unrolled instead.
     fn jacobian(
         &self,
         state: &State<NQ, NU>,
         inputs: &Inputs<NI, NP>,
         out: &mut Jacobian<NQ, NU, NC, NI>,
     ) -> Result<bool, SolverError> {
-        for column in Column::all(NQ, NU, NI) {
-            match self.directional_derivative(state, inputs, &column.direction())? {
-                Some(t) => column.store(&t, out),
-                None => return Ok(false),
-            }
-        }
-        Ok(true)
+        assemble(self, state, inputs, out)
     }
 
     /// How many nodes [`Solver::nodes`] reports (every node of every body);

@@ -127,6 +127,57 @@ pub enum GenerateError {
     NonFinite { mechanism: String, value: f64 },
 }
 
+/// Operations up to which a solver built with the Jacobian also gets it
+/// unrolled (one tangent per state entry, sparse: each body's kinematics
+/// depend on its ancestors' coordinates only), which overrides the
+/// runtime's column-by-column `Solver::jacobian`. Measured: the unrolled
+/// Jacobian of the 8-link spherical chain is 64 k operations, 6.5× fewer
+/// than its 56 directional derivatives; the 16-link chain's is 272 k. The
+/// bound keeps the added straight-line code within the size of a large
+/// `derivatives` (multiloop_12's 63 k operations build in 17–27 s).
+pub const UNROLLED_JACOBIAN: u64 = 100_000;
+
+/// The trace again with the unrolled Jacobian when it stays within
+/// [`UNROLLED_JACOBIAN`] operations. It is first estimated from the
+/// directional derivative's size (the unrolled one measured 0.4–0.6 of
+/// NQ + NU + NI derivative evaluations), so that large mechanisms are not
+/// traced for nothing.
+fn with_unrolled_jacobian(
+    model: &Model,
+    plan: &Plan,
+    options: &Options,
+    traced: Traced,
+) -> Result<Traced, String> {
+    let l = &plan.layout;
+    let derivatives = methods(&traced.outputs)
+        .into_iter()
+        .find(|m| m.name == "derivatives")
+        .map(|m| analyse(&traced.graph, &m).map(|a| a.flops))
+        .transpose()
+        .map_err(|e| e.to_string())?
+        .unwrap_or(0);
+    let columns = (l.coordinates + l.speeds + l.inputs.len()) as u64;
+    if columns * derivatives * 6 / 10 > 2 * UNROLLED_JACOBIAN {
+        return Ok(traced);
+    }
+    let settings = crate::ir::Settings {
+        jacobian: true,
+        ..options.settings()
+    };
+    let full = trace(model, plan, settings).map_err(|e| e.to_string())?;
+    let unrolled = methods(&full.outputs)
+        .into_iter()
+        .find(|m| m.name == "jacobian")
+        .map(|m| analyse(&full.graph, &m).map(|a| a.flops))
+        .transpose()
+        .map_err(|e| e.to_string())?;
+    Ok(if unrolled.is_some_and(|f| f <= UNROLLED_JACOBIAN) {
+        full
+    } else {
+        traced
+    })
+}
+
 /// The traced and analysed mechanism: everything rendering needs.
 struct Analysed {
     plan: Plan,
@@ -146,7 +197,10 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
         });
     }
     let plan = Plan::new(model);
-    let traced = trace(model, &plan, options.settings()).map_err(|e| internal(e.to_string()))?;
+    let mut traced = trace(model, &plan, options.settings()).map_err(|e| internal(e.to_string()))?;
+    if options.jacobian {
+        traced = with_unrolled_jacobian(model, &plan, options, traced).map_err(internal)?;
+    }
     let methods = methods(&traced.outputs)
         .into_iter()
         .map(|m| analyse(&traced.graph, &m).map(|a| (m, a)))

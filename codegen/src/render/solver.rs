@@ -16,8 +16,12 @@ pub fn sources(method: &Method, sizes: &[usize; 8]) -> Vec<(Field, &'static str,
         .filter(|(f, _)| method.given.contains(f))
         .map(|(&f, &n)| {
             let source = match (method.name, f) {
-                ("derivatives" | "energy" | "nodes" | "directional_derivative", Field::Q) => "state.q",
-                ("derivatives" | "energy" | "nodes" | "directional_derivative", Field::U) => "state.u",
+                ("derivatives" | "energy" | "nodes" | "directional_derivative" | "jacobian", Field::Q) => {
+                    "state.q"
+                }
+                ("derivatives" | "energy" | "nodes" | "directional_derivative" | "jacobian", Field::U) => {
+                    "state.u"
+                }
                 (_, Field::Q) => "q",
                 (_, Field::U) => "u",
                 (_, Field::Inputs) => "inputs.loads",
@@ -91,6 +95,18 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
             t.value("dudot"),
             t.value("dlambda")
         )
+    });
+    let unrolled = get("jacobian").map(|j| {
+        let mut code = format!(
+            "fn jacobian(&self, state: &State, inputs: &Inputs, out: &mut ::flexloop_runtime::Jacobian<NQ, NU, NC, NI>) -> Result<bool, SolverError> {{\n\
+             if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n{}",
+            j.code()
+        );
+        for (name, _) in &j.method.outputs {
+            let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
+        }
+        code.push_str("Ok(true)\n}\n");
+        code
     });
     let loop_loads = get("loop_loads").map(|l| {
         format!(
@@ -175,6 +191,6 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         nodes.code(),
         nodes.value("nodes"),
         loop_loads.unwrap_or_default(),
-        tangent.unwrap_or_default(),
+        format!("{}{}", tangent.unwrap_or_default(), unrolled.unwrap_or_default()),
     );
 }

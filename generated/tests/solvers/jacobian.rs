@@ -1,8 +1,10 @@
-//! The compiled directional derivative (built with `Builder::jacobian`) and
-//! the runtime's `Solver::jacobian` assembled from it, against central
-//! differences of the reference (`flexloop_testkit::differences`).
+//! The compiled Jacobians (built with `Builder::jacobian`): the unrolled
+//! one small solvers get and the one assembled from the directional
+//! derivative, against central differences of the reference
+//! (`flexloop_testkit::differences`).
 
 use crate::common;
+use flexloop_runtime::jacobian::assemble;
 use flexloop_runtime::{Jacobian, Solver};
 use flexloop_testkit::Rng;
 use flexloop_testkit::check::random_state;
@@ -62,25 +64,31 @@ fn check<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, 
             continue;
         }
         done += 1;
+        // The solver's own (unrolled where it is small enough) and the one
+        // assembled from its directional derivatives.
         let mut j = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
         assert!(
             solver.jacobian(&state, &inputs, &mut j).unwrap(),
             "{file}: built with the Jacobian"
         );
+        let mut columns = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
+        assert!(assemble(solver, &state, &inputs, &mut columns).unwrap());
         let at = At {
             q,
             u: DVector::from_column_slice(state.u.as_slice()),
             inputs: DVector::from_column_slice(inputs.loads.as_slice()),
             prescribed: DVector::from_column_slice(inputs.prescribed.as_slice()),
         };
-        let errs = errors(reference, &stacked(&j), &at);
-        for (b, e) in errs.iter().enumerate() {
-            worst[b] = worst[b].max(*e);
-            assert!(
-                *e < TOLERANCE,
-                "{file}: block {} off by {e:e}",
-                ["q̇", "U̇", "λ"][b]
-            );
+        for jacobian in [&j, &columns] {
+            let errs = errors(reference, &stacked(jacobian), &at);
+            for (b, e) in errs.iter().enumerate() {
+                worst[b] = worst[b].max(*e);
+                assert!(
+                    *e < TOLERANCE,
+                    "{file}: block {} off by {e:e}",
+                    ["q̇", "U̇", "λ"][b]
+                );
+            }
         }
         // ∂q̇/∂U is W(q), which the solver also computes by itself.
         let w = solver.rate_matrix(&state.q).unwrap();
@@ -93,6 +101,8 @@ fn check<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, 
 }
 
 per_mechanism! { check;
+    // All but zoo_rigid are small enough to get the unrolled Jacobian (710,
+    // 4 134 and 96 004 operations).
     four_bar: crate::four_bar_jacobian, "mechanisms/four_bar.toml";
     satellite_boom: crate::satellite_boom_jacobian, "mechanisms/satellite_boom.toml";
     zoo_rigid: crate::zoo_rigid_jacobian, "reference/tests/data/zoo_rigid.toml";
