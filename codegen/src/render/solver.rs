@@ -160,6 +160,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          if let Some(n) = ::flexloop_runtime::NodeState::from_slice(node) {{ *slot = n; }}\n}}\nOk(())\n}}\n\
          {}\
          {}\
+         {}\
          }}\n",
         d.code(),
         d.value("qdot"),
@@ -191,6 +192,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         nodes.code(),
         nodes.value("nodes"),
         loop_loads.unwrap_or_default(),
-        format!("{}{}", tangent.unwrap_or_default(), unrolled.unwrap_or_default()),
+        tangent.unwrap_or_default(),
+        unrolled.unwrap_or_default(),
     );
 }
