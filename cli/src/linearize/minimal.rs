@@ -25,6 +25,9 @@ const ITERATIONS: usize = 50;
 const CLOSURE: f64 = 1e-12;
 const REST: f64 = 1e-11;
 
+/// An evaluator traced without the Jacobian: a bug.
+pub const UNTRACED: &str = "internal error: the evaluator has no Jacobian; please report it";
+
 /// The linear model about one state.
 pub struct Minimal {
     /// N: the speeds of each minimal coordinate (columns orthonormal).
@@ -208,7 +211,7 @@ pub fn rest(
     };
     for k in 0..=ITERATIONS {
         let e = evaluate(ev, point)?;
-        let j = e.jacobian.as_ref().expect("traced with the Jacobian");
+        let j = e.jacobian.as_ref().ok_or(UNTRACED)?;
         let udot = DVector::from_fn(nu, |i, _| if free[i] { e.udot[i] } else { 0.0 });
         let first = *scale.get_or_insert(udot.amax().max(1.0));
         done.residual = udot.amax();

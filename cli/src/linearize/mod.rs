@@ -142,7 +142,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
         );
     }
     let e = minimal::evaluate(&evaluator, &point)?;
-    let j = e.jacobian.as_ref().expect("traced with the Jacobian");
+    let j = e.jacobian.as_ref().ok_or(minimal::UNTRACED)?;
     let blocks = Blocks::new(j, nq, nu, ni);
     let basis = allowed_speeds(&e.constraint_jacobian, &free);
     let linear = reduce(&blocks, &basis);
@@ -157,9 +157,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
     }
     let text = table(&model.name, &basis, &modes, &notes);
     if let Some(path) = &args.json {
-        let mut a = DMatrix::zeros(nq + nu, nq + nu);
-        a.view_mut((0, 0), (nq + nu, nq + nu))
-            .copy_from(&j.view((0, 0), (nq + nu, nq + nu)));
+        let a: DMatrix<f64> = j.view((0, 0), (nq + nu, nq + nu)).into();
         let b: DMatrix<f64> = j.view((0, nq + nu), (nq + nu, ni)).into();
         let nc = e.residual.len();
         let out = Linearization {
