@@ -243,6 +243,21 @@ fn the_table_names_the_modes_and_bad_files_get_errors() {
         &["linearize", pendulum, "--json", dir.to_str().unwrap()],
         "is a directory",
     );
+    // The JSON may not replace the mechanism or the state file.
+    let copy = temp("pendulum_copy.toml", &std::fs::read_to_string(pendulum).unwrap());
+    let copy = copy.to_str().unwrap();
+    fails(&["linearize", copy, "--json", copy], "is an input of the command");
+    assert!(
+        std::fs::read_to_string(copy).unwrap().contains("[[body]]"),
+        "the file survives"
+    );
+    let state = temp("state_kept.json", "{\"q\": [-1.0]}");
+    let state = state.to_str().unwrap();
+    fails(
+        &["linearize", pendulum, "--state", state, "--json", state],
+        "is an input of the command",
+    );
+    assert_eq!(std::fs::read_to_string(state).unwrap(), "{\"q\": [-1.0]}");
     let far = temp("far.json", "{\"q\": [1e308]}");
     fails(
         &[

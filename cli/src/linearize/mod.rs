@@ -91,12 +91,22 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 pub fn run(args: &LinearizeArgs) -> crate::Outcome {
+    // Before anything is read or computed: the JSON must not replace an input.
+    if let Some(path) = &args.json {
+        let inputs = std::iter::once(args.file.as_path()).chain(args.state.as_deref());
+        if let Some(input) = inputs.into_iter().find(|i| crate::output::same_file(path, i)) {
+            return Err(format!(
+                "error: --json {} is an input of the command ({})\n  = help: write the linearization to a new `.json` file",
+                path.display(),
+                input.display()
+            )
+            .into());
+        }
+        crate::output::check_writable(path)?;
+    }
     let mechanism = Mechanism::load(&args.file)?;
     let model = &mechanism.model;
     let names = &mechanism.names;
-    if let Some(path) = &args.json {
-        crate::output::check_writable(path)?;
-    }
     let reference = flexloop_reference::Reference::new(model.clone());
     let plan = reference.plan().clone();
     let layout = &plan.layout;
