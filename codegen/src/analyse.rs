@@ -39,6 +39,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::Articulated,
                 Pass::LoopForces,
                 Pass::Accelerations,
+                Pass::Standard,
             ],
         },
         Method {
@@ -116,6 +117,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::Articulated,
                 Pass::LoopForces,
                 Pass::Accelerations,
+                Pass::Standard,
                 Pass::RateMatrix,
                 Pass::Jacobian,
             ],
@@ -136,6 +138,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::Articulated,
                 Pass::LoopForces,
                 Pass::Accelerations,
+                Pass::Standard,
                 Pass::Jacobian,
             ],
         });

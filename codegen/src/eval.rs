@@ -78,16 +78,7 @@ impl Evaluator {
     /// Traces the mechanism's solver; `Err` (with the message) only on a
     /// bug in the generator.
     pub fn new(model: &Model, plan: &Plan) -> Result<Self, String> {
-        Self::with_settings(
-            model,
-            plan,
-            Settings {
-                specialize: true,
-                compact: false,
-                jacobian: false,
-                directional: false,
-            },
-        )
+        Self::with_settings(model, plan, Settings::default())
     }
 
     /// [`Self::new`] for a build of other settings (compact, ablation).

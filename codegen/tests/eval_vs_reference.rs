@@ -4,7 +4,7 @@
 mod common;
 
 use common::{compare, compare_build};
-use flexloop_codegen::ir::Settings;
+use flexloop_codegen::ir::{Formulation, Settings};
 use flexloop_model::load;
 use std::path::Path;
 
@@ -56,10 +56,8 @@ fn compact_builds() {
     for f in ["mechanisms/whirling_chain_4.toml", "mechanisms/multiloop_4.toml"] {
         let path = root().join(f);
         let settings = Settings {
-            specialize: true,
             compact: true,
-            jacobian: false,
-            directional: false,
+            ..Settings::default()
         };
         compare_build(
             &load(&path).unwrap(),
@@ -74,7 +72,7 @@ fn compact_builds() {
 /// Every flexible body of the bundled flexible mechanisms on exact
 /// kinematics (Eq. 1), and with geometric stiffness where the state stays
 /// within the second-order theory at the test's deflections (see
-/// flexloop_testkit::MODAL): the same comparison.
+/// flexloop_testkit::MODAL): the same comparison, in both formulations.
 #[test]
 fn exact_kinematics_on_bundled_mechanisms() {
     use flexloop_model::Kinematics;
@@ -93,6 +91,59 @@ fn exact_kinematics_on_bundled_mechanisms() {
         for b in model.bodies.iter_mut().filter(|b| b.is_flexible()) {
             b.kinematics = kinematics;
         }
-        compare(&model, &format!("{} ({kinematics:?})", path.display()), 10, 3);
+        for formulation in [Formulation::Recursive, Formulation::Standard] {
+            let settings = Settings {
+                formulation,
+                ..Settings::default()
+            };
+            let name = format!("{} ({kinematics:?}, {})", path.display(), formulation.name());
+            compare_build(&model, &name, 10, 3, settings);
+        }
+    }
+}
+
+/// The standard formulation (dense M, Lagrange multipliers; Eq. 117)
+/// traced through the generator: the same comparison on every bundled and
+/// test mechanism, on the paper's kinematics and on exact kinematics.
+#[test]
+fn standard_formulation() {
+    let settings = Settings {
+        formulation: Formulation::Standard,
+        ..Settings::default()
+    };
+    let bundled = [
+        "pendulum",
+        "double_pendulum",
+        "four_bar",
+        "slider_crank",
+        "flexible_arm",
+        "satellite_boom",
+        "antenna_spacecraft",
+        "whirling_chain_4",
+        "multiloop_4",
+        "solar_sail",
+        "spin_up_beam",
+    ]
+    .map(|f| format!("mechanisms/{f}.toml"));
+    let test = [
+        "zoo_rigid",
+        "zoo_flexible",
+        "loop_spherical",
+        "loop_revolute",
+        "loop_hooke",
+        "loop_weld",
+        "loop_components",
+        "loop_spherical_flexible",
+        "loop_revolute_flexible",
+        "loop_hooke_flexible",
+        "loop_weld_flexible",
+        "loop_components_flexible",
+        "bricard",
+        "parallelogram",
+    ]
+    .map(|f| format!("reference/tests/data/{f}.toml"));
+    for f in bundled.iter().chain(&test) {
+        let path = root().join(f);
+        compare_build(&load(&path).unwrap(), f, 10, 5, settings);
     }
 }

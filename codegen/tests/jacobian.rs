@@ -21,10 +21,8 @@ fn compare(model: &Model, name: &str, states: usize, seed: u64) {
     let plan = Plan::new(model);
     let reference = Reference::new(model.clone());
     let settings = Settings {
-        specialize: true,
-        compact: false,
         jacobian: true,
-        directional: false,
+        ..Settings::default()
     };
     let evaluator =
         Evaluator::with_settings(model, &plan, settings).unwrap_or_else(|e| panic!("{name}: {e}"));

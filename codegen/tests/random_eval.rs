@@ -19,3 +19,19 @@ fn two_hundred_random_mechanisms_match_the_reference() {
         common::compare(&model, &format!("random mechanism seed {seed}"), 3, seed);
     }
 }
+
+/// The standard formulation (Eq. 117) through the generator on the same
+/// mechanisms.
+#[test]
+fn two_hundred_random_mechanisms_standard_formulation() {
+    use flexloop_codegen::ir::{Formulation, Settings};
+    let settings = Settings {
+        formulation: Formulation::Standard,
+        ..Settings::default()
+    };
+    for seed in 0..200 {
+        let text = random_mechanism(seed);
+        let model = load_str(&text, format!("random_{seed}.toml")).unwrap();
+        common::compare_build(&model, &format!("random mechanism seed {seed} (standard)"), 3, seed, settings);
+    }
+}

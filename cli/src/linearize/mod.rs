@@ -112,10 +112,8 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
     let layout = &plan.layout;
     let start = Point::start(&reference, names, args.state.as_deref())?;
     let settings = Settings {
-        specialize: true,
-        compact: false,
         jacobian: true,
-        directional: false,
+        ..Settings::default()
     };
     let evaluator = Evaluator::with_settings(model, &plan, settings)
         .map_err(|e| format!("internal error: {e}; please report it"))?;

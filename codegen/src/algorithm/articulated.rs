@@ -156,7 +156,7 @@ fn selected_rows(r: &Mat) -> Option<Vec<usize>> {
 
 /// The joint's loads: actuator inputs and springs on the free dofs (τ_f),
 /// and the springs on the prescribed ones.
-fn joint_loads(
+pub(super) fn joint_loads(
     ctx: &Ctx,
     kin: &Kinematics,
     j: BodyId,
@@ -211,7 +211,7 @@ fn joint_loads(
 }
 
 /// Γ of body j: the parent node's map and D.
-fn gamma(kin: &Kinematics, ctx: &Ctx, j: BodyId) -> Option<Gamma> {
+pub(super) fn gamma(kin: &Kinematics, ctx: &Ctx, j: BodyId) -> Option<Gamma> {
     let body = &ctx.model.bodies[j];
     body.joint.parent.body?;
     let p = body.name.as_str();

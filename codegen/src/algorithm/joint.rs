@@ -31,6 +31,11 @@ pub struct Hinge {
     pub offset: Mat,
     /// Rates of the joint coordinates (quaternion rates included).
     pub coordinate_rates: Option<Mat>,
+    /// Relative rates ρ of the joint's dofs, on which its actuators, springs
+    /// and prescribed-dof loads do work τ·ρ: angle and displacement rates,
+    /// the child-axis relative angular velocity of a spherical joint, ω and
+    /// v^O of a free one.
+    pub relative_rates: Option<Mat>,
     /// ζ: rotation rows then translation rows, child axes.
     pub zeta: Mat,
     /// R = ∂(ω^j, v^O)/∂u, 6 × dofs.
@@ -76,6 +81,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
                 omega,
                 velocity,
                 offset: zero3(),
+                relative_rates: Some(rate.clone()),
                 coordinate_rates: Some(rate),
                 zeta: Mat::vstack(&[&zr, &zt]),
                 r: Some(Mat::vstack(&[&Mat::konst(&ch), &Mat::zeros(3, 1)])),
@@ -126,6 +132,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
                 omega,
                 velocity,
                 offset: zero3(),
+                relative_rates: Some(rates.clone()),
                 coordinate_rates: Some(rates),
                 zeta: Mat::vstack(&[&zr, &zt]),
                 r: Some(Mat::vstack(&[&r_rot, &Mat::zeros(3, 2)])),
@@ -149,6 +156,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
                 velocity,
                 offset: zero3(),
                 coordinate_rates: Some(rate),
+                relative_rates: Some(wrel),
                 zeta: Mat::vstack(&[&zero3(), &zt]),
                 r: Some(Mat::vstack(&[&Mat::identity(3), &Mat::zeros(3, 3)])),
                 s_rot: Mat::zeros(3, 3),
@@ -176,6 +184,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
                 omega,
                 velocity,
                 offset: delta,
+                relative_rates: Some(u.clone()),
                 coordinate_rates: Some(u),
                 zeta: Mat::vstack(&[&zr, &zt]),
                 r: Some(Mat::vstack(&[&Mat::zeros(3, d), &r_tr])),
@@ -192,6 +201,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             // ṗ = C v^O (Eq. 3 speeds are in body axes).
             let prate = &rel * &velocity;
             Hinge {
+                relative_rates: Some(Mat::vstack(&[&omega, &velocity])),
                 rel,
                 omega,
                 velocity,
@@ -209,6 +219,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             rel: c0v,
             offset: zero3(),
             coordinate_rates: None,
+            relative_rates: None,
             r: None,
             s_rot: Mat::identity(3),
         },

@@ -5,7 +5,7 @@
 use super::Ctx;
 use super::articulated::{Articulated, BodyArt, loop_bodies};
 use super::kinematics::Kinematics;
-use super::loops::true_omega;
+use super::loops::{Directions, true_omega};
 use crate::ir::{Mat, Pass, linalg, region};
 use flexloop_model::NodeRef;
 use std::collections::BTreeSet;
@@ -84,6 +84,48 @@ fn accelerations_in_lambda(ctx: &Ctx, a: &BodyArt, parent: Option<&(Mat, Mat)>) 
     }
 }
 
+/// The acceleration constraints of every loop as rows 𝒜 x = r, given each
+/// body's ẇ as an affine map F + H x of the unknowns x (`cols` of them;
+/// `None` for bodies no loop reaches), in `pass`: row by row,
+/// gᵀ(a_b − a_a) + ġᵀ(v_b − v_a) = 0 with a = A ẇ + κ (Eq. 115).
+pub fn acceleration_constraints(
+    ctx: &Ctx,
+    kin: &Kinematics,
+    directions: &[Directions],
+    affine: &[Option<(Mat, Mat)>],
+    cols: usize,
+    pass: Pass,
+) -> (Mat, Mat) {
+    let (mut a_rows, mut r_rows) = (Vec::new(), Vec::new());
+    for (l, lp) in ctx.model.loops.iter().enumerate() {
+        region(pass, &lp.name, "acceleration constraints (Eq. 115)");
+        let d = &directions[l];
+        let (na, nb) = (kin.node(lp.a), kin.node(lp.b));
+        for (g, gd, linear, (xa, xb)) in [
+            (&d.trans, &d.trans_rate, true, (&na.velocity, &nb.velocity)),
+            (&d.rot, &d.rot_rate, false, (&na.omega, &nb.omega)),
+        ] {
+            let (Some(g), Some(gd)) = (g, gd) else { continue };
+            let gt = g.t();
+            let mut rhs = gd.t() * (xb - xa);
+            let mut coef = Mat::zeros(g.cols(), cols);
+            for (end, sign) in [(lp.b, 1.0), (lp.a, -1.0)] {
+                let Some(body) = end.body else { continue };
+                let (map, rem) = node_accel(kin, end, &gt, linear);
+                let (fb, hb) = affine[body].as_ref().expect("loop ends are reached");
+                rhs += (&map * fb + rem) * sign;
+                coef += &map * hb * sign;
+            }
+            a_rows.push(coef);
+            r_rows.push(-rhs);
+        }
+    }
+    (
+        Mat::vstack(&a_rows.iter().collect::<Vec<_>>()),
+        Mat::vstack(&r_rows.iter().collect::<Vec<_>>()),
+    )
+}
+
 /// The λ pass: λ from 𝒜 λ = r, and 𝒜's numerical rank (1×1).
 pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> (Mat, Mat) {
     let (model, plan) = (ctx.model, ctx.plan);
@@ -102,34 +144,9 @@ pub fn loop_forces(ctx: &Ctx, kin: &Kinematics, art: &Articulated) -> (Mat, Mat)
             h.name(p, "accel_lambda", "Eq. 103"),
         ));
     }
-    // Acceleration constraints, row by row: gᵀ(a_b − a_a) + ġᵀ(v_b − v_a) = 0
-    // with a = A ẇ + κ and ẇ = F + H λ.
-    let (mut a_rows, mut r_rows) = (Vec::new(), Vec::new());
-    for (l, lp) in model.loops.iter().enumerate() {
-        region(Pass::LoopForces, &lp.name, "acceleration constraints (Eq. 115)");
-        let d = &art.directions[l];
-        let (na, nb) = (kin.node(lp.a), kin.node(lp.b));
-        for (g, gd, linear, (xa, xb)) in [
-            (&d.trans, &d.trans_rate, true, (&na.velocity, &nb.velocity)),
-            (&d.rot, &d.rot_rate, false, (&na.omega, &nb.omega)),
-        ] {
-            let (Some(g), Some(gd)) = (g, gd) else { continue };
-            let gt = g.t();
-            let mut rhs = gd.t() * (xb - xa);
-            let mut coef = Mat::zeros(g.cols(), m);
-            for (end, sign) in [(lp.b, 1.0), (lp.a, -1.0)] {
-                let Some(body) = end.body else { continue };
-                let (map, rem) = node_accel(kin, end, &gt, linear);
-                let (fb, hb) = fh[body].as_ref().expect("loop ends are reached");
-                rhs += (&map * fb + rem) * sign;
-                coef += &map * hb * sign;
-            }
-            a_rows.push(coef);
-            r_rows.push(-rhs);
-        }
-    }
-    let amat = Mat::vstack(&a_rows.iter().collect::<Vec<_>>()).name("loops", "constraint_matrix", "Eq. 115");
-    let rvec = Mat::vstack(&r_rows.iter().collect::<Vec<_>>()).name("loops", "constraint_rhs", "Eq. 115");
+    let (amat, rvec) = acceleration_constraints(ctx, kin, &art.directions, &fh, m, Pass::LoopForces);
+    let amat = amat.name("loops", "constraint_matrix", "Eq. 115");
+    let rvec = rvec.name("loops", "constraint_rhs", "Eq. 115");
     // 𝒜 = A_c M⁻¹ A_cᵀ in effect; prescribed motion makes it unsymmetric.
     // Redundant rows (a planar linkage closed by a revolute loop, Bricard's
     // linkage) make it singular: the rank-revealing solve drops the rows

@@ -10,6 +10,9 @@
 //! [`accelerations`] (the final forward pass: U̇ and the loads of prescribed
 //! dofs), and [`energy`]. The matrices W(q), A_c(q) and M⁻¹A_cᵀ are the
 //! Jacobians of q̇, A_c U and U̇ in U and λ ([`crate::ir::diff`]).
+//!
+//! [`standard`] replaces the three passes from `articulated` on by the
+//! standard dense formulation (Eq. 117), the benchmarks' baseline.
 
 pub mod accelerations;
 pub mod articulated;
@@ -22,9 +25,10 @@ pub mod loop_forces;
 pub mod loops;
 pub mod rotation;
 pub mod schur;
+pub mod standard;
 
 use crate::ir::diff::{NotDifferentiable, directional, jacobian};
-use crate::ir::{Field, Graph, Mat, Pass, Settings, trace as trace_graph};
+use crate::ir::{Field, Formulation, Graph, Mat, Pass, Settings, trace as trace_graph};
 use flexloop_model::{Model, Plan};
 
 /// Everything the algorithm reads, shared by the passes.
@@ -159,10 +163,24 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
     let (graph, outputs) = trace_graph(settings, || -> Result<Outputs, NotDifferentiable> {
         let mut kin = kinematics::kinematics(&ctx);
         let closure = loops::closure(&ctx, &kin);
-        let art = articulated::articulated(&ctx, &kin);
-        let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
-        let (lambda, rank) = lambda.unzip();
-        let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
+        let (acc, lambda, rank) = match settings.formulation {
+            Formulation::Recursive => {
+                let art = articulated::articulated(&ctx, &kin);
+                let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
+                let (lambda, rank) = lambda.unzip();
+                let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
+                (acc, lambda, rank)
+            }
+            Formulation::Standard => {
+                let s = standard::standard(&ctx, &kin)?;
+                let (lambda, rank) = s.lambda.unzip();
+                let acc = accelerations::Accelerations {
+                    udot: s.udot,
+                    prescribed_loads: s.prescribed_loads,
+                };
+                (acc, lambda, rank)
+            }
+        };
         let energy = energy::energy(&ctx, &kin);
         let nodes = named_nodes(&ctx, &mut kin);
         let loop_loads = loops::loop_loads(&ctx, &kin);

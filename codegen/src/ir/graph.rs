@@ -283,6 +283,9 @@ pub enum Pass {
     ConstraintResponse,
     /// ∂(q̇, U̇, λ)/∂(q, U, inputs).
     Jacobian,
+    /// The standard formulation's partial velocities, mass matrix, forces
+    /// and multipliers (Eq. 117).
+    Standard,
 }
 
 impl Pass {
@@ -298,6 +301,7 @@ impl Pass {
             Pass::ConstraintJacobian => "constraint_jacobian",
             Pass::ConstraintResponse => "constraint_response",
             Pass::Jacobian => "jacobian",
+            Pass::Standard => "standard",
         }
     }
 }
@@ -337,6 +341,28 @@ pub struct NameRef {
     pub wrt: Option<Id>,
 }
 
+/// Which formulation of the equations of motion is traced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Formulation {
+    /// The O(n) recursive algorithm in efficient variables (the product).
+    #[default]
+    Recursive,
+    /// The standard, non-recursive formulation of paper Eq. 117 (Kane's
+    /// equations with a dense mass matrix and Lagrange multipliers), traced
+    /// and specialized like the recursive one: the baseline of the paper's
+    /// CPU-time comparison.
+    Standard,
+}
+
+impl Formulation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Recursive => "recursive",
+            Formulation::Standard => "standard",
+        }
+    }
+}
+
 /// How the algorithm is traced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Settings {
@@ -352,6 +378,20 @@ pub struct Settings {
     /// Also trace the derivatives' directional derivative (one tangent along
     /// the direction inputs: a few times the graph; for generated solvers).
     pub directional: bool,
+    pub formulation: Formulation,
+}
+
+impl Default for Settings {
+    /// The product build: specialized, unrolled, recursive, no derivatives.
+    fn default() -> Self {
+        Settings {
+            specialize: true,
+            compact: false,
+            jacobian: false,
+            directional: false,
+            formulation: Formulation::Recursive,
+        }
+    }
 }
 
 /// The graph: nodes in creation order (a topological order), their

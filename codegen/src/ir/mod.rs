@@ -17,7 +17,7 @@ pub mod linalg;
 pub mod mat;
 pub mod trace;
 
-pub use graph::{Field, Graph, Id, Pass, Settings, Test};
+pub use graph::{Field, Formulation, Graph, Id, Pass, Settings, Test};
 pub use linalg::{DenseLdl, Ldl};
 pub use mat::Mat;
 pub use trace::{region, trace, with};

@@ -2,7 +2,7 @@
 //! value against plain f64 arithmetic), matrices, LDLᵀ, Jacobians.
 
 use super::eval::{Point, evaluate};
-use super::graph::{Bin, Field, Graph, Id, Op, Pass, Settings, Test, Un};
+use super::graph::{Bin, Field, Formulation, Graph, Id, Op, Pass, Settings, Test, Un};
 use super::{Ldl, Mat, diff, trace, with};
 use flexloop_runtime::SolverError;
 use nalgebra::{DMatrix, DVector};
@@ -12,12 +12,14 @@ const SPECIALIZED: Settings = Settings {
     compact: false,
     jacobian: false,
     directional: false,
+    formulation: Formulation::Recursive,
 };
 const ABLATION: Settings = Settings {
     specialize: false,
     compact: false,
     jacobian: false,
     directional: false,
+    formulation: Formulation::Recursive,
 };
 
 /// Values of the inputs q[0..] used by the tests.

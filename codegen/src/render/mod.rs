@@ -8,6 +8,7 @@ mod solver;
 use crate::algorithm::{Traced, trace};
 use crate::analyse::{Analysis, analyse, methods};
 use crate::eval::Point;
+use crate::ir::Formulation;
 use crate::ir::graph::Op;
 use crate::lower::{Names, literal, lower};
 use flexloop_model::{Model, Plan, SlotNames};
@@ -34,6 +35,10 @@ pub struct Options {
     /// the Jacobian column by column. Off by default: it adds about twice
     /// the code of `derivatives`. Needs `compact` off.
     pub jacobian: bool,
+    /// The formulation of the equations of motion: the recursive algorithm
+    /// (default) or the standard dense one of paper Eq. 117, the baseline
+    /// of the CPU-time comparison. Both implement the same `Solver` trait.
+    pub formulation: Formulation,
 }
 
 impl Default for Options {
@@ -42,6 +47,7 @@ impl Default for Options {
             specialize: true,
             compact: false,
             jacobian: false,
+            formulation: Formulation::Recursive,
         }
     }
 }
@@ -53,6 +59,7 @@ impl Options {
             compact: self.compact,
             jacobian: false,
             directional: self.jacobian,
+            formulation: self.formulation,
         }
     }
 }

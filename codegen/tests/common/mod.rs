@@ -83,12 +83,7 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
         name,
         states,
         seed,
-        Settings {
-            specialize: true,
-            compact: false,
-            jacobian: false,
-            directional: false,
-        },
+        Settings::default(),
     );
 }
 
