@@ -1,6 +1,7 @@
 //! Generates a solver for every bundled mechanism (the library's modules),
 //! for the test mechanisms of the reference crate and the URDF robots, dense ablation builds
-//! of a few and builds of a few with the Jacobian (all for the tests in `tests/`).
+//! of a few, builds of a few with the Jacobian and in the standard formulation
+//! (all for the tests in `tests/`).
 
 use std::path::Path;
 
@@ -63,6 +64,17 @@ const JACOBIAN: [&str; 4] = [
     "reference/tests/data/loop_components_flexible",
 ];
 
+/// Mechanisms also built in the standard formulation (paper Eq. 117, the
+/// benchmarks' baseline): loops, every joint kind and prescribed dofs, a
+/// free flexible body, a flexible loop and a prescribed spin-up.
+const STANDARD: [&str; 5] = [
+    "mechanisms/four_bar",
+    "mechanisms/satellite_boom",
+    "mechanisms/spin_up_beam",
+    "reference/tests/data/zoo_rigid",
+    "reference/tests/data/loop_components_flexible",
+];
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for m in BUNDLED {
@@ -80,6 +92,13 @@ fn main() {
         flexloop_codegen::mechanism(root.join(format!("{m}.toml")))
             .module(format!("{name}_jacobian"))
             .jacobian(true)
+            .build();
+    }
+    for m in STANDARD {
+        let name = m.rsplit('/').next().expect("a file name");
+        flexloop_codegen::mechanism(root.join(format!("{m}.toml")))
+            .module(format!("{name}_standard"))
+            .formulation(flexloop_codegen::Formulation::Standard)
             .build();
     }
     for m in DENSE {

@@ -1,6 +1,6 @@
 //! `flexloop generate`: the solver source of a mechanism, to a file or stdout.
 
-use flexloop_codegen::{Options, Report};
+use flexloop_codegen::{Formulation, Options, Report};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -23,6 +23,17 @@ pub struct GenerateArgs {
     /// three times the code.
     #[arg(long, conflicts_with = "compact")]
     jacobian: bool,
+    /// The formulation of the equations of motion: the O(n) recursive
+    /// algorithm, or the standard dense one (paper Eq. 117: mass matrix,
+    /// Cholesky, Lagrange multipliers), the benchmarks' baseline.
+    #[arg(long, value_enum, default_value_t = FormulationArg::Recursive)]
+    formulation: FormulationArg,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum FormulationArg {
+    Recursive,
+    Standard,
 }
 
 pub fn run(args: &GenerateArgs) -> crate::Outcome {
@@ -42,6 +53,10 @@ pub fn run(args: &GenerateArgs) -> crate::Outcome {
         specialize: !args.dense,
         compact: args.compact,
         jacobian: args.jacobian,
+        formulation: match args.formulation {
+            FormulationArg::Recursive => Formulation::Recursive,
+            FormulationArg::Standard => Formulation::Standard,
+        },
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;
     match &args.output {

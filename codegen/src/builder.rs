@@ -109,6 +109,13 @@ impl Builder {
         self
     }
 
+    /// The formulation of the equations of motion (default: the recursive
+    /// algorithm; [`Formulation::Standard`] is the dense baseline).
+    pub fn formulation(mut self, formulation: crate::ir::Formulation) -> Self {
+        self.options.formulation = formulation;
+        self
+    }
+
     /// Loads, generates and writes the solver; the file is rewritten only
     /// when its content changes, so dependent crates do not rebuild for
     /// nothing.

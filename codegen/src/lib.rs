@@ -14,4 +14,5 @@ pub mod lower;
 pub mod render;
 
 pub use builder::{BuildError, Builder, Output, mechanism};
+pub use ir::Formulation;
 pub use render::{GenerateError, Generated, Options, Report, generate, generate_source, report_only};

@@ -104,7 +104,7 @@ fn exact_kinematics_on_bundled_mechanisms() {
 
 /// The standard formulation (dense M, Lagrange multipliers; Eq. 117)
 /// traced through the generator: the same comparison on every bundled and
-/// test mechanism, on the paper's kinematics and on exact kinematics.
+/// test mechanism (exact kinematics: below), unrolled and by dense kernels.
 #[test]
 fn standard_formulation() {
     let settings = Settings {
@@ -146,4 +146,21 @@ fn standard_formulation() {
         let path = root().join(f);
         compare_build(&load(&path).unwrap(), f, 10, 5, settings);
     }
+    // The dense kernels of M's assembly and factorization: in compact
+    // builds, and beyond `UNROLLED_SPEEDS` speeds (whirling_chain_12, 75).
+    let compact = Settings {
+        compact: true,
+        ..settings
+    };
+    for f in [
+        "mechanisms/four_bar.toml",
+        "mechanisms/antenna_spacecraft.toml",
+        "reference/tests/data/zoo_flexible.toml",
+        "reference/tests/data/loop_components_flexible.toml",
+    ] {
+        let path = root().join(f);
+        compare_build(&load(&path).unwrap(), &format!("{f} (compact)"), 10, 5, compact);
+    }
+    let path = root().join("mechanisms/whirling_chain_12.toml");
+    compare_build(&load(&path).unwrap(), "whirling_chain_12", 4, 5, settings);
 }

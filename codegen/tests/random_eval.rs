@@ -32,6 +32,12 @@ fn two_hundred_random_mechanisms_standard_formulation() {
     for seed in 0..200 {
         let text = random_mechanism(seed);
         let model = load_str(&text, format!("random_{seed}.toml")).unwrap();
-        common::compare_build(&model, &format!("random mechanism seed {seed} (standard)"), 3, seed, settings);
+        common::compare_build(
+            &model,
+            &format!("random mechanism seed {seed} (standard)"),
+            3,
+            seed,
+            settings,
+        );
     }
 }

@@ -14,9 +14,10 @@
 //! - constraint rows G = [A_c; E_p] (loops, then one selection row per
 //!   prescribed speed) with right-hand sides [−Ȧ_cU; u̇_p], and multiplier
 //!   directions H = [A_c; ∂ρ_p/∂U];
-//! - M = LDLᵀ, Y = M⁻¹Hᵀ, (G Y) μ = r − G M⁻¹F by the rank-revealing solve
-//!   (redundant rows dropped, minimum-norm μ), U̇ = M⁻¹F + Y μ; μ is λ, then
-//!   the loads that hold the prescribed dofs.
+//! - M = LDLᵀ, (G M⁻¹Hᵀ) μ = r − G M⁻¹F by the rank-revealing solve
+//!   (redundant rows dropped, minimum-norm μ), U̇ = M⁻¹(F + Hᵀμ); μ is λ,
+//!   then the loads that hold the prescribed dofs. With Z = L⁻¹Hᵀ, G M⁻¹Hᵀ
+//!   is (L⁻¹Gᵀ)ᵀ D⁻¹ Z: no inverse is formed.
 
 use super::Ctx;
 use super::articulated::{gamma, joint_loads};
@@ -25,8 +26,55 @@ use super::loads::{bias, node_loads};
 use super::loop_forces::{acceleration_constraints, project};
 use super::loops::directions;
 use crate::ir::diff::{NotDifferentiable, jacobian};
-use crate::ir::{Field, Id, Ldl, Mat, Pass, linalg, region};
+use crate::ir::{DenseLdl, Field, Id, Ldl, Mat, Pass, linalg, region, with};
 use flexloop_runtime::SolverError;
+
+/// Beyond this many speeds M's factorization and solves go to the
+/// runtime's dense loop kernels (`linalg::dense`), as they do in any
+/// compact build: unrolled, their O(N³) code stops compiling in reasonable
+/// time (multiloop_12, N = 120: 1.4 M statements, 0.26 M with the kernels).
+/// M's assembly stays unrolled, where the zero blocks of J pay.
+pub const UNROLLED_SPEEDS: usize = 60;
+
+/// M = L D Lᵀ, unrolled or by the dense kernels.
+enum Factor {
+    Unrolled(Ldl),
+    Dense(DenseLdl),
+}
+
+impl Factor {
+    fn new(m: &Mat, dense: bool) -> Factor {
+        if dense {
+            Factor::Dense(DenseLdl::new(m))
+        } else {
+            Factor::Unrolled(Ldl::new(m, SolverError::SingularMassMatrix))
+        }
+    }
+
+    /// L⁻¹ B.
+    fn forward(&self, b: &Mat) -> Mat {
+        match self {
+            Factor::Unrolled(f) => f.forward(b),
+            Factor::Dense(f) => f.forward(b),
+        }
+    }
+
+    /// Yᵀ D⁻¹ P: with Y = L⁻¹A and P = L⁻¹B, Aᵀ M⁻¹ B.
+    fn product(&self, y: &Mat, p: &Mat) -> Mat {
+        match self {
+            Factor::Unrolled(f) => y.t() * f.scale(p),
+            Factor::Dense(f) => f.product(y, p),
+        }
+    }
+
+    /// L⁻ᵀ D⁻¹ P: with P = L⁻¹B, M⁻¹B.
+    fn back(&self, p: &Mat) -> Mat {
+        match self {
+            Factor::Unrolled(f) => f.backward(&f.scale(p)),
+            Factor::Dense(f) => f.back(p, &Mat::zeros(p.rows(), 1), &Mat::zeros(1, p.cols())),
+        }
+    }
+}
 
 /// What the standard formulation yields (the recursive passes' outputs).
 pub struct Standard {
@@ -46,7 +94,12 @@ struct BodyTerms {
     rates: Option<Mat>,
 }
 
-fn body_terms(ctx: &Ctx, kin: &Kinematics, j: usize, parent: Option<&BodyTerms>) -> Result<BodyTerms, NotDifferentiable> {
+fn body_terms(
+    ctx: &Ctx,
+    kin: &Kinematics,
+    j: usize,
+    parent: Option<&BodyTerms>,
+) -> Result<BodyTerms, NotDifferentiable> {
     let k = kin.body(j);
     let p = ctx.prefix(j);
     let u = Mat::input(Field::U, 0, ctx.plan.layout.speeds);
@@ -103,6 +156,7 @@ pub fn standard(ctx: &Ctx, kin: &Kinematics) -> Result<Standard, NotDifferentiab
     let loads = node_loads(ctx, kin);
     let mut terms: Vec<Option<BodyTerms>> = (0..model.bodies.len()).map(|_| None).collect();
     let (mut mass, mut force) = (Mat::zeros(n, n), Mat::zeros(n, 1));
+    let dense = n > UNROLLED_SPEEDS || with(|g| g.compact);
     for &j in &plan.order {
         region(
             Pass::Standard,
@@ -120,15 +174,19 @@ pub fn standard(ctx: &Ctx, kin: &Kinematics) -> Result<Standard, NotDifferentiab
         }
         terms[j] = Some(t);
     }
-    region(Pass::Standard, "mechanism", "M = L D Lᵀ and the constrained solve (Eq. 117)");
+    region(
+        Pass::Standard,
+        "mechanism",
+        "M = L D Lᵀ and the constrained solve (Eq. 117)",
+    );
     let mass = mass.name("mechanism", "mass_matrix", "Eq. 117");
     let force = force.name("mechanism", "force", "Eq. 117");
-    let ldl = Ldl::new(&mass, SolverError::SingularMassMatrix);
-    let free = ldl.solve(&force).name("mechanism", "unconstrained", "M⁻¹F");
+    let factor = Factor::new(&mass, dense);
+    let f = factor.forward(&force).name("mechanism", "force_l", "L⁻¹F");
     let (nc, np) = (l.constraint_rows, l.prescribed.len());
     if nc + np == 0 {
         return Ok(Standard {
-            udot: free,
+            udot: factor.back(&f),
             lambda: None,
             prescribed_loads: Mat::zeros(0, 1),
         });
@@ -157,14 +215,23 @@ pub fn standard(ctx: &Ctx, kin: &Kinematics) -> Result<Standard, NotDifferentiab
         r_rows.push(Mat::input(Field::Prescribed, i, 1));
     }
     let stack = |rows: &[Mat]| Mat::vstack(&rows.iter().collect::<Vec<_>>());
-    let (g, h, r) = (stack(&g_rows), stack(&h_rows), stack(&r_rows));
-    let y = ldl.solve(&h.t()).name("mechanism", "response", "M⁻¹Hᵀ");
-    let s = (&g * &y).name("mechanism", "constraint_matrix", "Eq. 117");
-    let rhs = (r - &g * &free).name("mechanism", "constraint_rhs", "Eq. 117");
+    let (g, r) = (stack(&g_rows), stack(&r_rows));
+    let zg = factor.forward(&g.t()).name("mechanism", "rows_l", "L⁻¹Gᵀ");
+    let zh = if np == 0 {
+        zg.clone()
+    } else {
+        factor
+            .forward(&stack(&h_rows).t())
+            .name("mechanism", "directions_l", "L⁻¹Hᵀ")
+    };
+    let s = factor
+        .product(&zg, &zh)
+        .name("mechanism", "constraint_matrix", "G M⁻¹Hᵀ");
+    let rhs = (r - factor.product(&zg, &f)).name("mechanism", "constraint_rhs", "Eq. 117");
     let (mu, rank) = linalg::solve_rank_revealing(&s, &rhs);
     // Held: U̇ is differentiated with respect to λ (M⁻¹A_cᵀ = ∂U̇/∂λ).
     let mu = mu.held().name("mechanism", "multipliers", "Eq. 117");
-    let udot = free + &y * &mu;
+    let udot = factor.back(&(f + &zh * &mu));
     // The prescribed rows are independent selections: the rest of the rank
     // is the loops'.
     let lambda = (nc > 0).then(|| (mu.rows_at(0, nc), rank - Mat::scalar(np as f64)));

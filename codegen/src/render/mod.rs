@@ -203,6 +203,12 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
             message: "the Jacobian is generated for unrolled eliminations only: turn `compact` off (no `--compact`) or the Jacobian off",
         });
     }
+    if options.jacobian && options.formulation != Formulation::Recursive {
+        return Err(GenerateError::Options {
+            mechanism: model.name.clone(),
+            message: "the Jacobian is generated for the recursive formulation only: drop `--formulation standard` or the Jacobian",
+        });
+    }
     let plan = Plan::new(model);
     let mut traced = trace(model, &plan, options.settings()).map_err(|e| internal(e.to_string()))?;
     if options.jacobian {

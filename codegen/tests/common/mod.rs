@@ -78,13 +78,7 @@ pub const CONDITIONING: f64 = 1e-3;
 /// Compares the algorithm's evaluation with the reference's at `states`
 /// random states; `name` labels failures.
 pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
-    compare_build(
-        model,
-        name,
-        states,
-        seed,
-        Settings::default(),
-    );
+    compare_build(model, name, states, seed, Settings::default());
 }
 
 /// [`compare`] for a build of other settings.

@@ -35,7 +35,12 @@ include_test_solvers!(
     four_bar_jacobian,
     satellite_boom_jacobian,
     zoo_rigid_jacobian,
-    loop_components_flexible_jacobian
+    loop_components_flexible_jacobian,
+    four_bar_standard,
+    satellite_boom_standard,
+    spin_up_beam_standard,
+    zoo_rigid_standard,
+    loop_components_flexible_standard
 );
 
 /// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)` as a
@@ -109,4 +114,5 @@ mod power_balance;
 mod redundant;
 mod sensitivity;
 mod simulation;
+mod standard;
 mod urdf;

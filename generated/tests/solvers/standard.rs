@@ -1,0 +1,26 @@
+//! The compiled solvers of the standard formulation (paper Eq. 117, built
+//! with `Builder::formulation(Standard)`: dense M, LDLᵀ, multipliers)
+//! against the dense reference, with the same checks and bar as the
+//! recursive solvers (`flexloop_testkit::check::compare`).
+
+fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &str,
+    solver: &S,
+    coordinates: &[&str],
+) where
+    S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
+{
+    let path = crate::common::root().join(file);
+    let worst = flexloop_testkit::check::compare(&path, solver, coordinates, 30, 0x5eed_0003)
+        .unwrap_or_else(|m| panic!("{m}"));
+    eprintln!("{file} (standard): worst relative error {worst:e} over 30 states");
+}
+
+per_mechanism! { compare;
+    four_bar: crate::four_bar_standard, "mechanisms/four_bar.toml";
+    satellite_boom: crate::satellite_boom_standard, "mechanisms/satellite_boom.toml";
+    spin_up_beam: crate::spin_up_beam_standard, "mechanisms/spin_up_beam.toml";
+    zoo_rigid: crate::zoo_rigid_standard, "reference/tests/data/zoo_rigid.toml";
+    loop_components_flexible: crate::loop_components_flexible_standard,
+        "reference/tests/data/loop_components_flexible.toml";
+}
