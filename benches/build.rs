@@ -2,8 +2,10 @@
 //! `flexloop-generated`): the test mechanisms with every joint kind and a
 //! flexible Hooke loop, the dense ablation of each (with feature
 //! `ablation`, for the solvers bench), and the peer benchmark's rigid
-//! spherical chains and URDF robots (`benches/peers`), and with feature
-//! `stiff` the paper mechanisms with their Jacobians, generated into OUT_DIR.
+//! spherical chains and URDF robots (`benches/peers`), with feature
+//! `stiff` the paper mechanisms with their Jacobians, and with feature
+//! `formulations` the standard-formulation solvers and the sweeps,
+//! generated into OUT_DIR.
 
 use std::path::Path;
 
@@ -30,6 +32,32 @@ const STIFF: [&str; 4] = [
     "multiloop_4",
     "multiloop_12",
 ];
+
+/// The formulations bench (feature `formulations`): the paper mechanisms
+/// in the standard formulation (the bundled recursive solvers are the
+/// others), ...
+const PAPER: [&str; 8] = [
+    "solar_sail",
+    "antenna_spacecraft",
+    "whirling_chain_4",
+    "whirling_chain_12",
+    "multiloop_0",
+    "multiloop_4",
+    "multiloop_8",
+    "multiloop_12",
+];
+
+/// ... the multiloop topology at the modes per link the bundled files do
+/// not have (both formulations), ...
+const EXTRA_MODES: [usize; 2] = [2, 16];
+
+/// ... and spherical chains of rigid links and of 4-mode links, recursive
+/// to the longest, standard to the longest that compiles in minutes (its
+/// unrolled assembly is O(n³)).
+const SWEEP_RIGID: [usize; 5] = [4, 8, 16, 32, 64];
+const SWEEP_RIGID_STANDARD: usize = 32;
+const SWEEP_FLEXIBLE: [usize; 4] = [4, 8, 16, 32];
+const SWEEP_FLEXIBLE_STANDARD: usize = 8;
 
 /// The peer benchmark's robots, read through the URDF import (`mechanisms/urdf/`).
 const ROBOTS: [&str; 2] = ["ur5", "panda"];
@@ -75,15 +103,96 @@ fn chain(n: usize) -> String {
     s
 }
 
+/// A chain of `n` flexible links on spherical joints under gravity: each an
+/// aluminium tube 1 m long with `modes` modes (the multiloop's links).
+fn flexible_chain(n: usize, modes: usize) -> String {
+    let mut s = format!(
+        "name = \"flexible_chain_{n}\"\ndescription = \"Chain of {n} flexible spherical links ({modes} modes each).\"\n\
+         gravity = [0.0, 0.0, -9.81]\n"
+    );
+    for i in 0..n {
+        s += &format!(
+            "\n[[body]]\nname = \"link{i}\"\nmass = 0.1\nprincipal_inertia = [2.0e-4, 1.0e-4, 1.0e-4]\n\
+             nodes = {{ tip = [1.0, 0.0, 0.0] }}\n\n[body.beam]\nlength = 1.0\nelements = 10\nmodes = {modes}\n\
+             density = 2700.0\nyoungs_modulus = 70.0e9\nshear_modulus = 26.0e9\n\
+             section = {{ shape = \"tube\", outer_diameter = 0.03, wall_thickness = 0.002 }}\n"
+        );
+    }
+    for i in 0..n {
+        let parent = if i == 0 {
+            "ground".to_string()
+        } else {
+            format!("link{}.tip", i - 1)
+        };
+        s += &format!(
+            "\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n"
+        );
+    }
+    s
+}
+
+/// Writes `text` to `file` unless it already holds it (so cargo does not
+/// rebuild what depends on it).
+fn write(file: &Path, text: &str) {
+    if std::fs::read_to_string(file).ok().as_deref() != Some(text) {
+        std::fs::write(file, text).expect("OUT_DIR is writable");
+    }
+}
+
+/// The formulations bench's solvers (feature `formulations`).
+fn formulations(root: &Path, out: &Path) {
+    use flexloop_codegen::Formulation::Standard;
+    for m in PAPER {
+        flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml")))
+            .module(format!("{m}_standard"))
+            .formulation(Standard)
+            .build();
+    }
+    let multiloop = std::fs::read_to_string(root.join("mechanisms/multiloop_4.toml")).expect("multiloop_4");
+    for k in EXTRA_MODES {
+        let file = out.join(format!("multiloop_{k}.toml"));
+        let text = multiloop
+            .replace("modes = 4", &format!("modes = {k}"))
+            .replace("name = \"multiloop_4\"", &format!("name = \"multiloop_{k}\""));
+        write(&file, &text);
+        flexloop_codegen::mechanism(&file).build();
+        flexloop_codegen::mechanism(&file)
+            .module(format!("multiloop_{k}_standard"))
+            .formulation(Standard)
+            .build();
+    }
+    for n in SWEEP_RIGID {
+        let file = out.join(format!("chain_{n}.toml"));
+        write(&file, &chain(n));
+        if !CHAINS.contains(&n) {
+            flexloop_codegen::mechanism(&file).build();
+        }
+        if n <= SWEEP_RIGID_STANDARD {
+            flexloop_codegen::mechanism(&file)
+                .module(format!("chain_{n}_standard"))
+                .formulation(Standard)
+                .build();
+        }
+    }
+    for n in SWEEP_FLEXIBLE {
+        let file = out.join(format!("flexible_chain_{n}.toml"));
+        write(&file, &flexible_chain(n, 4));
+        flexloop_codegen::mechanism(&file).build();
+        if n <= SWEEP_FLEXIBLE_STANDARD {
+            flexloop_codegen::mechanism(&file)
+                .module(format!("flexible_chain_{n}_standard"))
+                .formulation(Standard)
+                .build();
+        }
+    }
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     for n in CHAINS.into_iter().chain(GENERATOR_CHAINS) {
         let file = out.join(format!("chain_{n}.toml"));
-        let text = chain(n);
-        if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
-            std::fs::write(&file, text).expect("OUT_DIR is writable");
-        }
+        write(&file, &chain(n));
         if CHAINS.contains(&n) {
             flexloop_codegen::mechanism(&file).build();
         }
@@ -108,6 +217,9 @@ fn main() {
                 .jacobian(true)
                 .build();
         }
+    }
+    if std::env::var_os("CARGO_FEATURE_FORMULATIONS").is_some() {
+        formulations(&root, &out);
     }
     // The solvers bench (feature `ablation`) alone needs these.
     if std::env::var_os("CARGO_FEATURE_ABLATION").is_none() {

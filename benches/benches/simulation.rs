@@ -10,35 +10,12 @@
 use criterion::{
     BenchmarkGroup, BenchmarkId, Criterion, criterion_group, criterion_main, measurement::WallTime,
 };
-use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection};
-use flexloop_runtime::nalgebra::SVector;
-use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
+use flexloop_benches::{simulate, start, whole_run};
+use flexloop_runtime::Solver;
 use flexloop_testkit::check::reference;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
-
-fn options(span: f64) -> Options {
-    Options {
-        t_start: 0.0,
-        t_end: span,
-        output_interval: span,
-        integrator: Integrator::DormandPrince(AdaptiveOptions {
-            rtol: 1e-8,
-            atol: 1e-10,
-            ..AdaptiveOptions::default()
-        }),
-        projection: Projection {
-            every: 1,
-            newton: NewtonOptions {
-                tolerance: 1e-12,
-                max_iterations: 10,
-            },
-            weighting: Weighting::Euclidean,
-            ..Projection::default()
-        },
-    }
-}
 
 fn pair<F, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     g: &mut BenchmarkGroup<'_, WallTime>,
@@ -50,58 +27,14 @@ fn pair<F, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, c
 {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../mechanisms/{name}.toml"));
     let slow = reference::<NQ, NU, NC, NI, NP>(&file);
-    // The file's initial state assembled onto the loops, every input at 0.2
-    // (so that every mechanism is driven), as in the simulate tests.
-    let start = slow.reference().initial_state();
-    let mut state = State::<NQ, NU> {
-        q: SVector::from_column_slice(start.q.as_slice()),
-        u: SVector::from_column_slice(start.u.as_slice()),
-    };
-    let newton = NewtonOptions {
-        tolerance: 1e-12,
-        max_iterations: 50,
-    };
-    assemble(
-        fast,
-        &mut state,
-        &SVector::repeat(true),
-        Weighting::Euclidean,
-        &newton,
-    )
-    .expect("assembles");
-    let inputs = Inputs::<NI, NP> {
-        loads: SVector::repeat(0.2),
-        prescribed: SVector::zeros(),
-    };
-    let (options, columns) = (options(span), Columns::numbered(NQ, NU, NC, NP));
+    let (state, inputs) = start(fast, &slow);
+    let options = whole_run(span);
     g.bench_function(BenchmarkId::new("reference", name), |b| {
-        b.iter(|| simulate(&slow, black_box(state), inputs, &options, &columns))
+        b.iter(|| simulate(&slow, black_box(state), inputs, &options))
     });
     g.bench_function(BenchmarkId::new("generated", name), |b| {
-        b.iter(|| simulate(fast, black_box(state), inputs, &options, &columns))
+        b.iter(|| simulate(fast, black_box(state), inputs, &options))
     });
-}
-
-/// One run from `state` with constant inputs, its CSV discarded.
-fn simulate<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-    solver: &S,
-    state: State<NQ, NU>,
-    inputs: Inputs<NI, NP>,
-    options: &Options,
-    columns: &Columns,
-) -> Result<driver::Finished<NQ, NU>, driver::SimError>
-where
-    S: Solver<NQ, NU, NC, NI, NP>,
-{
-    driver::simulate(
-        solver,
-        state,
-        |_, _| inputs,
-        options,
-        columns,
-        &mut std::io::sink(),
-        |_| {},
-    )
 }
 
 macro_rules! bench {

@@ -1,6 +1,7 @@
 //! `flexloop bench-report`: criterion's measurements of the `derivatives`
 //! bench as a table of times and ratios (reference / generated, dense
-//! ablation / generated), all measured in one run.
+//! ablation / generated), all measured in one run; with `--paper`, the
+//! formulations bench beside the paper's CPU-time tables ([`paper`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,7 +14,18 @@ pub struct BenchReportArgs {
     /// The benchmark group.
     #[arg(long, default_value = "derivatives")]
     group: String,
+    /// The paper's CPU-time tables beside ours, from the formulations bench
+    /// (`cargo bench -p flexloop-benches --features formulations --bench
+    /// formulations`); `--group` is then ignored.
+    #[arg(long)]
+    paper: bool,
+    /// With `--paper`: the peer benchmark's folder, whose Pinocchio timings
+    /// (`benches/peers/run.sh`) join the rigid-chain sweep when present.
+    #[arg(long, default_value = "target/peers")]
+    peers: PathBuf,
 }
+
+mod paper;
 
 /// Mean time (ns) of criterion's latest run of one benchmark.
 fn mean_ns(estimates: &Path) -> Result<f64, String> {
@@ -29,10 +41,10 @@ fn mean_ns(estimates: &Path) -> Result<f64, String> {
 /// function → parameter → mean time (ns).
 type Times = BTreeMap<String, BTreeMap<String, f64>>;
 
-fn read(dir: &Path) -> Result<Times, String> {
+fn read(dir: &Path, hint: &str) -> Result<Times, String> {
     let list = |d: &Path| -> Result<Vec<PathBuf>, String> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| format!("error: cannot read {}: {e} (run `cargo bench -p flexloop-benches --features ablation --bench solvers` first)", d.display()))?
+            .map_err(|e| format!("error: cannot read {}: {e} (run `{hint}` first)", d.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "report"))
             .collect();
@@ -59,7 +71,7 @@ fn read(dir: &Path) -> Result<Times, String> {
     Ok(times)
 }
 
-fn format_time(ns: f64) -> String {
+pub(crate) fn format_time(ns: f64) -> String {
     if ns >= 1e6 {
         format!("{:.2} ms", ns / 1e6)
     } else if ns >= 1e3 {
@@ -70,7 +82,14 @@ fn format_time(ns: f64) -> String {
 }
 
 pub fn run(args: &BenchReportArgs) -> crate::Outcome {
-    let times = read(&args.criterion.join(&args.group))?;
+    if args.paper {
+        let text = paper::report(&args.criterion, &args.peers)?;
+        return crate::output::print(&text);
+    }
+    let times = read(
+        &args.criterion.join(&args.group),
+        "cargo bench -p flexloop-benches --features ablation --bench solvers",
+    )?;
     let get = |f: &str, p: &str| times.get(f).and_then(|m| m.get(p)).copied();
     let params: Vec<&String> = times
         .get("generated")
