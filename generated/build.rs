@@ -101,6 +101,13 @@ fn main() {
             .formulation(flexloop_codegen::Formulation::Standard)
             .build();
     }
+    // M factorized by the dense kernels (as beyond 60 speeds), without the
+    // loop solve: the kernels' imports alone.
+    flexloop_codegen::mechanism(root.join("mechanisms/satellite_boom.toml"))
+        .module("satellite_boom_standard_compact")
+        .formulation(flexloop_codegen::Formulation::Standard)
+        .compact(true)
+        .build();
     for m in DENSE {
         flexloop_codegen::mechanism(data.join(format!("{m}.toml")))
             .module(format!("{m}_dense"))

@@ -444,27 +444,38 @@ pub fn inverse<const N: usize>(a: [[f64; N]; N]) -> Option<[[f64; N]; N]> {
 pub mod dense {
     /// A = L D Lᵀ from A's lower triangle: L's strict lower part and 1/D.
     /// False at a pivot that is not positive (or NaN).
+    ///
+    /// Right-looking: step j subtracts l_ij c_kj from every row i > j of
+    /// the trailing block, with column j's c_kj first copied into row j
+    /// above the diagonal, so the update is a contiguous axpy (which
+    /// vectorizes) rather than a strided dot product. Each entry receives
+    /// the same products in the same order as the left-looking sum
+    /// a_ik − Σ_j l_ij c_kj, so the result is the same to the bit.
     pub fn ldl_factor(a: &[f64], n: usize, l: &mut [f64], d_inv: &mut [f64]) -> bool {
         if a.len() != n * n || l.len() != n * n || d_inv.len() != n {
             return false;
         }
+        for i in 0..n {
+            l[i * n..=i * n + i].copy_from_slice(&a[i * n..=i * n + i]);
+        }
         for j in 0..n {
-            // c_ij = a_ij − Σ_k l_ik c_jk (k < j); c_jk sits above the
-            // diagonal, at (k, j).
-            for i in j..n {
-                let mut x = a[i * n + j];
-                for k in 0..j {
-                    x -= l[i * n + k] * l[k * n + j];
+            let d = l[j * n + j];
+            if d.is_nan() || d <= 0.0 {
+                return false;
+            }
+            let di = 1.0 / d;
+            d_inv[j] = di;
+            for i in j + 1..n {
+                l[j * n + i] = l[i * n + j];
+            }
+            for i in j + 1..n {
+                let (head, tail) = l.split_at_mut(i * n);
+                let c = &head[j * n + j + 1..=j * n + i];
+                let m = head[j * n + i] * di;
+                for (x, &ck) in tail[j + 1..=i].iter_mut().zip(c) {
+                    *x -= m * ck;
                 }
-                if i == j {
-                    if x.is_nan() || x <= 0.0 {
-                        return false;
-                    }
-                    d_inv[j] = 1.0 / x;
-                } else {
-                    l[j * n + i] = x;
-                    l[i * n + j] = x * d_inv[j];
-                }
+                tail[j] = m;
             }
         }
         true
@@ -741,6 +752,37 @@ mod tests {
         assert!((p - nalgebra::Matrix3::identity()).amax() < 1e-15);
         assert!(inverse([[1.0, 2.0], [2.0, 4.0]]).is_none());
         assert!(solve([[f64::NAN]], [[1.0]]).is_none());
+    }
+
+    #[test]
+    fn the_right_looking_factorization_is_the_left_looking_sum_to_the_bit() {
+        // A = G Gᵀ + I, 12 × 12; the left-looking definition
+        // c_ij = a_ij − Σ_k l_ik c_jk, l_ij = c_ij · (1 / c_jj), written out here.
+        const N: usize = 12;
+        let a: [[f64; N]; N] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let g = |r: usize, c: usize| (((r * 7 + c * 3) % 11) as f64 - 5.0) * 0.17;
+                (0..N).map(|k| g(i, k) * g(j, k)).sum::<f64>() + if i == j { 1.0 } else { 0.0 }
+            })
+        });
+        let (mut l, mut c) = ([[0.0; N]; N], [[0.0; N]; N]);
+        for j in 0..N {
+            for i in j..N {
+                let mut x = a[i][j];
+                for k in 0..j {
+                    x -= l[i][k] * c[j][k];
+                }
+                c[i][j] = x;
+                l[i][j] = x * (1.0 / c[j][j]);
+            }
+        }
+        let (got, d_inv) = dense::factor(a).unwrap();
+        for i in 0..N {
+            assert_eq!(d_inv[i].to_bits(), (1.0 / c[i][i]).to_bits());
+            for j in 0..i {
+                assert_eq!(got[i][j].to_bits(), l[i][j].to_bits(), "({i}, {j})");
+            }
+        }
     }
 
     #[test]

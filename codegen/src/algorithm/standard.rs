@@ -149,6 +149,8 @@ fn joint_torques(ctx: &Ctx, kin: &Kinematics, j: usize) -> Option<Mat> {
     (!tau.is_zero()).then_some(tau)
 }
 
+/// Traces the standard formulation on the kinematics; fails only on a bug
+/// (a velocity that is not linear in U).
 pub fn standard(ctx: &Ctx, kin: &Kinematics) -> Result<Standard, NotDifferentiable> {
     let (model, plan) = (ctx.model, ctx.plan);
     let l = &plan.layout;

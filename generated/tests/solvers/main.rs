@@ -40,7 +40,8 @@ include_test_solvers!(
     satellite_boom_standard,
     spin_up_beam_standard,
     zoo_rigid_standard,
-    loop_components_flexible_standard
+    loop_components_flexible_standard,
+    satellite_boom_standard_compact
 );
 
 /// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)` as a

@@ -19,6 +19,7 @@ fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
 per_mechanism! { compare;
     four_bar: crate::four_bar_standard, "mechanisms/four_bar.toml";
     satellite_boom: crate::satellite_boom_standard, "mechanisms/satellite_boom.toml";
+    satellite_boom_compact: crate::satellite_boom_standard_compact, "mechanisms/satellite_boom.toml";
     spin_up_beam: crate::spin_up_beam_standard, "mechanisms/spin_up_beam.toml";
     zoo_rigid: crate::zoo_rigid_standard, "reference/tests/data/zoo_rigid.toml";
     loop_components_flexible: crate::loop_components_flexible_standard,
