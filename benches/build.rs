@@ -90,17 +90,24 @@ fn chain(n: usize) -> String {
             s += "nodes = { tip = [1.0, 0.0, 0.0] }\n";
         }
     }
-    for i in 0..n {
-        let parent = if i == 0 {
-            "ground".to_string()
-        } else {
-            format!("link{}.tip", i - 1)
-        };
-        s += &format!(
-            "\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n"
-        );
-    }
-    s
+    s + &spherical_joints(n)
+}
+
+/// The joints of a chain of `n` links `link0`, `link1`, … on spherical
+/// joints, each at its parent's `tip` (the first at the ground's origin).
+fn spherical_joints(n: usize) -> String {
+    (0..n)
+        .map(|i| {
+            let parent = if i == 0 {
+                "ground".to_string()
+            } else {
+                format!("link{}.tip", i - 1)
+            };
+            format!(
+                "\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n"
+            )
+        })
+        .collect()
 }
 
 /// A chain of `n` flexible links on spherical joints under gravity: each an
@@ -118,17 +125,7 @@ fn flexible_chain(n: usize, modes: usize) -> String {
              section = {{ shape = \"tube\", outer_diameter = 0.03, wall_thickness = 0.002 }}\n"
         );
     }
-    for i in 0..n {
-        let parent = if i == 0 {
-            "ground".to_string()
-        } else {
-            format!("link{}.tip", i - 1)
-        };
-        s += &format!(
-            "\n[[joint]]\nname = \"j{i}\"\nkind = \"spherical\"\nparent = \"{parent}\"\nchild = \"link{i}\"\n"
-        );
-    }
-    s
+    s + &spherical_joints(n)
 }
 
 /// Writes `text` to `file` unless it already holds it (so cargo does not
