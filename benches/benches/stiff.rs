@@ -12,7 +12,7 @@
 //! runs of multiloop_12 take minutes each).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection};
+use flexloop_runtime::driver::{self, Columns, Integrator, Options};
 use flexloop_runtime::nalgebra::SVector;
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 use std::hint::black_box;
@@ -40,21 +40,11 @@ fn tolerances() -> (f64, f64) {
     (rtol, rtol * 1e-2)
 }
 
+/// The simulation bench's whole-run options with another integrator.
 fn options(span: f64, integrator: Integrator) -> Options {
     Options {
-        t_start: 0.0,
-        t_end: span,
-        output_interval: span,
         integrator,
-        projection: Projection {
-            every: 1,
-            newton: NewtonOptions {
-                tolerance: 1e-12,
-                max_iterations: 10,
-            },
-            weighting: Weighting::Euclidean,
-            ..Projection::default()
-        },
+        ..flexloop_benches::whole_run(span)
     }
 }
 
