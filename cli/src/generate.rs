@@ -24,8 +24,10 @@ pub struct GenerateArgs {
     #[arg(long, conflicts_with = "compact")]
     jacobian: bool,
     /// The formulation of the equations of motion: the O(n) recursive
-    /// algorithm, or the standard dense one (paper Eq. 117: mass matrix,
-    /// Cholesky, Lagrange multipliers), the benchmarks' baseline.
+    /// algorithm in efficient variables; the standard dense one (paper
+    /// Eq. 117: mass matrix, Cholesky, Lagrange multipliers); or the
+    /// recursive one in customary variables (relative rates, modal q̇): the
+    /// benchmarks' baselines.
     #[arg(long, value_enum, default_value_t = FormulationArg::Recursive)]
     formulation: FormulationArg,
 }
@@ -34,6 +36,7 @@ pub struct GenerateArgs {
 enum FormulationArg {
     Recursive,
     Standard,
+    Customary,
 }
 
 pub fn run(args: &GenerateArgs) -> crate::Outcome {
@@ -56,6 +59,7 @@ pub fn run(args: &GenerateArgs) -> crate::Outcome {
         formulation: match args.formulation {
             FormulationArg::Recursive => Formulation::Recursive,
             FormulationArg::Standard => Formulation::Standard,
+            FormulationArg::Customary => Formulation::RecursiveCustomary,
         },
     };
     let generated = flexloop_codegen::generate(&model, &options).map_err(|e| e.to_string())?;

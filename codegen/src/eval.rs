@@ -5,7 +5,7 @@
 use crate::algorithm::{Traced, trace};
 use crate::analyse::{analyse, methods};
 use crate::ir::eval::{Values, evaluate as interpret};
-use crate::ir::{Mat, Settings};
+use crate::ir::{Formulation, Mat, Settings};
 use flexloop_model::{Model, Plan};
 use flexloop_runtime::SolverError;
 use nalgebra::{DMatrix, DVector};
@@ -30,6 +30,16 @@ impl Point {
             inputs: DVector::zeros(l.inputs.len()),
             prescribed: DVector::zeros(l.prescribed.len()),
         }
+    }
+
+    /// The model's initial state in the speeds of `formulation` (the file
+    /// gives efficient ones).
+    pub fn initial_in(model: &Model, plan: &Plan, formulation: Formulation) -> Self {
+        let mut p = Self::initial(model, plan);
+        if formulation == Formulation::RecursiveCustomary {
+            p.u = crate::algorithm::customary::speeds_of(model, plan, &p.q, &p.u);
+        }
+        p
     }
 
     /// The vectors as the interpreter reads them.

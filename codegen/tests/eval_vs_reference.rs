@@ -91,7 +91,11 @@ fn exact_kinematics_on_bundled_mechanisms() {
         for b in model.bodies.iter_mut().filter(|b| b.is_flexible()) {
             b.kinematics = kinematics;
         }
-        for formulation in [Formulation::Recursive, Formulation::Standard] {
+        for formulation in [
+            Formulation::Recursive,
+            Formulation::Standard,
+            Formulation::RecursiveCustomary,
+        ] {
             let settings = Settings {
                 formulation,
                 ..Settings::default()
@@ -102,15 +106,9 @@ fn exact_kinematics_on_bundled_mechanisms() {
     }
 }
 
-/// The standard formulation (dense M, Lagrange multipliers; Eq. 117)
-/// traced through the generator: the same comparison on every bundled and
-/// test mechanism (exact kinematics: below), unrolled and by dense kernels.
-#[test]
-fn standard_formulation() {
-    let settings = Settings {
-        formulation: Formulation::Standard,
-        ..Settings::default()
-    };
+/// Every bundled mechanism and every test mechanism of the reference's
+/// data (exact kinematics: `exact_kinematics_on_bundled_mechanisms`).
+fn every_mechanism() -> Vec<String> {
     let bundled = [
         "pendulum",
         "double_pendulum",
@@ -142,9 +140,21 @@ fn standard_formulation() {
         "parallelogram",
     ]
     .map(|f| format!("reference/tests/data/{f}.toml"));
-    for f in bundled.iter().chain(&test) {
-        let path = root().join(f);
-        compare_build(&load(&path).unwrap(), f, 10, 5, settings);
+    bundled.into_iter().chain(test).collect()
+}
+
+/// The standard formulation (dense M, Lagrange multipliers; Eq. 117)
+/// traced through the generator: the same comparison on every bundled and
+/// test mechanism (exact kinematics: below), unrolled and by dense kernels.
+#[test]
+fn standard_formulation() {
+    let settings = Settings {
+        formulation: Formulation::Standard,
+        ..Settings::default()
+    };
+    for f in every_mechanism() {
+        let path = root().join(&f);
+        compare_build(&load(&path).unwrap(), &f, 10, 5, settings);
     }
     // The dense kernels of M's assembly and factorization: in compact
     // builds, and beyond `UNROLLED_SPEEDS` speeds (whirling_chain_12, 75).
@@ -163,4 +173,48 @@ fn standard_formulation() {
     }
     let path = root().join("mechanisms/whirling_chain_12.toml");
     compare_build(&load(&path).unwrap(), "whirling_chain_12", 4, 5, settings);
+}
+
+/// The recursive algorithm in customary speeds (relative rates, modal q̇):
+/// the same comparison, in the reference's speeds mapped to customary ones
+/// (`common::compare_build`), on every mechanism, in compact builds and
+/// on whirling_chain_12.
+#[test]
+fn customary_formulation() {
+    let settings = Settings {
+        formulation: Formulation::RecursiveCustomary,
+        ..Settings::default()
+    };
+    for f in every_mechanism() {
+        let path = root().join(&f);
+        compare_build(
+            &load(&path).unwrap(),
+            &format!("{f} (customary)"),
+            10,
+            5,
+            settings,
+        );
+    }
+    let compact = Settings {
+        compact: true,
+        ..settings
+    };
+    for f in ["mechanisms/whirling_chain_4.toml", "mechanisms/multiloop_4.toml"] {
+        let path = root().join(f);
+        compare_build(
+            &load(&path).unwrap(),
+            &format!("{f} (customary, compact)"),
+            10,
+            3,
+            compact,
+        );
+    }
+    let path = root().join("mechanisms/whirling_chain_12.toml");
+    compare_build(
+        &load(&path).unwrap(),
+        "whirling_chain_12 (customary)",
+        4,
+        5,
+        settings,
+    );
 }

@@ -20,24 +20,26 @@ fn two_hundred_random_mechanisms_match_the_reference() {
     }
 }
 
-/// The standard formulation (Eq. 117) through the generator on the same
-/// mechanisms.
+/// The standard formulation (Eq. 117) and the recursive one in customary
+/// speeds, through the generator, on the same mechanisms.
 #[test]
-fn two_hundred_random_mechanisms_standard_formulation() {
+fn two_hundred_random_mechanisms_other_formulations() {
     use flexloop_codegen::ir::{Formulation, Settings};
-    let settings = Settings {
-        formulation: Formulation::Standard,
-        ..Settings::default()
-    };
-    for seed in 0..200 {
-        let text = random_mechanism(seed);
-        let model = load_str(&text, format!("random_{seed}.toml")).unwrap();
-        common::compare_build(
-            &model,
-            &format!("random mechanism seed {seed} (standard)"),
-            3,
-            seed,
-            settings,
-        );
+    for formulation in [Formulation::Standard, Formulation::RecursiveCustomary] {
+        let settings = Settings {
+            formulation,
+            ..Settings::default()
+        };
+        for seed in 0..200 {
+            let text = random_mechanism(seed);
+            let model = load_str(&text, format!("random_{seed}.toml")).unwrap();
+            common::compare_build(
+                &model,
+                &format!("random mechanism seed {seed} ({})", formulation.name()),
+                3,
+                seed,
+                settings,
+            );
+        }
     }
 }

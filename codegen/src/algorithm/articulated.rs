@@ -133,10 +133,12 @@ fn uses_rotational_speeds(kind: &JointKind) -> bool {
 }
 
 /// Whether a joint prescribes one of its efficient rotation speeds, whose
-/// projection S then survives in the parent's articulated inertia.
-fn prescribes_rotation(model: &Model, b: BodyId) -> bool {
-    let j = &model.bodies[b].joint;
-    uses_rotational_speeds(&j.kind) && j.prescribed.iter().any(|&d| d < 3)
+/// projection S then survives in the parent's articulated inertia
+/// (customary relative rates have S = I; a free joint's ω stays absolute).
+fn prescribes_rotation(ctx: &Ctx, b: BodyId) -> bool {
+    let j = &ctx.model.bodies[b].joint;
+    let absolute = !ctx.customary() || matches!(j.kind, JointKind::Free);
+    absolute && uses_rotational_speeds(&j.kind) && j.prescribed.iter().any(|&d| d < 3)
 }
 
 /// The rows R_f selects when it is a selection (columns of the identity:
@@ -268,7 +270,7 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
                 .as_ref()
                 .expect("children precede parents in reverse order");
             let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
-            let projected = prescribes_rotation(model, c);
+            let projected = prescribes_rotation(ctx, c);
             symmetric &= ca.symmetric && !projected;
             let (pc, zc) = (ca.p.as_ref().expect("P"), ca.z.as_ref().expect("z"));
             let ps = if projected {

@@ -16,7 +16,7 @@ pub fn energy(ctx: &Ctx, kin: &Kinematics) -> Mat {
         region(Pass::Energy, p, "kinetic, elastic, spring and gravity energy");
         let mut total = Mat::zeros(1, 1);
         let w = match &k.modal {
-            Some(m) => Mat::vstack(&[&k.omega, &k.velocity, &m.sigma]),
+            Some(m) => Mat::vstack(&[&k.omega, &k.velocity, &m.speeds]),
             None => Mat::vstack(&[&k.omega, &k.velocity]),
         };
         let mb = super::floating::mass_matrix(ctx, kin, j);

@@ -106,16 +106,34 @@ pub fn deformed(ctx: &Ctx, j: BodyId, m: &Modal) -> Option<Deformed> {
 }
 
 /// The body mass matrix in w: constant (Eqs. 12–13) on the paper's
-/// kinematics; on exact ones M_ωω = I(q) − AE⁻¹G_q − (AE⁻¹G_q)ᵀ −
+/// kinematics (Tᵀ of it T in the customary speeds, [`super::customary`]),
+/// M' in the customary speeds on exact kinematics; on exact ones in w M_ωω = I(q) − AE⁻¹G_q − (AE⁻¹G_q)ᵀ −
 /// G_qᵀE⁻¹G_q, M_ωv = S̃(q) − G_qᵀE⁻¹Φ_effᵀ and M_vσ = Φ_eff, A = ∫r̃φ dm.
 pub fn mass_matrix(ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Mat {
     let b = &ctx.model.bodies[j];
     let mut mb = Mat::konst(&body_mass_matrix(&b.mass, &b.modal));
     let Some(x) = kin.body(j).modal.as_ref().and_then(|m| deformed(ctx, j, m)) else {
-        return mb;
+        return match super::customary::shear(ctx, kin, j) {
+            Some(t) => t.mass_matrix(&mb),
+            None => mb,
+        };
     };
     let p = b.name.as_str();
     let a = Mat::konst(&b.modal.r_cross_phi);
+    if ctx.customary() {
+        // M' of w' = (ω, v^O, q̇): I(q), S̃(q), ∫s̃φ = A + G_qᵀ, Φ_eff, E.
+        let rq = (&a + x.g.t()).name(p, "m_rq", "Eq. 1");
+        for (r, c, blk) in [
+            (0, 0, &x.inertia),
+            (0, 3, &x.first_moment.skew()),
+            (0, 6, &rq),
+            (3, 6, &x.phi_eff),
+        ] {
+            mb.set_block(r, c, blk);
+            mb.set_block(c, r, &blk.t());
+        }
+        return mb;
+    }
     let aeg = &a * &x.eg;
     let rot = (&x.inertia - &aeg - aeg.t() - x.g.t() * &x.eg)
         .upper_mirrored()
@@ -130,7 +148,7 @@ pub fn mass_matrix(ctx: &Ctx, kin: &Kinematics, j: BodyId) -> Mat {
 }
 
 /// g_w − f_w of an exact body, the bias of the articulated pass before node
-/// loads: Tᵀ(M'Ṫw + g'(w') − f'), with f' = (S(q) × g_b, m g_b, Φ_effᵀg_b − y)
+/// loads: Tᵀ(M'Ṫw + g'(w') − f') (g'(w') − f' in the customary speeds), with f' = (S(q) × g_b, m g_b, Φ_effᵀg_b − y)
 /// gravity, elasticity and damping (y = Kq + Cq̇, Eq. 16) and
 /// - g'_rot = S × (ω × v) + ω × Iω + 2Σ_k q̇_k [ω tr F_k − F_k ω],
 /// - g'_lin = ω × (m v + ω × S + 2Φ_eff q̇) − Σ_b e_b q̇ᵀU_b q̇,
@@ -154,7 +172,9 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Op
     let phi = &x.phi_eff;
     let mass = Mat::scalar(b.mass.mass);
     let ei = Mat::konst(&e_inverse(ctx, j));
-    let delta = -(&ei * &m.g_rate);
+    // M'Ṫw and Tᵀ belong to the efficient speeds only.
+    let efficient = !ctx.customary();
+    let delta = efficient.then(|| -(&ei * &m.g_rate));
     let wv = w.cross(v);
     let traces: Vec<Mat> =
         x.f.iter()
@@ -168,26 +188,32 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, gravity: Option<&Mat>) -> Op
         swirl += (w * &traces[c] - &fw) * &nu.el(c);
         quad.push(w.dot(&fw) - &w2 * &traces[c]);
     }
-    let mut rot = s.cross(&wv)
-        + w.cross(&(&x.inertia * w))
-        + swirl * &two
-        + (Mat::konst(&d.r_cross_phi) + x.g.t()) * &delta;
-    let mut lin = w.cross(&(v * &mass + w.cross(s) + phi * nu * &two)) + phi * &delta + &x.phi_rate;
+    let mut rot = s.cross(&wv) + w.cross(&(&x.inertia * w)) + swirl * &two;
+    let mut lin = w.cross(&(v * &mass + w.cross(s) + phi * nu * &two));
+    if let Some(delta) = &delta {
+        rot += (Mat::konst(&d.r_cross_phi) + x.g.t()) * delta;
+        lin += phi * delta;
+    }
+    lin += &x.phi_rate;
     let xs: Vec<Mat> = (0..3)
         .map(|c| Mat::konst(&d.phi_cross_phi[c].transpose()) * nu)
         .collect();
     let y = (Mat::konst(&d.stiffness) * &m.q + Mat::konst(&d.damping) * nu).name(p, "elastic", "Eq. 16");
-    let mut modal = phi.t() * &wv + Mat::vstack(&quad.iter().collect::<Vec<_>>()) + gq_times(&xs, w) * &two
-        - &m.g_rate
-        + &y;
+    let mut modal = phi.t() * &wv + Mat::vstack(&quad.iter().collect::<Vec<_>>()) + gq_times(&xs, w) * &two;
+    if efficient {
+        modal -= &m.g_rate;
+    }
+    modal += &y;
     if let Some(gb) = gravity {
         rot -= s.cross(gb);
         lin -= gb * &mass;
         modal -= phi.t() * gb;
     }
     let modal = modal.name(p, "bias_modes", "Eqs. 1, 9");
-    let em = &ei * &modal;
-    let gt: Vec<Mat> = m.gq.iter().map(|g| g.dot(&em)).collect();
-    rot -= Mat::vstack(&gt.iter().collect::<Vec<_>>());
+    if efficient {
+        let em = &ei * &modal;
+        let gt: Vec<Mat> = m.gq.iter().map(|g| g.dot(&em)).collect();
+        rot -= Mat::vstack(&gt.iter().collect::<Vec<_>>());
+    }
     Some(Mat::vstack(&[&rot, &lin, &modal]))
 }

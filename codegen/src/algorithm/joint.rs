@@ -1,4 +1,5 @@
-//! Hinge kinematics in efficient variables (paper Sec. III), per joint kind:
+//! Hinge kinematics in efficient variables (paper Sec. III), per joint kind
+//! (or in customary ones, relative rates, for [`Ctx::customary`]):
 //! the child's velocity from the parent node's, the coordinate rates, the
 //! velocity-product part ζ of the child's acceleration (Eqs. 42–44, 48 in
 //! our derivation), and the maps R (Eqs. 41, 47, 52) and S used by the
@@ -59,6 +60,7 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
     let c0v = Mat::konst(&c0);
     let c0t = c0v.t();
     let zero3 = || Mat::zeros(3, 1);
+    let customary = ctx.customary();
     match &b.joint.kind {
         JointKind::Revolute { axis } => {
             let h = Mat::konst(axis);
@@ -66,16 +68,28 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             let u = Mat::input(Field::U, ju, 1);
             let rel = (rotation::about_axis(axis, &theta) * &c0v).name(p, "rel", "Eq. 30");
             let relt = rel.t();
-            // ω^j = Rᵀ[(I − hhᵀ) ω^Q + u h] (Eqs. 30–31); θ̇ = u − h·ω^Q.
-            let omega = &relt * &(reject(node.omega, &h) + &h * &u);
+            let ch = c0.transpose() * axis;
+            // Efficient: ω^j = Rᵀ[(I − hhᵀ) ω^Q + u h] (Eqs. 30–31) with
+            // θ̇ = u − h·ω^Q and S = I − C₀ᵀh (C₀ᵀh)ᵀ; customary: u = θ̇,
+            // ω^j = Rᵀ[ω^Q + θ̇ h], S = I.
+            let project = |x: &Mat| if customary { x.clone() } else { reject(x, &h) };
+            let omega = &relt * &(project(node.omega) + &h * &u);
             let velocity = &relt * node.velocity;
-            let rate = (&u - h.dot(node.omega)).name(p, "angle_rate", "Eq. 31");
+            let rate = if customary {
+                u.clone()
+            } else {
+                &u - h.dot(node.omega)
+            };
+            let rate = rate.name(p, "angle_rate", "Eq. 31");
             // ζ: d/dt Rᵀ = −θ̇ Rᵀ h̃, so ω̇ gains −θ̇ h × ω^Q and v̇ gains −θ̇ h × v^Q.
-            let zr = &relt * &(reject(node.omega_dot0, &h) - h.cross(node.omega) * &rate);
+            let zr = &relt * &(project(node.omega_dot0) - h.cross(node.omega) * &rate);
             let zt = &relt * &(node.velocity_dot0 - h.cross(node.velocity) * &rate);
             // R = [C₀ᵀh; 0] is constant: rotation about h leaves h fixed.
-            let ch = c0.transpose() * axis;
-            let s = Matrix3::identity() - ch * ch.transpose();
+            let s = if customary {
+                Matrix3::identity()
+            } else {
+                Matrix3::identity() - ch * ch.transpose()
+            };
             Hinge {
                 rel,
                 omega,
@@ -99,34 +113,48 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
             let h2c = (&r1 * &h2).name(p, "axis2_now", "Eq. 32");
             let rel = (&r1 * &r2 * &c0v).name(p, "rel", "Eq. 32");
             let relt = rel.t();
-            // ω^j = Rᵀ[(I − h₁h₁ᵀ − h₂h₂ᵀ) ω^Q + u₁h₁ + u₂h₂] (Eq. 32).
-            let wn = (reject(&reject(node.omega, &h1), &h2c) + &h1 * &u1 + &h2c * &u2).name(
-                p,
-                "omega_node",
-                "Eq. 32",
-            );
+            // Efficient: ω^j = Rᵀ[(I − h₁h₁ᵀ − h₂h₂ᵀ) ω^Q + u₁h₁ + u₂h₂]
+            // (Eq. 32), θ̇ᵢ = uᵢ − hᵢ·ω^Q; customary: uᵢ = θ̇ᵢ,
+            // ω^j = Rᵀ[ω^Q + θ̇₁h₁ + θ̇₂h₂].
+            let wq = if customary {
+                node.omega.clone()
+            } else {
+                reject(&reject(node.omega, &h1), &h2c)
+            };
+            let wn = (wq + &h1 * &u1 + &h2c * &u2).name(p, "omega_node", "Eq. 32");
             let omega = &relt * &wn;
             let velocity = &relt * node.velocity;
-            let rate1 = &u1 - h1.dot(node.omega);
-            let rate2 = &u2 - h2c.dot(node.omega);
+            let (rate1, rate2) = if customary {
+                (u1.clone(), u2.clone())
+            } else {
+                (&u1 - h1.dot(node.omega), &u2 - h2c.dot(node.omega))
+            };
             let rates = Mat::vstack(&[&rate1, &rate2]).name(p, "angle_rates", "Eq. 32");
             // ζ: relative angular velocity ω_r = θ̇₁h₁ + θ̇₂h₂ (node axes),
-            // ḣ₂ = θ̇₁ h₁ × h₂, d/dt Rᵀ = −Rᵀ ω̃_r.
+            // ḣ₂ = θ̇₁ h₁ × h₂, d/dt Rᵀ = −Rᵀ ω̃_r; the efficient projection
+            // of ω^Q turns with ḣ₂ too.
             let wr = &h1 * &rate1 + &h2c * &rate2;
             let h2dot = h1.cross(&h2c) * &rate1;
-            let z = reject(&reject(node.omega_dot0, &h1), &h2c)
-                - &h2dot * &h2c.dot(node.omega)
-                - &h2c * &h2dot.dot(node.omega)
-                + &h2dot * &u2
-                - wr.cross(&wn);
+            let wq_dot0 = if customary {
+                node.omega_dot0.clone()
+            } else {
+                reject(&reject(node.omega_dot0, &h1), &h2c)
+                    - &h2dot * &h2c.dot(node.omega)
+                    - &h2c * &h2dot.dot(node.omega)
+            };
+            let z = wq_dot0 + &h2dot * &u2 - wr.cross(&wn);
             let zr = &relt * &z;
             let zt = &relt * &(node.velocity_dot0 - wr.cross(node.velocity));
             // R = [Rᵀh₁, Rᵀh₂; 0] (Eq. 47); Rᵀh₂ = C₀ᵀh₂ is constant.
             let c1 = &relt * &h1;
             let c2 = Mat::konst(&(c0.transpose() * axes[1]));
             let r_rot = Mat::hstack(&[&c1, &c2]);
-            // S = I − c₁c₁ᵀ − c₂c₂ᵀ.
-            let s_rot = Mat::identity(3) - &c1 * &c1.t() - &c2 * &c2.t();
+            // S = I − c₁c₁ᵀ − c₂c₂ᵀ (efficient), I (customary).
+            let s_rot = if customary {
+                Mat::identity(3)
+            } else {
+                Mat::identity(3) - &c1 * &c1.t() - &c2 * &c2.t()
+            };
             Hinge {
                 rel,
                 omega,
@@ -141,15 +169,28 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
         }
         JointKind::Spherical => {
             let e = Mat::input(Field::Q, jc, 4);
-            let omega = Mat::input(Field::U, ju, 3);
+            let u = Mat::input(Field::U, ju, 3);
             let rel = rotation::quaternion(&e).name(p, "rel", "Eq. 33");
             let relt = rel.t();
-            // ω^j are the speeds (Eq. 33); ė = ½ e ⊗ ω_rel.
-            let wrel = (&omega - &relt * node.omega).name(p, "omega_rel", "Eq. 33");
+            let wq = &relt * node.omega;
+            // Efficient: the speeds are ω^j (Eq. 33), so ω̇ = u̇ exactly and
+            // S = 0; customary: the speeds are ω_rel, ω^j = Rᵀω^Q + ω_rel
+            // and ω̇ = Rᵀω̇^Q + u̇ − ω_rel × Rᵀω^Q (Ṙ = R ω̃_rel), S = I.
+            let (omega, wrel) = if customary {
+                (&wq + &u, u)
+            } else {
+                let wrel = (&u - &wq).name(p, "omega_rel", "Eq. 33");
+                (u, wrel)
+            };
+            // ė = ½ e ⊗ ω_rel; v̇ = Rᵀ v̇^Q − ω_rel × v.
             let rate = rotation::quaternion_rate(&e, &wrel);
             let velocity = (&relt * node.velocity).name(p, "velocity", "Eq. 3");
-            // ζ: ω̇ = u̇ exactly; v̇ = Rᵀ v̇^Q − ω_rel × v.
             let zt = &relt * node.velocity_dot0 - wrel.cross(&velocity);
+            let (zr, s_rot) = if customary {
+                (&relt * node.omega_dot0 - wrel.cross(&wq), Mat::identity(3))
+            } else {
+                (zero3(), Mat::zeros(3, 3))
+            };
             Hinge {
                 rel,
                 omega,
@@ -157,9 +198,9 @@ pub fn hinge(ctx: &Ctx, body: usize, node: &NodeMotion) -> Hinge {
                 offset: zero3(),
                 coordinate_rates: Some(rate),
                 relative_rates: Some(wrel),
-                zeta: Mat::vstack(&[&zero3(), &zt]),
+                zeta: Mat::vstack(&[&zr, &zt]),
                 r: Some(Mat::vstack(&[&Mat::identity(3), &Mat::zeros(3, 3)])),
-                s_rot: Mat::zeros(3, 3),
+                s_rot,
             }
         }
         JointKind::Slider { axes } => {

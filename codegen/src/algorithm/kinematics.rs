@@ -33,6 +33,8 @@ pub struct BodyKin {
 /// A flexible body's modal state.
 pub struct Modal {
     pub q: Mat,
+    /// The body's modal speeds: σ (efficient) or q̇ (customary).
+    pub speeds: Mat,
     pub sigma: Mat,
     pub qdot: Mat,
     /// Columns of G_q (Eq. 8): (∫φ×φ)_cᵀ q.
@@ -170,17 +172,33 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
             shortening_rate = -(&e * &(&pm * &m.qdot).dot(&m.qdot));
         }
         position_b = position_b.name(owner, "position_b", "Eq. 1");
+        let customary = ctx.customary();
+        let pe = || &phi * &Mat::konst(&e_inverse(ctx, b));
+        let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
         if exact {
             // v^Q = v + ω × s_Q + φ q̇ (Eq. 1 at Q): X_Q = −s̃_Q − (φE⁻¹) G_q,
-            // Ẋ_Q ω + φ̇σ = ω × φq̇ − (φE⁻¹) G_q(q̇) ω + φ̇ q̇.
-            let pe = &phi * &Mat::konst(&e_inverse(ctx, b));
-            let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
-            lever = (-position_b.skew() - &pe * &g).name(owner, "lever", "Eqs. 1, 7");
+            // Ẋ_Q ω + φ̇σ = ω × φq̇ − (φE⁻¹) G_q(q̇) ω + φ̇ q̇; in the
+            // customary speeds (ω, v, q̇), X_Q = −s̃_Q and the rest ω × φq̇ + φ̇ q̇.
+            let pe = (!customary).then(pe);
+            lever = match &pe {
+                Some(pe) => (-position_b.skew() - pe * &g).name(owner, "lever", "Eqs. 1, 7"),
+                None => (-position_b.skew()).name(owner, "lever", "Eq. 1"),
+            };
             velocity_b = &k.velocity + k.omega.cross(&position_b) + &phi * &m.qdot;
-            velocity_dot0_b = k.omega.cross(&(&phi * &m.qdot)) - &pe * &m.g_rate + shortening_rate;
+            let swirl = k.omega.cross(&(&phi * &m.qdot));
+            velocity_dot0_b = match &pe {
+                Some(pe) => swirl - pe * &m.g_rate + shortening_rate,
+                None => swirl + shortening_rate,
+            };
         } else {
-            // v^Q = v + ω × r + φσ (Eq. 5 at Q).
+            // v^Q = v + ω × r + φσ (Eq. 5 at Q); with σ = q̇ + E⁻¹G_q ω
+            // (customary speeds) X_Q = −r̃ + φE⁻¹G_q and the rest φE⁻¹G_q(q̇)ω.
             velocity_b += &phi * &m.sigma;
+            if customary {
+                let pe = pe();
+                lever = (lever + &pe * &g).name(owner, "lever", "Eqs. 5, 7");
+                velocity_dot0_b = &pe * &m.g_rate;
+            }
         }
         if !psi.is_zero() {
             let theta = (&psi * &m.q).name(owner, "tilt", "Eq. 22");
@@ -189,11 +207,13 @@ pub fn node(ctx: &Ctx, kin: &mut Kinematics, r: NodeRef) {
             local_frame = small.frame.name(owner, "frame", "Eq. 22");
             local_frame_rate = small.rate.name(owner, "frame_rate", "Eq. 22");
             frame_error = small.body_rate - local_frame.t() * &theta_dot;
-            // P_Q = I − (ψ E⁻¹) G_q and −(ψ E⁻¹) G_q(q̇) ω (Eq. 23).
-            let pe = Mat::konst(&(dm(&nd.psi) * e_inverse(ctx, b)));
-            let g = Mat::hstack(&[&m.gq[0], &m.gq[1], &m.gq[2]]);
-            p = (Mat::identity(3) - &pe * &g).name(owner, "p", "Eq. 23");
-            omega_dot0_b = -(&pe * &m.g_rate);
+            // P_Q = I − (ψ E⁻¹) G_q and −(ψ E⁻¹) G_q(q̇) ω (Eq. 23); in the
+            // customary speeds ω^Q = ω + ψq̇: P_Q = I, no rest.
+            if !customary {
+                let pe = Mat::konst(&(dm(&nd.psi) * e_inverse(ctx, b)));
+                p = (Mat::identity(3) - &pe * &g).name(owner, "p", "Eq. 23");
+                omega_dot0_b = -(&pe * &m.g_rate);
+            }
         }
         psi_v = Some(psi);
         phi_v = Some(phi);
@@ -241,7 +261,7 @@ fn modal(ctx: &Ctx, j: BodyId, omega: &Mat) -> Modal {
     let p = b.name.as_str();
     let n = b.modal.modes();
     let q = Mat::input(Field::Q, slots.modal_coordinates.start, n);
-    let sigma = Mat::input(Field::U, slots.modal_speeds.start, n);
+    let speeds = Mat::input(Field::U, slots.modal_speeds.start, n);
     let x: Vec<Mat> = (0..3)
         .map(|c| Mat::konst(&b.modal.phi_cross_phi[c].transpose()))
         .collect();
@@ -250,14 +270,22 @@ fn modal(ctx: &Ctx, j: BodyId, omega: &Mat) -> Modal {
         .enumerate()
         .map(|(c, xc)| (xc * &q).name(p, &format!("g{c}"), "Eq. 8"))
         .collect();
-    // q̇ = σ − E⁻¹ G_q ω (Eq. 7), G_q ω = Σ_c (X_cᵀ q) ω_c.
+    // q̇ = σ − E⁻¹ G_q ω (Eq. 7), G_q ω = Σ_c (X_cᵀ q) ω_c: the speeds are
+    // σ (efficient) or q̇ (customary).
     let ei = Mat::konst(&e_inverse(ctx, j));
-    let qdot = (&sigma - &ei * &gq_times(&gq, omega)).name(p, "qdot", "Eq. 7");
+    let (sigma, qdot) = if ctx.customary() {
+        let sigma = (&speeds + &ei * &gq_times(&gq, omega)).name(p, "sigma", "Eq. 7");
+        (sigma, speeds.clone())
+    } else {
+        let qdot = (&speeds - &ei * &gq_times(&gq, omega)).name(p, "qdot", "Eq. 7");
+        (speeds.clone(), qdot)
+    };
     let gd: Vec<Mat> = x.iter().map(|xc| xc * &qdot).collect();
     let g_rate = gq_times(&gd, omega).name(p, "g_rate", "Eq. 8");
     let [g0, g1, g2]: [Mat; 3] = gq.try_into().unwrap_or_else(|_| unreachable!("three columns"));
     Modal {
         q,
+        speeds,
         sigma,
         qdot,
         gq: [g0, g1, g2],

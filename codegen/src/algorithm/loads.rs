@@ -3,8 +3,9 @@
 //! of a node load into them (Z_Q and Φ_Qᵀ of Eqs. 24–25).
 
 use super::kinematics::{Kinematics, NodeKin, e_inverse, gq_times};
-use super::{Ctx, floating};
+use super::{Ctx, customary, floating};
 use crate::ir::{Field, Mat, Test};
+use flexloop_model::modal::body_mass_matrix;
 use flexloop_model::topology::InputSource;
 use flexloop_model::{BodyId, LoadFrame};
 use flexloop_runtime::SolverError;
@@ -103,8 +104,16 @@ pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, loads: &[NodeLoad]) -> Mat {
     // Gravity in body axes, g_b = Cᵀ g.
     let g = Mat::konst(&ctx.model.gravity);
     let gb = (!g.is_zero()).then(|| kin.body(j).rotation.t() * &g);
-    let mut out =
-        floating::bias(ctx, kin, j, gb.as_ref()).unwrap_or_else(|| paper_bias(ctx, kin, j, gb.as_ref()));
+    let mut out = floating::bias(ctx, kin, j, gb.as_ref()).unwrap_or_else(|| {
+        let b = paper_bias(ctx, kin, j, gb.as_ref());
+        match customary::shear(ctx, kin, j) {
+            Some(t) => {
+                let body = &ctx.model.bodies[j];
+                t.bias(&b, &Mat::konst(&body_mass_matrix(&body.mass, &body.modal)))
+            }
+            None => b,
+        }
+    });
     for l in loads.iter().filter(|l| l.body == j) {
         let map = node_map(kin.node(flexloop_model::NodeRef {
             body: Some(j),

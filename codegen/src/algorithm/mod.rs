@@ -16,6 +16,7 @@
 
 pub mod accelerations;
 pub mod articulated;
+pub mod customary;
 pub mod energy;
 pub mod floating;
 pub mod joint;
@@ -35,9 +36,16 @@ use flexloop_model::{Model, Plan};
 pub struct Ctx<'a> {
     pub model: &'a Model,
     pub plan: &'a Plan,
+    pub formulation: Formulation,
 }
 
 impl Ctx<'_> {
+    /// Whether the speeds are the customary ones
+    /// ([`Formulation::RecursiveCustomary`]).
+    pub fn customary(&self) -> bool {
+        self.formulation == Formulation::RecursiveCustomary
+    }
+
     /// The name of a body in generated identifiers.
     pub fn prefix(&self, body: usize) -> &str {
         &self.model.bodies[body].name
@@ -159,12 +167,16 @@ pub struct Traced {
 /// bug: a derivative rule missing on the way from U or λ to an output that
 /// must be linear in them.
 pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, NotDifferentiable> {
-    let ctx = Ctx { model, plan };
+    let ctx = Ctx {
+        model,
+        plan,
+        formulation: settings.formulation,
+    };
     let (graph, outputs) = trace_graph(settings, || -> Result<Outputs, NotDifferentiable> {
         let mut kin = kinematics::kinematics(&ctx);
         let closure = loops::closure(&ctx, &kin);
         let (acc, lambda, rank) = match settings.formulation {
-            Formulation::Recursive => {
+            Formulation::Recursive | Formulation::RecursiveCustomary => {
                 let art = articulated::articulated(&ctx, &kin);
                 let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
                 let (lambda, rank) = lambda.unzip();

@@ -352,6 +352,13 @@ pub enum Formulation {
     /// and specialized like the recursive one: the baseline of the paper's
     /// CPU-time comparison.
     Standard,
+    /// The same recursive algorithm in the customary speeds the paper
+    /// compares against (Secs. I, VII): relative rates of the joints (angle
+    /// rates, a spherical joint's relative angular velocity) and modal
+    /// coordinate rates q̇, so that the efficient variables' gain is
+    /// measured at equal code-generation quality. Free and slider joints
+    /// keep their speeds (they are relative rates already).
+    RecursiveCustomary,
 }
 
 impl Formulation {
@@ -359,6 +366,7 @@ impl Formulation {
         match self {
             Formulation::Recursive => "recursive",
             Formulation::Standard => "standard",
+            Formulation::RecursiveCustomary => "customary",
         }
     }
 }

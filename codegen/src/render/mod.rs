@@ -207,7 +207,7 @@ fn analysed(model: &Model, options: &Options) -> Result<Analysed, GenerateError>
     if options.jacobian && options.formulation != Formulation::Recursive {
         return Err(GenerateError::Options {
             mechanism: model.name.clone(),
-            message: "the Jacobian is generated for the recursive formulation only: drop `--formulation standard` or the Jacobian",
+            message: "the Jacobian is generated for the recursive formulation in efficient variables only: drop `--formulation` or the Jacobian",
         });
     }
     let plan = Plan::new(model);
@@ -250,7 +250,7 @@ fn report(model: &Model, an: &Analysed) -> Report {
         .find(|(m, _)| m.name == "derivatives")
         .expect("every solver has derivatives");
     let g = &an.traced.graph;
-    let point = Point::initial(model, &an.plan);
+    let point = Point::initial_in(model, &an.plan, an.formulation);
     let values = crate::ir::eval::evaluate(g, &point.view());
     let initial_failure = values
         .failures
@@ -344,6 +344,9 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
     let algorithm = match an.formulation {
         Formulation::Recursive => "the recursive O(n) algorithm in efficient variables",
         Formulation::Standard => "the standard formulation (dense mass matrix, Lagrange multipliers)",
+        Formulation::RecursiveCustomary => {
+            "the recursive O(n) algorithm in customary variables (relative rates, modal q̇)"
+        }
     };
     let _ = writeln!(
         out,
@@ -491,10 +494,10 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         &loops,
         "Names of the loops `Solver::loop_loads` reports.",
     );
-    let initial = Point::initial(model, &an.plan);
+    let initial = Point::initial_in(model, &an.plan, an.formulation);
     let _ = writeln!(
         out,
-        "/// The initial state of the mechanism file (before loop assembly).\npub const INITIAL: State = State {{ q: {}, u: {} }};",
+        "/// The initial state of the mechanism file (before loop assembly), in this solver's speeds.\npub const INITIAL: State = State {{ q: {}, u: {} }};",
         vector_literal(&initial.q),
         vector_literal(&initial.u)
     );

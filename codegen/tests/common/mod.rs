@@ -3,9 +3,9 @@
 //! random states.
 
 use flexloop_codegen::eval::{Evaluator, Point};
-use flexloop_codegen::ir::Settings;
+use flexloop_codegen::ir::{Formulation, Settings};
 use flexloop_model::{JointKind, Model, Plan};
-use flexloop_reference::{Reference, State};
+use flexloop_reference::{Kinematics, Reference, Scalar, State};
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
 
 pub struct Rng(pub u64);
@@ -81,8 +81,48 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
     compare_build(model, name, states, seed, Settings::default());
 }
 
-/// [`compare`] for a build of other settings.
+/// The customary speeds as the reference's maps of its own (efficient)
+/// speeds: U_c = C(q) U, each body's rows the joint's relative rates ρ and
+/// the modal rates q̇ (Eq. 7), on any scalar (dual numbers along q̇ give Ċ).
+fn speed_map<T: Scalar>(kin: &Kinematics<T>, plan: &Plan) -> DMatrix<T> {
+    let l = &plan.layout;
+    let mut c = DMatrix::zeros(l.speeds, l.speeds);
+    for (k, s) in kin.bodies.iter().zip(&l.bodies) {
+        c.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
+            .copy_from(&k.relative_rate);
+        c.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
+            .copy_from(&k.modal_rate);
+    }
+    c
+}
+
+/// The point and the reference's U̇ in customary speeds: U_c = C U and
+/// U̇_c = C U̇ + Ċ U, with the prescribed dofs' customary accelerations
+/// those of the reference's motion. Returns (point, U̇_c, C).
+fn in_customary_speeds(
+    reference: &Reference,
+    plan: &Plan,
+    p: &Point,
+    expect: &flexloop_reference::Evaluation,
+) -> (Point, DVector<f64>, DMatrix<f64>) {
+    let c = speed_map(&reference.kinematics(&p.q).unwrap(), plan);
+    let along = speed_map(&reference.kinematics_along(&p.q, &expect.qdot).unwrap(), plan);
+    let cdot = along.map(|x| x.eps());
+    let udot = &c * &expect.udot + &cdot * &p.u;
+    let mut pc = p.clone();
+    pc.u = &c * &p.u;
+    for (i, pd) in plan.layout.prescribed.iter().enumerate() {
+        pc.prescribed[i] = udot[pd.speed];
+    }
+    (pc, udot, c)
+}
+
+/// [`compare`] for a build of other settings. For the customary
+/// formulation the reference's state and results are mapped into customary
+/// speeds first ([`in_customary_speeds`]), and its W, A_c, M⁻¹A_cᵀ compared
+/// as W_c C = W, A_c,c C = A_c, M_c⁻¹A_c,cᵀ = C M⁻¹A_cᵀ.
 pub fn compare_build(model: &Model, name: &str, states: usize, seed: u64, settings: Settings) {
+    let customary = settings.formulation == Formulation::RecursiveCustomary;
     let model = model.clone();
     let plan = Plan::new(&model);
     let reference = Reference::new(model.clone());
@@ -117,12 +157,21 @@ pub fn compare_build(model: &Model, name: &str, states: usize, seed: u64, settin
                 p.prescribed.as_slice(),
             )
             .unwrap();
+        let (point, want_udot, c) = if customary {
+            in_customary_speeds(&reference, &plan, &p, &expect)
+        } else {
+            (
+                p.clone(),
+                expect.udot.clone(),
+                DMatrix::identity(plan.layout.speeds, plan.layout.speeds),
+            )
+        };
         let got = evaluator
-            .evaluate(&p)
+            .evaluate(&point)
             .unwrap_or_else(|e| panic!("{name} state {i}: {e:?}"));
         let errs = [
             relv(&got.qdot, &expect.qdot),
-            relv(&got.udot, &expect.udot),
+            relv(&got.udot, &want_udot),
             relv(&got.lambda, &expect.lambda),
             relv(&got.prescribed_loads, &expect.prescribed_loads),
         ];
@@ -138,7 +187,7 @@ pub fn compare_build(model: &Model, name: &str, states: usize, seed: u64, settin
             errs[2],
             errs[3],
             got.udot,
-            expect.udot
+            want_udot
         );
         let e = reference
             .energy(&State {
@@ -162,19 +211,12 @@ pub fn compare_build(model: &Model, name: &str, states: usize, seed: u64, settin
         // The matrices the generator gets by differentiating its graph:
         // W, A_c and M⁻¹A_cᵀ (linear maps, so exact up to rounding).
         let w = reference.rate_matrix(&p.q).unwrap();
-        assert!(
-            rel(&got.rate_matrix, &w) < 1e-9,
-            "{name}: W {:e}",
-            rel(&got.rate_matrix, &w)
-        );
-        assert!(
-            rel(&got.constraint_jacobian, &a) < 1e-9,
-            "{name}: A_c {:e}",
-            rel(&got.constraint_jacobian, &a)
-        );
+        let (got_w, got_a) = (&got.rate_matrix * &c, &got.constraint_jacobian * &c);
+        assert!(rel(&got_w, &w) < 1e-9, "{name}: W {:e}", rel(&got_w, &w));
+        assert!(rel(&got_a, &a) < 1e-9, "{name}: A_c {:e}", rel(&got_a, &a));
         if let Some(r) = &got.constraint_response {
             let m = reference.mass_matrix(&p.q).unwrap();
-            let want = m.lu().solve(&a.transpose()).unwrap();
+            let want = &c * m.lu().solve(&a.transpose()).unwrap();
             assert!(rel(r, &want) < 1e-9, "{name}: M⁻¹A_cᵀ {:e}", rel(r, &want));
         }
     }

@@ -43,7 +43,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x92203398591eedf2;
+    pub const DIGEST: u64 = 0x2bb352e19822466c;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -58,7 +58,7 @@ pub mod double_pendulum {
     pub const NODES: [&str; 3] = ["upper.origin", "upper.tip", "lower.origin"];
     /// Names of the loops `Solver::loop_loads` reports.
     pub const LOOPS: [&str; 0] = [];
-    /// The initial state of the mechanism file (before loop assembly).
+    /// The initial state of the mechanism file (before loop assembly), in this solver's speeds.
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.5]])),
         u: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0]])),

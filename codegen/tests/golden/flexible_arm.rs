@@ -43,7 +43,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xf6522c234aaf1ddb;
+    pub const DIGEST: u64 = 0xc84ed29273e30f2b;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -75,7 +75,7 @@ pub mod flexible_arm {
     pub const NODES: [&str; 3] = ["arm.origin", "arm.midspan", "arm.tip"];
     /// Names of the loops `Solver::loop_loads` reports.
     pub const LOOPS: [&str; 0] = [];
-    /// The initial state of the mechanism file (before loop assembly).
+    /// The initial state of the mechanism file (before loop assembly), in this solver's speeds.
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0, 0.0, 0.0, 0.0]])),
         u: SMatrix::from_array_storage(ArrayStorage([[0.0, 0.0, 0.0, 0.0, 0.0]])),

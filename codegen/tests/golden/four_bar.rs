@@ -43,7 +43,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xb3872f8106ab42c4;
+    pub const DIGEST: u64 = 0x76412578edbb3dc0;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -72,7 +72,7 @@ pub mod four_bar {
     ];
     /// Names of the loops `Solver::loop_loads` reports.
     pub const LOOPS: [&str; 1] = ["coupler_rocker"];
-    /// The initial state of the mechanism file (before loop assembly).
+    /// The initial state of the mechanism file (before loop assembly), in this solver's speeds.
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(
             ArrayStorage([[1.5707963267948966, -0.9634703342657338, 1.6127688890867264]]),

@@ -45,7 +45,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xacf8ba226277706a;
+    pub const DIGEST: u64 = 0x0f204ae5402bb358;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -90,7 +90,7 @@ pub mod loop_spherical {
     ];
     /// Names of the loops `Solver::loop_loads` reports.
     pub const LOOPS: [&str; 1] = ["close"];
-    /// The initial state of the mechanism file (before loop assembly).
+    /// The initial state of the mechanism file (before loop assembly), in this solver's speeds.
     pub const INITIAL: State = State {
         q: SMatrix::from_array_storage(
             ArrayStorage([
