@@ -1,7 +1,7 @@
 //! Generates a solver for every bundled mechanism (the library's modules),
 //! for the test mechanisms of the reference crate and the URDF robots, dense ablation builds
-//! of a few, builds of a few with the Jacobian and in the standard formulation
-//! (all for the tests in `tests/`).
+//! of a few, builds of a few with the Jacobian, in the standard formulation
+//! and in customary speeds (all for the tests in `tests/`).
 
 use std::path::Path;
 
@@ -75,6 +75,16 @@ const STANDARD: [&str; 5] = [
     "reference/tests/data/loop_components_flexible",
 ];
 
+/// Mechanisms also built in customary speeds (relative rates, modal q̇):
+/// every joint kind and prescribed dofs, loops, flexible bodies on both
+/// kinematics.
+const CUSTOMARY: [&str; 4] = [
+    "mechanisms/satellite_boom",
+    "mechanisms/spin_up_beam",
+    "reference/tests/data/zoo_rigid",
+    "reference/tests/data/loop_components_flexible",
+];
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for m in BUNDLED {
@@ -99,6 +109,13 @@ fn main() {
         flexloop_codegen::mechanism(root.join(format!("{m}.toml")))
             .module(format!("{name}_standard"))
             .formulation(flexloop_codegen::Formulation::Standard)
+            .build();
+    }
+    for m in CUSTOMARY {
+        let name = m.rsplit('/').next().expect("a file name");
+        flexloop_codegen::mechanism(root.join(format!("{m}.toml")))
+            .module(format!("{name}_customary"))
+            .formulation(flexloop_codegen::Formulation::RecursiveCustomary)
             .build();
     }
     // M factorized by the dense kernels (as beyond 60 speeds), without the

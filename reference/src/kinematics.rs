@@ -288,6 +288,20 @@ impl<T: Scalar> Kinematics<T> {
         }
     }
 
+    /// C(q) of the customary speeds U_c = C U: each body's rows the
+    /// joint's relative rates and its modal rates, in U's slots.
+    pub fn customary_map(&self, plan: &Plan) -> DMatrix<T> {
+        let l = &plan.layout;
+        let mut c = DMatrix::zeros(l.speeds, l.speeds);
+        for (k, s) in self.bodies.iter().zip(&l.bodies) {
+            c.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
+                .copy_from(&k.relative_rate);
+            c.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
+                .copy_from(&k.modal_rate);
+        }
+        c
+    }
+
     /// W(q) of q̇ = W U (Eq. 15), coordinates × speeds.
     pub fn rate_matrix(&self, plan: &Plan) -> DMatrix<T> {
         let l = &plan.layout;

@@ -164,6 +164,29 @@ impl Reference {
         )
     }
 
+    /// C(q) of the customary speeds U_c = C U (the generator's
+    /// `RecursiveCustomary`): in each body's slots of U, the joint's
+    /// relative rates ρ and the modal rates q̇ (Eq. 7).
+    pub fn customary_map(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
+        Ok(self.kinematics(q)?.customary_map(&self.plan))
+    }
+
+    /// U_c = C U and U̇_c = C U̇ + Ċ U of a state and its accelerations U̇,
+    /// with Ċ exact along q̇ (dual numbers), and C.
+    pub fn customary_speeds(
+        &self,
+        state: &State,
+        udot: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DVector<f64>, DMatrix<f64>), Error> {
+        let c = self.customary_map(&state.q)?;
+        let qdot = self.rate_matrix(&state.q)? * &state.u;
+        let cdot = self
+            .kinematics_along(&state.q, &qdot)?
+            .customary_map(&self.plan)
+            .map(|x| x.eps);
+        Ok((&c * &state.u, &c * udot + cdot * &state.u, c))
+    }
+
     /// W(q) of q̇ = W U.
     pub fn rate_matrix(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         Ok(self.kinematics(q)?.rate_matrix(&self.plan))

@@ -161,6 +161,33 @@ pub fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: u
 where
     S: Solver<NQ, NU, NC, NI, NP>,
 {
+    compare_in(file, solver, coordinates, states, seed, Speeds::Efficient)
+}
+
+/// The speeds a compiled solver takes: the reference's own (efficient
+/// variables), or the customary ones U_c = C(q) U of
+/// `Formulation::RecursiveCustomary` ([`Reference::customary_speeds`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Speeds {
+    Efficient,
+    Customary,
+}
+
+/// [`compare`] of a solver in `speeds`: the reference's random state and
+/// results are mapped into them (U_c = C U, U̇_c = C U̇ + Ċ U, the
+/// prescribed accelerations those of the reference's motion), its W and
+/// A_c compared as W_c C and A_c,c C.
+pub fn compare_in<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &Path,
+    solver: &S,
+    coordinates: &[&str],
+    states: usize,
+    seed: u64,
+    speeds: Speeds,
+) -> Result<f64, String>
+where
+    S: Solver<NQ, NU, NC, NI, NP>,
+{
     let fixed = reference::<NQ, NU, NC, NI, NP>(file);
     let name = file.display();
     let mut rng = Rng::new(seed);
@@ -188,12 +215,31 @@ where
         let want = fixed
             .derivatives(&state, &inputs)
             .map_err(|e| fail(format!("reference: {e}")))?;
+        let (mut at, mut at_inputs, mut want_udot) = (state, inputs, want.rate.u);
+        let mut c = SMatrix::<f64, NU, NU>::identity();
+        if speeds == Speeds::Customary {
+            let r = fixed.reference();
+            let dynamic = flexloop_reference::State {
+                q: q.clone(),
+                u: nalgebra::DVector::from_column_slice(state.u.as_slice()),
+            };
+            let udot = nalgebra::DVector::from_column_slice(want.rate.u.as_slice());
+            let (u, ud, cm) = r
+                .customary_speeds(&dynamic, &udot)
+                .map_err(|e| fail(format!("reference: {e}")))?;
+            at.u = SMatrix::from_column_slice(u.as_slice());
+            want_udot = SMatrix::from_column_slice(ud.as_slice());
+            c = SMatrix::from_column_slice(cm.as_slice());
+            for (i, pd) in r.plan().layout.prescribed.iter().enumerate() {
+                at_inputs.prescribed[i] = ud[pd.speed];
+            }
+        }
         let got = solver
-            .derivatives(&state, &inputs)
+            .derivatives(&at, &at_inputs)
             .map_err(|e| fail(e.to_string()))?;
         let errs = [
             rel(&got.rate.q, &want.rate.q),
-            rel(&got.rate.u, &want.rate.u),
+            rel(&got.rate.u, &want_udot),
             rel(&got.lambda, &want.lambda),
             rel(&got.prescribed_loads, &want.prescribed_loads),
         ];
@@ -201,33 +247,33 @@ where
         if !errs.iter().zip(bars).all(|(e, bar)| *e < bar) {
             return Err(fail(format!(
                 "relative errors of q̇, U̇, λ, prescribed loads {errs:?}\n  got U̇ {}\n want U̇ {}",
-                got.rate.u, want.rate.u
+                got.rate.u, want_udot
             )));
         }
         let (e, ew) = (
-            solver.energy(&state).map_err(|e| fail(e.to_string()))?,
+            solver.energy(&at).map_err(|e| fail(e.to_string()))?,
             fixed.energy(&state).map_err(|e| fail(e.to_string()))?,
         );
         let energy_agrees = (e - ew).abs() <= TOL * ew.abs().max(1.0);
         if !energy_agrees {
             return Err(fail(format!("energy {e} against {ew}")));
         }
-        let c = solver.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
         let cw = fixed.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
-        let w = solver.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
+        let w = solver.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))? * c;
         let ww = fixed.rate_matrix(&state.q).map_err(|e| fail(e.to_string()))?;
         // The one-pass forms: p(q) alone, and q̇ = W u for the state's u.
         let p = solver.residual(&state.q).map_err(|e| fail(e.to_string()))?;
         let qdot = solver
-            .coordinate_rates(&state.q, &state.u)
+            .coordinate_rates(&state.q, &at.u)
             .map_err(|e| fail(e.to_string()))?;
         let velocity = solver
-            .velocity_residual(&state.q, &state.u)
+            .velocity_residual(&state.q, &at.u)
             .map_err(|e| fail(e.to_string()))?;
+        let constraints = solver.constraints(&state.q).map_err(|e| fail(e.to_string()))?;
         let maps = [
             rel(&velocity, &(cw.jacobian * state.u)),
-            rel(&c.residual, &cw.residual),
-            rel(&c.jacobian, &cw.jacobian),
+            rel(&constraints.residual, &cw.residual),
+            rel(&(constraints.jacobian * c), &cw.jacobian),
             rel(&w, &ww),
             rel(&p, &cw.residual),
             rel(&qdot, &(ww * state.u)),
@@ -237,7 +283,7 @@ where
                 "relative errors of A_c U, p, A_c, W, p alone, W u {maps:?}"
             )));
         }
-        let nodes = node_error(solver, &fixed, &state).map_err(fail)?;
+        let nodes = node_error(solver, &fixed, &at, &state).map_err(fail)?;
         let loads = loop_load_error(solver, &fixed, &state.q, &want.lambda).map_err(fail)?;
         worst = errs
             .into_iter()
@@ -319,6 +365,7 @@ fn node_error<S, R, const NQ: usize, const NU: usize, const NC: usize, const NI:
     solver: &S,
     fixed: &R,
     state: &State<NQ, NU>,
+    fixed_state: &State<NQ, NU>,
 ) -> Result<f64, String>
 where
     S: Solver<NQ, NU, NC, NI, NP>,
@@ -333,7 +380,7 @@ where
     let (mut got, mut want) = (vec![NodeState::ZERO; n], vec![NodeState::ZERO; n]);
     solver.nodes(state, &mut got).map_err(|e| e.to_string())?;
     fixed
-        .nodes(state, &mut want)
+        .nodes(fixed_state, &mut want)
         .map_err(|e| format!("reference: {e}"))?;
     let mut worst = 0.0_f64;
     for ((g, w), name) in got.iter().zip(&want).zip(&want_names) {

@@ -5,7 +5,7 @@
 use flexloop_codegen::eval::{Evaluator, Point};
 use flexloop_codegen::ir::{Formulation, Settings};
 use flexloop_model::{JointKind, Model, Plan};
-use flexloop_reference::{Kinematics, Reference, Scalar, State};
+use flexloop_reference::{Reference, State};
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
 
 pub struct Rng(pub u64);
@@ -81,21 +81,6 @@ pub fn compare(model: &Model, name: &str, states: usize, seed: u64) {
     compare_build(model, name, states, seed, Settings::default());
 }
 
-/// The customary speeds as the reference's maps of its own (efficient)
-/// speeds: U_c = C(q) U, each body's rows the joint's relative rates ρ and
-/// the modal rates q̇ (Eq. 7), on any scalar (dual numbers along q̇ give Ċ).
-fn speed_map<T: Scalar>(kin: &Kinematics<T>, plan: &Plan) -> DMatrix<T> {
-    let l = &plan.layout;
-    let mut c = DMatrix::zeros(l.speeds, l.speeds);
-    for (k, s) in kin.bodies.iter().zip(&l.bodies) {
-        c.rows_mut(s.joint_speeds.start, s.joint_speeds.len())
-            .copy_from(&k.relative_rate);
-        c.rows_mut(s.modal_speeds.start, s.modal_speeds.len())
-            .copy_from(&k.modal_rate);
-    }
-    c
-}
-
 /// The point and the reference's U̇ in customary speeds: U_c = C U and
 /// U̇_c = C U̇ + Ċ U, with the prescribed dofs' customary accelerations
 /// those of the reference's motion. Returns (point, U̇_c, C).
@@ -105,12 +90,13 @@ fn in_customary_speeds(
     p: &Point,
     expect: &flexloop_reference::Evaluation,
 ) -> (Point, DVector<f64>, DMatrix<f64>) {
-    let c = speed_map(&reference.kinematics(&p.q).unwrap(), plan);
-    let along = speed_map(&reference.kinematics_along(&p.q, &expect.qdot).unwrap(), plan);
-    let cdot = along.map(|x| x.eps());
-    let udot = &c * &expect.udot + &cdot * &p.u;
+    let state = State {
+        q: p.q.clone(),
+        u: p.u.clone(),
+    };
+    let (u, udot, c) = reference.customary_speeds(&state, &expect.udot).unwrap();
     let mut pc = p.clone();
-    pc.u = &c * &p.u;
+    pc.u = u;
     for (i, pd) in plan.layout.prescribed.iter().enumerate() {
         pc.prescribed[i] = udot[pd.speed];
     }

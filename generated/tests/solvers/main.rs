@@ -41,7 +41,11 @@ include_test_solvers!(
     spin_up_beam_standard,
     zoo_rigid_standard,
     loop_components_flexible_standard,
-    satellite_boom_standard_compact
+    satellite_boom_standard_compact,
+    satellite_boom_customary,
+    spin_up_beam_customary,
+    zoo_rigid_customary,
+    loop_components_flexible_customary
 );
 
 /// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)` as a
@@ -108,6 +112,7 @@ mod ablation;
 mod against_reference;
 mod backward_error;
 mod common;
+mod customary;
 mod dead_points;
 mod jacobian;
 mod mass_projection;

@@ -1,0 +1,28 @@
+//! The compiled solvers of the recursive algorithm in customary speeds
+//! (built with `Builder::formulation(RecursiveCustomary)`: relative rates,
+//! modal q̇) against the dense reference, its states and results mapped
+//! into those speeds, with the same checks and bar as the other solvers
+//! (`flexloop_testkit::check::compare_in`).
+
+use flexloop_testkit::check::{Speeds, compare_in};
+
+fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    file: &str,
+    solver: &S,
+    coordinates: &[&str],
+) where
+    S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
+{
+    let path = crate::common::root().join(file);
+    let worst = compare_in(&path, solver, coordinates, 30, 0x5eed_0004, Speeds::Customary)
+        .unwrap_or_else(|m| panic!("{m}"));
+    eprintln!("{file} (customary): worst relative error {worst:e} over 30 states");
+}
+
+per_mechanism! { compare;
+    satellite_boom: crate::satellite_boom_customary, "mechanisms/satellite_boom.toml";
+    spin_up_beam: crate::spin_up_beam_customary, "mechanisms/spin_up_beam.toml";
+    zoo_rigid: crate::zoo_rigid_customary, "reference/tests/data/zoo_rigid.toml";
+    loop_components_flexible: crate::loop_components_flexible_customary,
+        "reference/tests/data/loop_components_flexible.toml";
+}
