@@ -101,6 +101,15 @@ struct System {
 }
 
 /// The dense reference solver of one mechanism.
+/// A state's speeds and accelerations in customary speeds
+/// ([`Reference::customary_speeds`]).
+pub struct CustomarySpeeds {
+    pub u: DVector<f64>,
+    pub udot: DVector<f64>,
+    /// C(q) of U_c = C U.
+    pub map: DMatrix<f64>,
+}
+
 pub struct Reference {
     model: Model,
     plan: Plan,
@@ -172,19 +181,19 @@ impl Reference {
     }
 
     /// U_c = C U and U̇_c = C U̇ + Ċ U of a state and its accelerations U̇,
-    /// with Ċ exact along q̇ (dual numbers), and C.
-    pub fn customary_speeds(
-        &self,
-        state: &State,
-        udot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>, DMatrix<f64>), Error> {
-        let c = self.customary_map(&state.q)?;
+    /// with Ċ exact along q̇ (dual numbers).
+    pub fn customary_speeds(&self, state: &State, udot: &DVector<f64>) -> Result<CustomarySpeeds, Error> {
+        let map = self.customary_map(&state.q)?;
         let qdot = self.rate_matrix(&state.q)? * &state.u;
         let cdot = self
             .kinematics_along(&state.q, &qdot)?
             .customary_map(&self.plan)
             .map(|x| x.eps);
-        Ok((&c * &state.u, &c * udot + cdot * &state.u, c))
+        Ok(CustomarySpeeds {
+            u: &map * &state.u,
+            udot: &map * udot + cdot * &state.u,
+            map,
+        })
     }
 
     /// W(q) of q̇ = W U.

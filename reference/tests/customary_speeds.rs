@@ -29,7 +29,8 @@ fn customary_speeds_are_relative_rates_and_their_rates_are_exact() {
             let out = r
                 .evaluate(&s, &vec![0.0; l.inputs.len()], &vec![0.0; l.prescribed.len()])
                 .unwrap();
-            let (uc, ucdot, _) = r.customary_speeds(&s, &out.udot).unwrap();
+            let cs = r.customary_speeds(&s, &out.udot).unwrap();
+            let (uc, ucdot) = (cs.u, cs.udot);
             for (b, slots) in model.bodies.iter().zip(&l.bodies) {
                 let (jc, ju) = (&slots.joint_coordinates, &slots.joint_speeds);
                 match b.joint.kind {
@@ -70,7 +71,7 @@ fn customary_speeds_are_relative_rates_and_their_rates_are_exact() {
                     q: &s.q + &out.qdot * t,
                     u: &s.u + &out.udot * t,
                 };
-                r.customary_speeds(&st, &DVector::zeros(l.speeds)).unwrap().0
+                r.customary_speeds(&st, &DVector::zeros(l.speeds)).unwrap().u
             };
             let fd = (at(h) - at(-h)) / (2.0 * h);
             let err = (&fd - &ucdot).norm() / ucdot.norm().max(1.0);

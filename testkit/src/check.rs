@@ -224,14 +224,14 @@ where
                 u: nalgebra::DVector::from_column_slice(state.u.as_slice()),
             };
             let udot = nalgebra::DVector::from_column_slice(want.rate.u.as_slice());
-            let (u, ud, cm) = r
+            let cs = r
                 .customary_speeds(&dynamic, &udot)
                 .map_err(|e| fail(format!("reference: {e}")))?;
-            at.u = SMatrix::from_column_slice(u.as_slice());
-            want_udot = SMatrix::from_column_slice(ud.as_slice());
-            c = SMatrix::from_column_slice(cm.as_slice());
+            at.u = SMatrix::from_column_slice(cs.u.as_slice());
+            want_udot = SMatrix::from_column_slice(cs.udot.as_slice());
+            c = SMatrix::from_column_slice(cs.map.as_slice());
             for (i, pd) in r.plan().layout.prescribed.iter().enumerate() {
-                at_inputs.prescribed[i] = ud[pd.speed];
+                at_inputs.prescribed[i] = cs.udot[pd.speed];
             }
         }
         let got = solver

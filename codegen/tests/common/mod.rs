@@ -94,9 +94,10 @@ fn in_customary_speeds(
         q: p.q.clone(),
         u: p.u.clone(),
     };
-    let (u, udot, c) = reference.customary_speeds(&state, &expect.udot).unwrap();
+    let cs = reference.customary_speeds(&state, &expect.udot).unwrap();
+    let (udot, c) = (cs.udot, cs.map);
     let mut pc = p.clone();
-    pc.u = u;
+    pc.u = cs.u;
     for (i, pd) in plan.layout.prescribed.iter().enumerate() {
         pc.prescribed[i] = udot[pd.speed];
     }
