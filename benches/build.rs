@@ -4,7 +4,7 @@
 //! `ablation`, for the solvers bench), and the peer benchmark's rigid
 //! spherical chains and URDF robots (`benches/peers`), with feature
 //! `stiff` the paper mechanisms with their Jacobians, and with feature
-//! `formulations` the standard-formulation solvers and the sweeps,
+//! `formulations` the standard-formulation and customary-speeds solvers and the sweeps,
 //! generated into OUT_DIR.
 
 use std::path::Path;
@@ -34,8 +34,8 @@ const STIFF: [&str; 4] = [
 ];
 
 /// The formulations bench (feature `formulations`): the paper mechanisms
-/// in the standard formulation (the bundled recursive solvers are the
-/// others), ...
+/// in the standard formulation and in customary speeds (the bundled
+/// recursive solvers are the efficient ones), ...
 const PAPER: [&str; 8] = [
     "solar_sail",
     "antenna_spacecraft",
@@ -48,11 +48,11 @@ const PAPER: [&str; 8] = [
 ];
 
 /// ... the multiloop topology at the modes per link the bundled files do
-/// not have (both formulations), ...
+/// not have (all three formulations), ...
 const EXTRA_MODES: [usize; 2] = [2, 16];
 
 /// ... and spherical chains of rigid links and of 4-mode links, recursive
-/// to the longest, standard to the longest that compiles in minutes (its
+/// (both speeds) to the longest, standard to the longest that compiles in minutes (its
 /// unrolled assembly is O(n³)).
 const SWEEP_RIGID: [usize; 5] = [4, 8, 16, 32, 64];
 const SWEEP_RIGID_STANDARD: usize = 32;
@@ -136,14 +136,24 @@ fn write(file: &Path, text: &str) {
     }
 }
 
+/// The customary-speeds build of `file` as module `<name>_customary`.
+fn customary(file: &Path, name: &str) {
+    flexloop_codegen::mechanism(file)
+        .module(format!("{name}_customary"))
+        .formulation(flexloop_codegen::Formulation::RecursiveCustomary)
+        .build();
+}
+
 /// The formulations bench's solvers (feature `formulations`).
 fn formulations(root: &Path, out: &Path) {
     use flexloop_codegen::Formulation::Standard;
     for m in PAPER {
-        flexloop_codegen::mechanism(root.join(format!("mechanisms/{m}.toml")))
+        let file = root.join(format!("mechanisms/{m}.toml"));
+        flexloop_codegen::mechanism(&file)
             .module(format!("{m}_standard"))
             .formulation(Standard)
             .build();
+        customary(&file, m);
     }
     let multiloop = std::fs::read_to_string(root.join("mechanisms/multiloop_4.toml")).expect("multiloop_4");
     for k in EXTRA_MODES {
@@ -157,6 +167,7 @@ fn formulations(root: &Path, out: &Path) {
             .module(format!("multiloop_{k}_standard"))
             .formulation(Standard)
             .build();
+        customary(&file, &format!("multiloop_{k}"));
     }
     for n in SWEEP_RIGID {
         let file = out.join(format!("chain_{n}.toml"));
@@ -164,6 +175,7 @@ fn formulations(root: &Path, out: &Path) {
         if !CHAINS.contains(&n) {
             flexloop_codegen::mechanism(&file).build();
         }
+        customary(&file, &format!("chain_{n}"));
         if n <= SWEEP_RIGID_STANDARD {
             flexloop_codegen::mechanism(&file)
                 .module(format!("chain_{n}_standard"))
@@ -175,6 +187,7 @@ fn formulations(root: &Path, out: &Path) {
         let file = out.join(format!("flexible_chain_{n}.toml"));
         write(&file, &flexible_chain(n, 4));
         flexloop_codegen::mechanism(&file).build();
+        customary(&file, &format!("flexible_chain_{n}"));
         if n <= SWEEP_FLEXIBLE_STANDARD {
             flexloop_codegen::mechanism(&file)
                 .module(format!("flexible_chain_{n}_standard"))

@@ -4,7 +4,7 @@
 
 use flexloop_reference::FixedSize;
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection};
-use flexloop_runtime::nalgebra::SVector;
+use flexloop_runtime::nalgebra::{DVector, SVector};
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
 
 /// `flexloop simulate`'s defaults over `span` s: Dormand–Prince, rtol 1e-8,
@@ -62,6 +62,31 @@ where
         prescribed: SVector::zeros(),
     };
     (state, inputs)
+}
+
+/// `state`, in the reference's (efficient) speeds, in customary speeds
+/// U_c = C(q) U (`Reference::customary_map`): the same start for a
+/// customary-speeds solver.
+pub fn in_customary_speeds<
+    const NQ: usize,
+    const NU: usize,
+    const NC: usize,
+    const NI: usize,
+    const NP: usize,
+>(
+    reference: &FixedSize<NQ, NU, NC, NI, NP>,
+    state: State<NQ, NU>,
+) -> State<NQ, NU> {
+    let q = DVector::from_column_slice(state.q.as_slice());
+    let c = reference
+        .reference()
+        .customary_map(&q)
+        .expect("an assembled state");
+    let u = c * DVector::from_column_slice(state.u.as_slice());
+    State {
+        q: state.q,
+        u: SVector::from_column_slice(u.as_slice()),
+    }
 }
 
 /// One run from `state` with constant inputs, its CSV discarded.
