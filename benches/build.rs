@@ -155,6 +155,23 @@ fn formulations(root: &Path, out: &Path) {
             .build();
         customary(&file, m);
     }
+    // The antenna spacecraft without its prescribed absolute rate `wz`,
+    // which customary speeds cannot express (they prescribe relative ones).
+    let antenna =
+        std::fs::read_to_string(root.join("mechanisms/antenna_spacecraft.toml")).expect("antenna_spacecraft");
+    let file = out.join("antenna_unprescribed.toml");
+    write(
+        &file,
+        &antenna
+            .replace("prescribed = [\"wz\"]\n", "")
+            .replace("name = \"antenna_spacecraft\"", "name = \"antenna_unprescribed\""),
+    );
+    flexloop_codegen::mechanism(&file).build();
+    flexloop_codegen::mechanism(&file)
+        .module("antenna_unprescribed_standard")
+        .formulation(Standard)
+        .build();
+    customary(&file, "antenna_unprescribed");
     let multiloop = std::fs::read_to_string(root.join("mechanisms/multiloop_4.toml")).expect("multiloop_4");
     for k in EXTRA_MODES {
         let file = out.join(format!("multiloop_{k}.toml"));

@@ -31,6 +31,9 @@ macro_rules! include_solvers {
 }
 
 include_solvers!(
+    antenna_unprescribed,
+    antenna_unprescribed_standard,
+    antenna_unprescribed_customary,
     solar_sail_standard,
     solar_sail_customary,
     antenna_spacecraft_standard,
@@ -139,6 +142,21 @@ fn per_call(c: &mut Criterion) {
         antenna_spacecraft_standard,
         antenna_spacecraft_customary
     );
+    // Without the prescribed absolute rate, which costs the efficient
+    // solver its symmetric 𝕄 (customary speeds prescribe relative rates).
+    call!(
+        g,
+        "standard",
+        "antenna_unprescribed",
+        antenna_unprescribed_standard
+    );
+    call!(
+        g,
+        "customary",
+        "antenna_unprescribed",
+        antenna_unprescribed_customary
+    );
+    call!(g, "recursive", "antenna_unprescribed", antenna_unprescribed);
     paper!(
         g,
         whirling_chain_4,

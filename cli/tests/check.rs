@@ -317,3 +317,38 @@ fn check_warns_of_a_locked_linkage() {
         "{err}"
     );
 }
+
+/// `generate --formulation customary`: the header names the customary
+/// variables, and `INITIAL` holds the file's (efficient, absolute) speeds
+/// as relative rates. Both rods of this double pendulum turn at 1.5 rad/s
+/// absolute, so the elbow's relative rate is 0. The Jacobian is refused
+/// for it with the reason.
+#[test]
+fn generate_customary_converts_the_initial_speeds_to_relative_rates() {
+    let text = std::fs::read_to_string(common::root().join("mechanisms/double_pendulum.toml"))
+        .unwrap()
+        .replace(
+            "initial = { coordinates = [0.0] }",
+            "initial = { coordinates = [0.0], speeds = [1.5] }",
+        )
+        .replace("speeds = [0.0] }", "speeds = [1.5] }");
+    let file = common::temp("generate", "double_pendulum_spinning.toml");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let source = |formulation: &str| {
+        let out = flexloop(&["generate", f, "--formulation", formulation]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (efficient, customary) = (source("recursive"), source("customary"));
+    assert!(customary.contains("customary variables"), "{customary}");
+    assert!(efficient.contains("ArrayStorage([[1.5, 1.5]])"), "{efficient}");
+    assert!(customary.contains("ArrayStorage([[1.5, 0.0]])"), "{customary}");
+    let refused = flexloop(&["generate", f, "--formulation", "customary", "--jacobian"]);
+    assert!(!refused.status.success());
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("efficient variables only"),
+        "{}",
+        String::from_utf8_lossy(&refused.stderr)
+    );
+}

@@ -1,7 +1,9 @@
 //! `bench-report --paper`: the formulations bench beside the paper's CPU
 //! times (Sec. VII, Tables 1–2). Per mechanism, the standard formulation
-//! over the recursive one per whole run and per call, against the paper's
-//! standard / efficient (and customary / efficient) ratios; the modes sweep;
+//! and the recursive one in customary speeds over the recursive one in
+//! efficient speeds ("recursive" in the bench), per whole run and per call,
+//! against the paper's standard / efficient and customary / efficient
+//! ratios; the modes sweep;
 //! the chain sweeps with fitted exponents and the crossover; Pinocchio's
 //! timings when the peer benchmark has run.
 
@@ -12,7 +14,7 @@ const HINT: &str = "cargo bench -p flexloop-benches --features formulations --be
 
 /// The paper's CPU times: mechanism, what was timed (standard / customary /
 /// efficient), the standard / efficient ratio and the customary / efficient one.
-const PAPER: [(&str, &str, f64, Option<f64>); 8] = [
+const PAPER: [(&str, &str, f64, Option<f64>); 9] = [
     (
         "solar_sail",
         "300 s: 699 / 667 / 140 s",
@@ -22,6 +24,12 @@ const PAPER: [(&str, &str, f64, Option<f64>); 8] = [
     (
         "antenna_spacecraft",
         "10 s: 10.2 / 7.6 / 5.2 s",
+        10.2 / 5.2,
+        Some(7.6 / 5.2),
+    ),
+    (
+        "antenna_unprescribed",
+        "the antenna spacecraft, `wz` free",
         10.2 / 5.2,
         Some(7.6 / 5.2),
     ),
@@ -52,21 +60,24 @@ fn ratio(a: Option<f64>, b: Option<f64>) -> String {
 /// `formulation_runs` per whole run).
 fn mechanisms(t: &Times, title: &str) -> String {
     let mut s = format!(
-        "### {title}\n\n| mechanism | reference | standard | recursive | standard / recursive | paper: standard / efficient | paper: customary / efficient | paper's times |\n\
-         |---|---:|---:|---:|---:|---:|---:|---|\n"
+        "### {title}\n\n| mechanism | reference | standard | customary | efficient | standard / efficient | customary / efficient | paper: standard / efficient | paper: customary / efficient | paper's times |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
     );
     for (m, what, std_eff, cust_eff) in PAPER {
-        let (r, st, rec) = (
+        let (r, st, cu, rec) = (
             get(t, "reference", m),
             get(t, "standard", m),
+            get(t, "customary", m),
             get(t, "recursive", m),
         );
         s += &format!(
-            "| {m} | {} | {} | {} | {} | {std_eff:.2} | {} | {what} |\n",
+            "| {m} | {} | {} | {} | {} | {} | {} | {std_eff:.2} | {} | {what} |\n",
             cell(r),
             cell(st),
+            cell(cu),
             cell(rec),
             ratio(st, rec),
+            ratio(cu, rec),
             cust_eff.map_or("–".into(), |c| format!("{c:.2}")),
         );
     }
@@ -84,19 +95,25 @@ fn modes(t: &Times) -> String {
     let mut ks: Vec<&String> = t.get("recursive").map(|m| m.keys().collect()).unwrap_or_default();
     ks.sort_by_key(|k| k.parse::<u32>().unwrap_or(u32::MAX));
     let mut s = String::from(
-        "### Modes per link (multiloop topology, per call)\n\n| modes | speeds | standard | recursive | standard / recursive | paper (Table 2) |\n\
-         |---:|---:|---:|---:|---:|---:|\n",
+        "### Modes per link (multiloop topology, per call)\n\n| modes | speeds | standard | customary | efficient | standard / efficient | customary / efficient | paper: standard / efficient (Table 2) |\n\
+         |---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for k in ks {
-        let (st, rec) = (get(t, "standard", k), get(t, "recursive", k));
+        let (st, cu, rec) = (
+            get(t, "standard", k),
+            get(t, "customary", k),
+            get(t, "recursive", k),
+        );
         let speeds = k
             .parse::<usize>()
             .map_or("–".into(), |m| (8 * (3 + m)).to_string());
         s += &format!(
-            "| {k} | {speeds} | {} | {} | {} | {} |\n",
+            "| {k} | {speeds} | {} | {} | {} | {} | {} | {} |\n",
             cell(st),
+            cell(cu),
             cell(rec),
             ratio(st, rec),
+            ratio(cu, rec),
             paper(k).map_or("–".into(), |p| format!("{p:.3}"))
         );
     }
@@ -147,19 +164,23 @@ fn chains(t: &Times, peers: &Path) -> String {
     for (kind, title) in [("rigid", "rigid links"), ("flexible", "4-mode links")] {
         let with_peer = kind == "rigid" && !peer.is_empty();
         s += &format!(
-            "### Spherical chains of {title} (per call)\n\n| links | standard | recursive | standard / recursive |"
+            "### Spherical chains of {title} (per call)\n\n| links | standard | customary | efficient | standard / efficient | customary / efficient |"
         );
         s += if with_peer {
-            " Pinocchio aba | Pinocchio crba + Cholesky |\n|---:|---:|---:|---:|---:|---:|\n"
+            " Pinocchio aba | Pinocchio crba + Cholesky |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n"
         } else {
-            "\n|---:|---:|---:|---:|\n"
+            "\n|---:|---:|---:|---:|---:|---:|\n"
         };
-        let mut fits: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+        let mut fits: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         let mut crossover = None;
         for n in lengths(kind) {
             let p = format!("{kind}_{n}");
-            let (st, rec) = (get(t, "standard", &p), get(t, "recursive", &p));
-            for (fit, x) in fits.iter_mut().zip([st, rec]) {
+            let (st, cu, rec) = (
+                get(t, "standard", &p),
+                get(t, "customary", &p),
+                get(t, "recursive", &p),
+            );
+            for (fit, x) in fits.iter_mut().zip([st, cu, rec]) {
                 if let Some(x) = x {
                     fit.push((n as f64, x));
                 }
@@ -169,7 +190,14 @@ fn chains(t: &Times, peers: &Path) -> String {
             {
                 crossover = Some(n);
             }
-            s += &format!("| {n} | {} | {} | {} |", cell(st), cell(rec), ratio(st, rec));
+            s += &format!(
+                "| {n} | {} | {} | {} | {} | {} |",
+                cell(st),
+                cell(cu),
+                cell(rec),
+                ratio(st, rec),
+                ratio(cu, rec)
+            );
             if with_peer {
                 let pin = peer.iter().find(|x| x.0 == n);
                 s += &format!(" {} | {} |", cell(pin.map(|x| x.1)), cell(pin.map(|x| x.2)));
@@ -178,13 +206,16 @@ fn chains(t: &Times, peers: &Path) -> String {
         }
         let fit = |f: &[(f64, f64)]| exponent(f).map_or("–".into(), |p| format!("{p:.2}"));
         s += &format!(
-            "\nFitted time ∝ n^p: standard p = {}, recursive p = {}. ",
+            "\nFitted time ∝ n^p: standard p = {}, customary p = {}, efficient p = {}. ",
             fit(&fits[0]),
-            fit(&fits[1])
+            fit(&fits[1]),
+            fit(&fits[2])
         );
         s += &match crossover {
-            Some(n) => format!("The recursive solver is the faster from {n} links of those measured.\n\n"),
-            None => "The recursive solver is not the faster at any length measured.\n\n".into(),
+            Some(n) => format!(
+                "The recursive solver (efficient) is faster than the standard one from {n} links of those measured.\n\n"
+            ),
+            None => "The recursive solver (efficient) is not faster than the standard one at any length measured.\n\n".into(),
         };
     }
     s

@@ -4,7 +4,7 @@
 //! into those speeds, with the same checks and bar as the other solvers
 //! (`flexloop_testkit::check::compare_in`).
 
-use flexloop_testkit::check::{Speeds, compare_in};
+use flexloop_testkit::check::Speeds;
 
 fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     file: &str,
@@ -13,10 +13,12 @@ fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
 ) where
     S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
 {
-    let path = crate::common::root().join(file);
-    let worst = compare_in(&path, solver, coordinates, 30, 0x5eed_0004, Speeds::Customary)
-        .unwrap_or_else(|m| panic!("{m}"));
-    eprintln!("{file} (customary): worst relative error {worst:e} over 30 states");
+    crate::common::compare_labelled(
+        file,
+        solver,
+        coordinates,
+        ("customary", 0x5eed_0004, Speeds::Customary),
+    );
 }
 
 per_mechanism! { compare;

@@ -1,7 +1,9 @@
 //! The compiled solvers of the standard formulation (paper Eq. 117, built
 //! with `Builder::formulation(Standard)`: dense M, LDLᵀ, multipliers)
 //! against the dense reference, with the same checks and bar as the
-//! recursive solvers (`flexloop_testkit::check::compare`).
+//! recursive solvers (`flexloop_testkit::check::compare_in`).
+
+use flexloop_testkit::check::Speeds;
 
 fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     file: &str,
@@ -10,10 +12,12 @@ fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize
 ) where
     S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
 {
-    let path = crate::common::root().join(file);
-    let worst = flexloop_testkit::check::compare(&path, solver, coordinates, 30, 0x5eed_0003)
-        .unwrap_or_else(|m| panic!("{m}"));
-    eprintln!("{file} (standard): worst relative error {worst:e} over 30 states");
+    crate::common::compare_labelled(
+        file,
+        solver,
+        coordinates,
+        ("standard", 0x5eed_0003, Speeds::Efficient),
+    );
 }
 
 per_mechanism! { compare;
