@@ -169,7 +169,7 @@ fn kinematics_line(out: &mut String, model: &Model, body: &flexloop_model::Body)
                 100.0 * x,
                 if gravity && x > 0.01 {
                     "\n  warning: under gravity this drops the moment of the deflected mass and does not conserve \
-                     energy; set kinematics = \"exact\" and geometric_stiffness = true"
+                     energy; set kinematics = \"exact\" and geometric_stiffness = true in this body's [[body]] table"
                 } else {
                     ""
                 }
