@@ -4,24 +4,10 @@
 //! into those speeds, with the same checks and bar as the other solvers
 //! (`flexloop_testkit::check::compare_in`).
 
+use crate::common::compare_labelled;
 use flexloop_testkit::check::Speeds;
 
-fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-    file: &str,
-    solver: &S,
-    coordinates: &[&str],
-) where
-    S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
-{
-    crate::common::compare_labelled(
-        file,
-        solver,
-        coordinates,
-        ("customary", 0x5eed_0004, Speeds::Customary),
-    );
-}
-
-per_mechanism! { compare;
+per_mechanism! { compare_labelled, ("customary", 0x5eed_0004, Speeds::Customary);
     satellite_boom: crate::satellite_boom_customary, "mechanisms/satellite_boom.toml";
     spin_up_beam: crate::spin_up_beam_customary, "mechanisms/spin_up_beam.toml";
     zoo_rigid: crate::zoo_rigid_customary, "reference/tests/data/zoo_rigid.toml";

@@ -48,9 +48,24 @@ include_test_solvers!(
     loop_components_flexible_customary
 );
 
-/// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)` as a
-/// test for each (test name, module, mechanism file).
+/// Runs `$check::<_, NQ, NU, NC, NI, NP>(file, &Solver, &COORDINATES)`
+/// (with `$extra` as a fourth argument where given) as a test for each
+/// (test name, module, mechanism file).
 macro_rules! per_mechanism {
+    ($check:ident, $extra:expr; $($name:ident: $module:path, $file:expr;)*) => {
+        $(
+            #[test]
+            fn $name() {
+                use $module as m;
+                $check::<_, { m::NQ }, { m::NU }, { m::NC }, { m::NI }, { m::NP }>(
+                    $file,
+                    &m::Solver,
+                    &m::COORDINATES,
+                    $extra,
+                );
+            }
+        )*
+    };
     ($check:ident; $($name:ident: $module:path, $file:expr;)*) => {
         $(
             #[test]

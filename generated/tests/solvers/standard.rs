@@ -3,24 +3,10 @@
 //! against the dense reference, with the same checks and bar as the
 //! recursive solvers (`flexloop_testkit::check::compare_in`).
 
+use crate::common::compare_labelled;
 use flexloop_testkit::check::Speeds;
 
-fn compare<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-    file: &str,
-    solver: &S,
-    coordinates: &[&str],
-) where
-    S: flexloop_runtime::Solver<NQ, NU, NC, NI, NP>,
-{
-    crate::common::compare_labelled(
-        file,
-        solver,
-        coordinates,
-        ("standard", 0x5eed_0003, Speeds::Efficient),
-    );
-}
-
-per_mechanism! { compare;
+per_mechanism! { compare_labelled, ("standard", 0x5eed_0003, Speeds::Efficient);
     four_bar: crate::four_bar_standard, "mechanisms/four_bar.toml";
     satellite_boom: crate::satellite_boom_standard, "mechanisms/satellite_boom.toml";
     satellite_boom_compact: crate::satellite_boom_standard_compact, "mechanisms/satellite_boom.toml";
