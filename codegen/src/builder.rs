@@ -110,7 +110,8 @@ impl Builder {
     }
 
     /// The formulation of the equations of motion (default: the recursive
-    /// algorithm; [`Formulation::Standard`] is the dense baseline).
+    /// algorithm in efficient variables; [`Formulation::Standard`] and
+    /// [`Formulation::RecursiveCustomary`] are the baselines).
     pub fn formulation(mut self, formulation: crate::ir::Formulation) -> Self {
         self.options.formulation = formulation;
         self

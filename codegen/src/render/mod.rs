@@ -36,8 +36,10 @@ pub struct Options {
     /// the code of `derivatives`. Needs `compact` off.
     pub jacobian: bool,
     /// The formulation of the equations of motion: the recursive algorithm
-    /// (default) or the standard dense one of paper Eq. 117, the baseline
-    /// of the CPU-time comparison. Both implement the same `Solver` trait.
+    /// in efficient variables (default), or a baseline of the CPU-time
+    /// comparison: the standard dense one of paper Eq. 117, or the
+    /// recursive one in customary speeds (whose `U` are relative rates and
+    /// modal q̇). All implement the same `Solver` trait.
     pub formulation: Formulation,
 }
 
