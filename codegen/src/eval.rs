@@ -37,7 +37,7 @@ impl Point {
     pub fn initial_in(model: &Model, plan: &Plan, formulation: Formulation) -> Self {
         let mut p = Self::initial(model, plan);
         if formulation == Formulation::RecursiveCustomary {
-            p.u = crate::algorithm::customary::speeds_of(model, plan, &p.q, &p.u);
+            p.u = crate::algorithm::customary::speeds_of(model, plan, &p);
         }
         p
     }

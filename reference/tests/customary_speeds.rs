@@ -31,6 +31,9 @@ fn customary_speeds_are_relative_rates_and_their_rates_are_exact() {
                 .unwrap();
             let cs = r.customary_speeds(&s, &out.udot).unwrap();
             let (uc, ucdot) = (cs.u, cs.udot);
+            // U_c and q̇ are sums of a few O(1) products along different
+            // rows (relative rates against W; the quaternion product against
+            // the rate map): they agree to a few ulps, 1e-14 absolute.
             for (b, slots) in model.bodies.iter().zip(&l.bodies) {
                 let (jc, ju) = (&slots.joint_coordinates, &slots.joint_speeds);
                 match b.joint.kind {

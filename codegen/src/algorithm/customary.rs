@@ -12,7 +12,7 @@
 
 use super::Ctx;
 use super::kinematics::{Kinematics, e_inverse};
-use crate::ir::eval::{Point, evaluate};
+use crate::ir::eval::evaluate;
 use crate::ir::{Formulation, Id, Mat, Settings, trace};
 use flexloop_model::{BodyId, Model, Plan};
 use nalgebra::DVector;
@@ -69,7 +69,7 @@ impl Shear {
 /// relative rates ρ and each flexible body's q̇, in U's slots. Traces the
 /// kinematics pass alone and evaluates it (generation time: the initial
 /// state of a customary solver, the benchmarks' common start).
-pub fn speeds_of(model: &Model, plan: &Plan, q: &DVector<f64>, u: &DVector<f64>) -> DVector<f64> {
+pub fn speeds_of(model: &Model, plan: &Plan, point: &crate::eval::Point) -> DVector<f64> {
     let ctx = Ctx {
         model,
         plan,
@@ -89,14 +89,6 @@ pub fn speeds_of(model: &Model, plan: &Plan, q: &DVector<f64>, u: &DVector<f64>)
         }
         ids
     });
-    let point = Point {
-        q: q.as_slice(),
-        u: u.as_slice(),
-        inputs: &[],
-        prescribed: &[],
-        lambda: &[],
-        direction: [&[], &[], &[]],
-    };
-    let values = evaluate(&graph, &point);
+    let values = evaluate(&graph, &point.view());
     DVector::from_iterator(ids.len(), ids.iter().map(|&i| values.get(i)))
 }
