@@ -14,7 +14,9 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options};
 use flexloop_runtime::nalgebra::SVector;
-use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
+use flexloop_runtime::{
+    AdaptiveOptions, ErrorScope, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
+};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -113,7 +115,10 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
     let (rtol, atol) = tolerances();
     let methods: [(&str, Integrator); 2] = [
         ("dormand-prince", Integrator::DormandPrince(adaptive(rtol, atol))),
-        ("rosenbrock", Integrator::Rosenbrock(adaptive(rtol, atol))),
+        (
+            "rosenbrock",
+            Integrator::Rosenbrock(adaptive(rtol, atol), ErrorScope::All),
+        ),
     ];
     // One evaluation, one directional derivative, one exact Jacobian.
     let inputs = Inputs::<NI, NP>::zeros();
@@ -152,7 +157,7 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
         g.bench_function(BenchmarkId::new(label, span), |b| {
             b.iter(|| run(plain, black_box(state), &o))
         });
-        if matches!(integrator, Integrator::Rosenbrock(_)) {
+        if matches!(integrator, Integrator::Rosenbrock(..)) {
             let what = "rosenbrock-exact";
             report(what, run(exact, state, &o));
             g.bench_function(BenchmarkId::new(what, span), |b| {

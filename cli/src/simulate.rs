@@ -10,6 +10,7 @@ use crate::solvers::Solvers;
 use crate::state_file::Point;
 use flexloop_model::Plan;
 use flexloop_reference::{FixedSize, Reference};
+use flexloop_runtime::ErrorScope;
 use flexloop_runtime::compiled::{Compiled, Visit};
 use flexloop_runtime::driver::{self, Columns, Corrected, Integrator, Options, Projection, Summary};
 use flexloop_runtime::{
@@ -36,6 +37,12 @@ pub struct SimulateArgs {
     interval: f64,
     #[arg(long, value_enum, default_value_t = Method::DormandPrince)]
     integrator: Method,
+    /// What the Rosenbrock integrator's error control watches: `all`
+    /// components, or the `joints`' coordinates alone (the rigid-body
+    /// motion; modal coordinates and speeds are integrated but not
+    /// controlled), which suits a --relax'ed start.
+    #[arg(long, value_enum, default_value_t = Scope::All)]
+    error_on: Scope,
     /// Relative error tolerance of the adaptive integrators.
     #[arg(long, default_value_t = 1e-8)]
     rtol: f64,
@@ -65,6 +72,13 @@ pub struct SimulateArgs {
     /// ones stay as given).
     #[arg(long)]
     state: Option<PathBuf>,
+    /// Start with the modes relaxed: each flexible body deflected
+    /// quasi-statically under the initial motion and loads, its modes at
+    /// rest relative to it (modal coordinates found by Newton, the loops
+    /// closed again). Released undeformed, undamped modes ring for the whole
+    /// run; relaxed, a stiff integrator can step over them.
+    #[arg(long)]
+    relax: bool,
     /// CSV profile of inputs over time (`t,<input>,…`), e.g. a bang-bang
     /// torque or a sampled spin-up.
     #[arg(long)]
@@ -114,6 +128,15 @@ enum Through {
     All,
 }
 
+/// `--error-on`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Scope {
+    /// Every coordinate and speed.
+    All,
+    /// The joint coordinates.
+    Joints,
+}
+
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum Method {
     /// Dormand–Prince 5(4), adaptive.
@@ -131,6 +154,13 @@ enum Method {
 pub fn run<P: Solvers>(args: &SimulateArgs, solvers: &P) -> crate::Outcome {
     // Before anything is read or written.
     let options = options(args);
+    if args.error_on != Scope::All && args.integrator != Method::Rosenbrock {
+        return Err(
+            "error: --error-on applies to --integrator rosenbrock alone\n  = help: drop --error-on, or add \
+                    --integrator rosenbrock"
+                .into(),
+        );
+    }
     options
         .check()
         .map_err(|why| format!("error: invalid options: {why}\n  = help: see `flexloop simulate --help`"))?;
@@ -240,7 +270,13 @@ fn options(args: &SimulateArgs) -> Options {
             Method::DormandPrince => Integrator::DormandPrince(adaptive),
             Method::KuttaMerson => Integrator::KuttaMerson(adaptive),
             Method::Rk4 => Integrator::Rk4 { step: args.step },
-            Method::Rosenbrock => Integrator::Rosenbrock(adaptive),
+            Method::Rosenbrock => Integrator::Rosenbrock(
+                adaptive,
+                match args.error_on {
+                    Scope::All => ErrorScope::All,
+                    Scope::Joints => ErrorScope::Joints,
+                },
+            ),
         },
         projection: Projection {
             every: args.project_every,
@@ -466,7 +502,41 @@ impl Run<'_> {
                 }
             }
         }
+        if self.args.relax {
+            self.relax(solver, &mut state, &inputs)?;
+        }
         Ok((state, inputs, Pending::create(output)?))
+    }
+
+    /// `--relax`: the modes deflected and at rest under the initial motion.
+    fn relax<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+        &self,
+        solver: &S,
+        state: &mut State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+    ) -> Result<(), String>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
+        if solver.joint_speeds().iter().all(|&j| j) {
+            eprintln!("note: --relax: this mechanism has no modes; the start is unchanged");
+            return Ok(());
+        }
+        let newton = NewtonOptions {
+            max_iterations: self.options.projection.newton.max_iterations.max(50),
+            ..self.options.projection.newton
+        };
+        let done = flexloop_runtime::relax(solver, state, inputs, &newton).map_err(|e| {
+            format!(
+                "error: --relax: {e}\n  = help: run without --relax (the modes start as the state gives them), \
+                 or check the bodies' stiffness with `flexloop check`"
+            )
+        })?;
+        eprintln!(
+            "relaxed the modes: {} Newton steps, {} loop closures, {} evaluations; max |modal acceleration| {:.1e}",
+            done.iterations, done.closures, done.evaluations, done.residual
+        );
+        Ok(())
     }
 
     /// Says which coordinate assembly moved most, when it moved one by more

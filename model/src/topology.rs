@@ -69,6 +69,15 @@ impl StateLayout {
             .map(|i| self.bodies.iter().any(|b| b.joint_speeds.contains(&i)))
             .collect()
     }
+
+    /// `true` for each joint coordinate, `false` for each modal one. The
+    /// modal ones are in the order of the modal speeds: the k-th of each
+    /// pair (a body's modal block in q and in U are in the same order).
+    pub fn joint_coordinate_mask(&self) -> Vec<bool> {
+        (0..self.coordinates)
+            .map(|i| self.bodies.iter().any(|b| b.joint_coordinates.contains(&i)))
+            .collect()
+    }
 }
 
 /// The bodies a loop's closure depends on: the path from each end's body up

@@ -15,6 +15,8 @@ pub struct FixedSize<const NQ: usize, const NU: usize, const NC: usize, const NI
     constraint_names: Vec<String>,
     /// `Layout::joint_speed_mask`.
     joint_speeds: Vec<bool>,
+    /// `Layout::joint_coordinate_mask`.
+    joint_coordinates: Vec<bool>,
 }
 
 /// The mechanism's sizes differ from the adapter's constants.
@@ -42,6 +44,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
         let names = flexloop_model::SlotNames::new(reference.model(), reference.plan());
         Ok(FixedSize {
             joint_speeds: l.joint_speed_mask(),
+            joint_coordinates: l.joint_coordinate_mask(),
             reference,
             node_names: names.nodes,
             constraint_names: names.constraints,
@@ -79,6 +82,10 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const N
 
     fn joint_speeds(&self) -> &[bool] {
         &self.joint_speeds
+    }
+
+    fn joint_coordinates(&self) -> &[bool] {
+        &self.joint_coordinates
     }
 
     fn derivatives(

@@ -7,7 +7,7 @@ use crate::State;
 use crate::chord::Chord;
 use crate::integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};
 use crate::projection::{NewtonOptions, Weighting, joint_mask, project_positions, project_velocities};
-use crate::rosenbrock::Rosenbrock;
+use crate::rosenbrock::{ErrorScope, Rosenbrock};
 use crate::solver::{Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 use crate::tableau::RK4;
 use core::ops::ControlFlow;
@@ -30,8 +30,9 @@ pub enum Integrator {
     DormandPrince(AdaptiveOptions),
     /// The linearly implicit Rosenbrock–W method ROS34PW2
     /// ([`crate::rosenbrock`]), for stiff mechanisms: on the solver's
-    /// Jacobian, or differences of `derivatives` without one.
-    Rosenbrock(AdaptiveOptions),
+    /// Jacobian, or differences of `derivatives` without one; its error
+    /// control watches the components of the [`ErrorScope`].
+    Rosenbrock(AdaptiveOptions, ErrorScope),
 }
 
 /// Projection onto the loop-closure constraints during the run.
@@ -125,7 +126,7 @@ impl Options {
                 return Err("the RK4 step must be a positive number");
             }
             Integrator::Rk4 { .. } => {}
-            Integrator::KuttaMerson(a) | Integrator::DormandPrince(a) | Integrator::Rosenbrock(a) => {
+            Integrator::KuttaMerson(a) | Integrator::DormandPrince(a) | Integrator::Rosenbrock(a, _) => {
                 a.check()?
             }
         }
@@ -490,7 +491,11 @@ where
         Integrator::Rk4 { step } => Stepper::Fixed(step),
         Integrator::KuttaMerson(a) => Stepper::Explicit(Adaptive::new(Embedded::KuttaMerson, a)),
         Integrator::DormandPrince(a) => Stepper::Explicit(Adaptive::new(Embedded::DormandPrince, a)),
-        Integrator::Rosenbrock(a) => Stepper::Implicit(Box::new(Rosenbrock::new(a))),
+        Integrator::Rosenbrock(a, scope) => {
+            let mut r = Box::new(Rosenbrock::new(a));
+            r.scope = scope;
+            Stepper::Implicit(r)
+        }
     };
     let all_free = SVector::<bool, NU>::repeat(true);
     let mut chord = Chord::<NC, NU>::holding(match o.projection.corrected {

@@ -9,7 +9,9 @@
 //! - [`rosenbrock`]: the linearly implicit Rosenbrock–W ROS34PW2 for stiff
 //!   runs, on [`Solver::jacobian`] ([`jacobian`]) or differences;
 //! - [`projection`]: Newton projection onto the loop-closure constraints,
-//!   velocity projection, and assembly of consistent initial states.
+//!   velocity projection, and assembly of consistent initial states;
+//! - [`relax`]: a quasi-static start for flexible bodies (modes deflected
+//!   and at rest under the rigid-body motion), where stiff runs begin.
 //!
 //! Quaternion coordinates are renormalized after every step and every
 //! projection iterate.
@@ -27,6 +29,7 @@ pub mod integrate;
 pub mod jacobian;
 pub mod linalg;
 pub mod projection;
+pub mod relax;
 pub mod rosenbrock;
 pub mod solver;
 pub mod spatial;
@@ -40,7 +43,8 @@ pub use projection::{
     NewtonOptions, NewtonReport, Weighting, assemble, closing_mask, joint_mask, project_positions,
     project_velocities,
 };
-pub use rosenbrock::Rosenbrock;
+pub use relax::{RelaxError, Relaxed, relax};
+pub use rosenbrock::{ErrorScope, Rosenbrock};
 pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
 pub use state::State;
 pub use tableau::{DORMAND_PRINCE, KUTTA_MERSON, RK4, Tableau};

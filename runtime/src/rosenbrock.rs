@@ -19,6 +19,10 @@
 //!
 //! J is the solver's own ([`Solver::jacobian`], exact) or, for a solver
 //! built without it, forward differences of `derivatives`.
+//!
+//! The error control watches every component, or the joint coordinates
+//! alone ([`ErrorScope`]): the rigid-body motion, for runs whose modes
+//! follow it quasi-statically (from a [`crate::relax`]ed start).
 
 use crate::State;
 use crate::integrate::{AdaptiveOptions, Stats, StepError};
@@ -73,12 +77,26 @@ pub const HOLD: f64 = 1.2;
 /// The step-size exponent: 1 / (embedded order + 1).
 const EXPONENT: f64 = 1.0 / 3.0;
 
+/// Which components the error control of a step watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorScope {
+    /// Every coordinate and speed.
+    #[default]
+    All,
+    /// The joint coordinates ([`Solver::joint_coordinates`]), the speeds
+    /// and the modal coordinates integrated but not controlled. Their errors
+    /// reach the joints through the dynamics, where they are watched; a
+    /// mechanism without modes watches its coordinates.
+    Joints,
+}
+
 /// A Rosenbrock–W integrator and its state: the step proposed, the
 /// Jacobian in use and its age, the factored S. Large (the Jacobian's
 /// blocks are inline): keep it in a static or a box.
 #[derive(Debug, Clone)]
 pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
     pub options: AdaptiveOptions,
+    pub scope: ErrorScope,
     h: f64,
     jacobian: Jacobian<NQ, NU, NC, NI>,
     /// J_uq W, of the Jacobian in use.
@@ -95,9 +113,11 @@ pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const N
 }
 
 impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbrock<NQ, NU, NC, NI> {
+    /// Watching every component ([`Self::scope`] changes it).
     pub fn new(options: AdaptiveOptions) -> Self {
         Rosenbrock {
             options,
+            scope: ErrorScope::All,
             h: options.h_initial,
             jacobian: Jacobian::zeros(),
             coupling: SMatrix::zeros(),
@@ -209,6 +229,9 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         let o = self.options;
         o.check().map_err(StepError::InvalidOptions)?;
         let input = inputs(t, y);
+        let marks = solver.joint_coordinates();
+        let watched = (self.scope == ErrorScope::Joints)
+            .then(|| SVector::<bool, NQ>::from_fn(|i, _| marks.get(i).copied().unwrap_or(true)));
         loop {
             let (h, limited) = o.trial(self.h, t, t_stop)?;
             if self.age.is_none_or(|a| a >= REUSE) {
@@ -228,7 +251,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                     continue;
                 }
             };
-            let norm = y.error_norm(&y_new, &err, o.rtol, o.atol);
+            let norm = y.error_norm_over(&y_new, &err, o.rtol, o.atol, watched.as_ref());
             let factor = o.factor(norm, EXPONENT);
             if norm <= 1.0 {
                 *y = y_new;

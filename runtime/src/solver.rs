@@ -158,6 +158,14 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
         &[]
     }
 
+    /// `true` for the joint coordinates, `false` for the modal ones, indexed
+    /// like q (a generated solver's `JOINT_COORDINATES`); empty when every
+    /// coordinate is a joint one. The k-th modal coordinate is that of the
+    /// k-th modal speed.
+    fn joint_coordinates(&self) -> &[bool] {
+        &[]
+    }
+
     /// q̇ = W(q) U and U̇, λ and the prescribed-dof loads.
     fn derivatives(
         &self,

@@ -50,16 +50,30 @@ impl<const NQ: usize, const NU: usize> State<NQ, NU> {
     /// Weighted RMS of `err` (Hairer's error norm): each component scaled by
     /// atol + rtol · max(|self|, |other|).
     pub fn error_norm(&self, other: &Self, err: &Self, rtol: f64, atol: f64) -> f64 {
-        let pairs = self.q.iter().zip(other.q.iter()).zip(err.q.iter());
-        let pairs = pairs.chain(self.u.iter().zip(other.u.iter()).zip(err.u.iter()));
-        let sum: f64 = pairs
-            .map(|((a, b), e)| {
-                let scale = atol + rtol * libm::fmax(libm::fabs(*a), libm::fabs(*b));
-                let r = e / scale;
-                r * r
-            })
-            .sum();
-        let n = (NQ + NU).max(1) as f64;
-        libm::sqrt(sum / n)
+        self.error_norm_over(other, err, rtol, atol, None)
+    }
+
+    /// [`Self::error_norm`] over the coordinates marked in `watched` alone
+    /// (the speeds left out), or over every component for `None`.
+    pub fn error_norm_over(
+        &self,
+        other: &Self,
+        err: &Self,
+        rtol: f64,
+        atol: f64,
+        watched: Option<&SVector<bool, NQ>>,
+    ) -> f64 {
+        let pairs = self.q.iter().zip(other.q.iter()).zip(err.q.iter()).enumerate();
+        let q = pairs
+            .filter(|(i, _)| watched.is_none_or(|w| w[*i]))
+            .map(|(_, p)| p);
+        let u = self.u.iter().zip(other.u.iter()).zip(err.u.iter());
+        let u = u.filter(|_| watched.is_none());
+        let (sum, n) = q.chain(u).fold((0.0, 0usize), |(sum, n), ((a, b), e)| {
+            let scale = atol + rtol * libm::fmax(libm::fabs(*a), libm::fabs(*b));
+            let r = e / scale;
+            (sum + r * r, n + 1)
+        });
+        libm::sqrt(sum / n.max(1) as f64)
     }
 }

@@ -114,3 +114,51 @@ fn the_solvers_own_jacobian_is_used_when_it_has_one() {
     assert!(jacobians > 0 && differenced == 0);
     assert!(error(&y, &s.exact(100.0)) < 1e-7);
 }
+
+/// Error control on the joint coordinates alone: a joint (a = cos t) with
+/// an undamped mode ringing at 318 Hz that does not act on it. Watching
+/// every component, the steps resolve the ringing; watching the joint,
+/// they follow the joint's motion, which keeps its tolerance, while the
+/// L-stable method damps the unwatched ringing.
+#[test]
+fn watching_the_joints_steps_over_a_mode_that_rings_apart() {
+    use common::Flexed;
+    use flexloop_runtime::ErrorScope;
+    let s = Flexed {
+        omega: 1.0,
+        eps: 0.0,
+        k: 4e6,
+        c: 0.0,
+        g: 0.4,
+    };
+    let t_end = 3.0;
+    let run = |scope: ErrorScope| {
+        let mut r = Rosenbrock::<2, 2, 0, 0>::new(options(1e-6));
+        r.scope = scope;
+        let mut y = State {
+            q: nalgebra::Vector2::new(1.0, 1e-3),
+            u: nalgebra::Vector2::new(0.0, 0.0),
+        };
+        let mut t = 0.0;
+        while t < t_end {
+            t = r.step(&s, t, &mut y, t_end, &mut no_inputs()).unwrap();
+        }
+        let error = (y.q[0] - t_end.cos()).abs().max((y.u[0] + t_end.sin()).abs());
+        (error, r.stats.accepted, y.q[1].abs())
+    };
+    let (all_error, all_steps, all_mode) = run(ErrorScope::All);
+    let (error, steps, mode) = run(ErrorScope::Joints);
+    eprintln!(
+        "ringing apart, 3 s: all watched {all_steps} steps, joint error {all_error:.1e}, |b| {all_mode:.1e}; \
+         joints watched {steps} steps, joint error {error:.1e}, |b| {mode:.1e}"
+    );
+    // Resolving 318 Hz for 3 s at rtol 1e-6 takes ~1e5 steps; the joint's
+    // own motion a few hundred.
+    assert!(all_steps > 20 * steps, "{all_steps} against {steps}");
+    // Local errors held to rtol 1e-6 over the joint's steps, adding up to a
+    // few times it (measured 2.1e-6 watching the joint); 2e-5 allows for
+    // another platform's step sequence.
+    assert!(error < 2e-5 && all_error < 2e-5, "{error:e}, {all_error:e}");
+    // Unwatched, the ringing is damped (|R(hλ)| ≪ 1 at these steps).
+    assert!(mode < 1e-6, "{mode:e}");
+}

@@ -440,6 +440,14 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
          pub const JOINT_SPEEDS: [bool; NU] = [{}];",
         joint.join(", ")
     );
+    let joint: Vec<String> = l.joint_coordinate_mask().iter().map(bool::to_string).collect();
+    let _ = writeln!(
+        out,
+        "/// `true` for the joint coordinates, `false` for the modal ones (in the\n\
+         /// order of the modal speeds): `Solver::joint_coordinates`.\n\
+         pub const JOINT_COORDINATES: [bool; NQ] = [{}];",
+        joint.join(", ")
+    );
     let _ = writeln!(
         out,
         "/// Floating-point operations of one `derivatives` evaluation.\npub const FLOPS: u64 = {};",

@@ -130,6 +130,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
          impl ::flexloop_runtime::Solver<NQ, NU, NC, NI, NP> for Solver {{\n\
          fn quaternions(&self) -> &[usize] {{ &QUATERNIONS }}\n\
          fn joint_speeds(&self) -> &[bool] {{ &JOINT_SPEEDS }}\n\
+         fn joint_coordinates(&self) -> &[bool] {{ &JOINT_COORDINATES }}\n\
          fn constraint_name(&self, i: usize) -> Option<&str> {{ CONSTRAINTS.get(i).copied() }}\n\
          fn derivatives(&self, state: &State, inputs: &Inputs) -> Result<Derivatives, SolverError> {{\n\
          if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n\

@@ -37,13 +37,16 @@ pub mod double_pendulum {
     /// joint rates consistent with the loops and keeps the modal speeds given,
     /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [true, true];
+    /// `true` for the joint coordinates, `false` for the modal ones (in the
+    /// order of the modal speeds): `Solver::joint_coordinates`.
+    pub const JOINT_COORDINATES: [bool; NQ] = [true, true];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 56;
     /// Hash of this source after its first line (FNV-1a of the text
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x2bb352e19822466c;
+    pub const DIGEST: u64 = 0xe5afb424838bb1d5;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -81,6 +84,9 @@ pub mod double_pendulum {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn joint_coordinates(&self) -> &[bool] {
+            &JOINT_COORDINATES
         }
         fn constraint_name(&self, i: usize) -> Option<&str> {
             CONSTRAINTS.get(i).copied()

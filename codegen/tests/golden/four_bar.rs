@@ -37,13 +37,16 @@ pub mod four_bar {
     /// joint rates consistent with the loops and keeps the modal speeds given,
     /// and of the driver's projections during a run (`Solver::joint_speeds`).
     pub const JOINT_SPEEDS: [bool; NU] = [true, true, true];
+    /// `true` for the joint coordinates, `false` for the modal ones (in the
+    /// order of the modal speeds): `Solver::joint_coordinates`.
+    pub const JOINT_COORDINATES: [bool; NQ] = [true, true, true];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 200;
     /// Hash of this source after its first line (FNV-1a of the text
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x76412578edbb3dc0;
+    pub const DIGEST: u64 = 0x35bd35b85f64e103;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -97,6 +100,9 @@ pub mod four_bar {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn joint_coordinates(&self) -> &[bool] {
+            &JOINT_COORDINATES
         }
         fn constraint_name(&self, i: usize) -> Option<&str> {
             CONSTRAINTS.get(i).copied()

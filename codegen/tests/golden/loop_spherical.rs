@@ -39,13 +39,18 @@ pub mod loop_spherical {
     pub const JOINT_SPEEDS: [bool; NU] = [
         true, true, true, true, true, true, true, true, true,
     ];
+    /// `true` for the joint coordinates, `false` for the modal ones (in the
+    /// order of the modal speeds): `Solver::joint_coordinates`.
+    pub const JOINT_COORDINATES: [bool; NQ] = [
+        true, true, true, true, true, true, true, true, true, true, true, true,
+    ];
     /// Floating-point operations of one `derivatives` evaluation.
     pub const FLOPS: u64 = 1631;
     /// Hash of this source after its first line (FNV-1a of the text
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x0f204ae5402bb358;
+    pub const DIGEST: u64 = 0xe35b2c32438b7939;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -132,6 +137,9 @@ pub mod loop_spherical {
         }
         fn joint_speeds(&self) -> &[bool] {
             &JOINT_SPEEDS
+        }
+        fn joint_coordinates(&self) -> &[bool] {
+            &JOINT_COORDINATES
         }
         fn constraint_name(&self, i: usize) -> Option<&str> {
             CONSTRAINTS.get(i).copied()

@@ -278,3 +278,65 @@ impl Solver<1, 1, 0, 0, 0> for Damped {
         Ok(0.5 * (s.u[0] * s.u[0] + self.omega * self.omega * s.q[0] * s.q[0]))
     }
 }
+
+/// A joint coordinate a with one mode b, in efficient-style speeds
+/// (u = ȧ, σ = ḃ + g u): ä = −ω²a + εb, b̈ = −k b + c a. Its relaxed
+/// deflection (ḃ = 0, σ̇ = 0) is b = a (c − gω²) / (k − gε), σ = g u.
+pub struct Flexed {
+    pub omega: f64,
+    pub eps: f64,
+    pub k: f64,
+    pub c: f64,
+    pub g: f64,
+}
+
+impl Flexed {
+    /// b of the relaxed state at a.
+    pub fn relaxed(&self, a: f64) -> f64 {
+        a * (self.c - self.g * self.omega * self.omega) / (self.k - self.g * self.eps)
+    }
+}
+
+impl Solver<2, 2, 0, 0, 0> for Flexed {
+    fn quaternions(&self) -> &[usize] {
+        &[]
+    }
+    fn joint_speeds(&self) -> &[bool] {
+        &[true, false]
+    }
+    fn joint_coordinates(&self) -> &[bool] {
+        &[true, false]
+    }
+    fn derivatives(&self, s: &State<2, 2>, _: &Inputs<0, 0>) -> Result<Derivatives<2, 2, 0, 0>, SolverError> {
+        let (a, b, u, sigma) = (s.q[0], s.q[1], s.u[0], s.u[1]);
+        let udot = -self.omega * self.omega * a + self.eps * b;
+        let bddot = -self.k * b + self.c * a;
+        let rate = State {
+            q: Vector2::new(u, sigma - self.g * u),
+            u: Vector2::new(udot, bddot + self.g * udot),
+        };
+        Ok(Derivatives {
+            rate,
+            lambda: SVector::zeros(),
+            prescribed_loads: SVector::zeros(),
+            rank: 0,
+        })
+    }
+    fn rate_matrix(&self, _: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {
+        Ok(SMatrix::<f64, 2, 2>::new(1.0, 0.0, -self.g, 1.0))
+    }
+    fn constraints(&self, _: &SVector<f64, 2>) -> Result<Constraints<0, 2>, SolverError> {
+        Ok(Constraints {
+            residual: SVector::zeros(),
+            jacobian: SMatrix::zeros(),
+        })
+    }
+    fn energy(&self, s: &State<2, 2>) -> Result<f64, SolverError> {
+        let bdot = s.u[1] - self.g * s.u[0];
+        Ok(0.5
+            * (s.u[0] * s.u[0]
+                + bdot * bdot
+                + self.omega * self.omega * s.q[0] * s.q[0]
+                + self.k * s.q[1] * s.q[1]))
+    }
+}
