@@ -488,3 +488,58 @@ fn loop_loads_in_ground_axes_are_the_references_at_every_row() {
         }
     }
 }
+
+/// `--relax` with the stiff integrator watching the joints, as a user of a
+/// flexible mechanism runs it: the joint coordinates follow a tight
+/// Dormand–Prince run from the same relaxed start, in far fewer steps; the
+/// option is refused where it means nothing.
+#[test]
+fn a_relaxed_start_lets_the_stiff_integrator_step_over_the_modes() {
+    let file = "mechanisms/whirling_chain_4.toml";
+    let run = |name: &str, extra: &[&str]| {
+        let path = temp(name);
+        let mut args = vec!["--relax", "--end", "0.1", "--no-plot"];
+        args.extend(extra);
+        let summary = simulate(file, "generated", &path, &args);
+        (summary, csv(&path))
+    };
+    let (_, (header, tight)) = run("relaxed_dp.csv", &["--rtol", "1e-10", "--atol", "1e-12"]);
+    let (summary, (_, stiff)) = run(
+        "relaxed_rosenbrock.csv",
+        &[
+            "--integrator",
+            "rosenbrock",
+            "--error-on",
+            "joints",
+            "--rtol",
+            "1e-6",
+            "--atol",
+            "1e-8",
+        ],
+    );
+    let joints: Vec<usize> = (1..header.len())
+        .filter(|&c| header[c].contains(".q") && !header[c].contains(".mode"))
+        .collect();
+    assert!(joints.len() >= 16, "{header:?}");
+    let worst = tight
+        .iter()
+        .zip(&stiff)
+        .flat_map(|(a, b)| joints.iter().map(move |&c| (a[c] - b[c]).abs()))
+        .fold(0.0, f64::max);
+    let steps = summary_value(&summary, "steps");
+    eprintln!("relaxed whirling_chain_4, 0.1 s: Rosenbrock {steps} steps, joint error {worst:.1e}");
+    // rtol 1e-6 on the joints over 0.1 s of a 0.5 rev/s whirl: measured
+    // 2.4e-8 rad. Steps: measured 37, where Dormand–Prince is held to ~160
+    // by the 1.3 kHz modes' stability limit; 60 allows for another
+    // platform's step sequence.
+    assert!(worst < 1e-6, "{worst:e}");
+    assert!(steps <= 60.0, "{steps} steps");
+    let (message, _) = failing(
+        &[file, "--error-on", "joints", "--end", "0.1", "--no-plot"],
+        &temp("error_on_without_rosenbrock.csv"),
+    );
+    assert!(
+        message.contains("--error-on applies to --integrator rosenbrock"),
+        "{message}"
+    );
+}

@@ -133,6 +133,7 @@ mod jacobian;
 mod mass_projection;
 mod power_balance;
 mod redundant;
+mod relax;
 mod sensitivity;
 mod simulation;
 mod standard;
