@@ -1,19 +1,17 @@
 //! The cost of the generated Jacobian against one evaluation, and whole
-//! runs of the stiff paper mechanisms (modes to 0.1–1.3 kHz):
-//! Dormand–Prince against the Rosenbrock–W integrator on the solver's exact
-//! Jacobian and on differences of `derivatives`, side by side in one run,
-//! from the same assembled start with the same projection after every step.
-//! Before timing, each method's rigid-body error is measured: the largest
-//! difference of the joint coordinates (modal ones excluded) from a
-//! Dormand–Prince run at rtol 1e-10 at the end of the span, printed with
-//! the steps and evaluations.
-//! `cargo bench -p flexloop-benches --features stiff --bench stiff`; the
-//! span is 0.05 s (`FLEXLOOP_STIFF_SPAN` changes it: at 1 s the Rosenbrock
-//! runs of multiloop_12 take minutes each).
+//! 1 s runs of the stiff paper mechanisms (modes to 0.1–1.3 kHz):
+//! Dormand–Prince against the Rosenbrock–W integrator, side by side in one
+//! run, from the same start (assembled, modes relaxed) with the same
+//! projection after every step. Before timing, each method's rigid-body
+//! error is measured and printed with its steps and evaluations: the
+//! largest difference of a joint coordinate at any 10 ms row from a
+//! Dormand–Prince run at rtol 1e-10.
+//! `cargo bench -p flexloop-benches --features stiff --bench stiff`;
+//! `FLEXLOOP_STIFF_SPAN` changes the span, `FLEXLOOP_STIFF_START=released`
+//! starts from the assembled, undeformed state instead.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use flexloop_runtime::driver::{self, Columns, Integrator, Options};
-use flexloop_runtime::nalgebra::SVector;
 use flexloop_runtime::{
     AdaptiveOptions, ErrorScope, Inputs, NewtonOptions, Solver, State, Weighting, assemble,
 };
@@ -32,55 +30,74 @@ mod with_jacobian {
     flexloop_runtime::include_solver!("chain_32_jacobian");
 }
 
-/// The tolerances of every timed run: rtol 1e-6 and atol 1e-8, or
-/// `FLEXLOOP_STIFF_RTOL` and atol 1e-2 of it.
-fn tolerances() -> (f64, f64) {
-    let rtol = std::env::var("FLEXLOOP_STIFF_RTOL")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1e-6);
-    (rtol, rtol * 1e-2)
-}
-
-/// The simulation bench's whole-run options with another integrator.
+/// The simulation bench's whole-run options with another integrator and
+/// rows every 10 ms (the CLI's default), the error measured at each.
 fn options(span: f64, integrator: Integrator) -> Options {
     Options {
         integrator,
+        output_interval: 0.01_f64.min(span),
         ..flexloop_benches::whole_run(span)
     }
 }
 
-fn adaptive(rtol: f64, atol: f64) -> AdaptiveOptions {
+fn adaptive(rtol: f64) -> AdaptiveOptions {
     AdaptiveOptions {
         rtol,
-        atol,
+        atol: rtol * 1e-2,
         ..AdaptiveOptions::default()
     }
 }
 
+/// A run, with the joint coordinates at every row.
 fn run<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     solver: &S,
     state: State<NQ, NU>,
     options: &Options,
-) -> driver::Finished<NQ, NU>
+    joints: &[usize],
+) -> (driver::Finished<NQ, NU>, Vec<Vec<f64>>)
 where
     S: Solver<NQ, NU, NC, NI, NP>,
 {
     let columns = Columns::numbered(NQ, NU, NC, NP);
     let inputs = Inputs::<NI, NP>::zeros();
-    driver::simulate(
+    let mut rows = Vec::new();
+    let finished = driver::simulate(
         solver,
         state,
         |_, _| inputs,
         options,
         &columns,
         &mut std::io::sink(),
-        |_| {},
+        |s| rows.push(joints.iter().map(|&i| s.state.q[i]).collect()),
     )
-    .expect("the run completes")
+    .expect("the run completes");
+    (finished, rows)
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The methods timed: Dormand–Prince at three tolerances (held by the
+/// modes' stability limit, it takes about the same steps at each), and the
+/// Rosenbrock–W method on differences of `derivatives` (the exact Jacobian
+/// costs more evaluations' worth than differences on these mechanisms),
+/// watching the joint coordinates at three tolerances or everything.
+fn methods() -> [(&'static str, Integrator); 7] {
+    let rosenbrock = |rtol, scope| Integrator::Rosenbrock(adaptive(rtol), scope);
+    [
+        ("dormand-prince-3e-4", Integrator::DormandPrince(adaptive(3e-4))),
+        ("dormand-prince-1e-4", Integrator::DormandPrince(adaptive(1e-4))),
+        ("dormand-prince-1e-6", Integrator::DormandPrince(adaptive(1e-6))),
+        ("rosenbrock-joints-1e-5", rosenbrock(1e-5, ErrorScope::Joints)),
+        ("rosenbrock-joints-3e-6", rosenbrock(3e-6, ErrorScope::Joints)),
+        ("rosenbrock-joints-1e-6", rosenbrock(1e-6, ErrorScope::Joints)),
+        ("rosenbrock-all-1e-5", rosenbrock(1e-5, ErrorScope::All)),
+    ]
+}
+
+/// The evaluation, directional derivative and exact Jacobian of `exact`,
+/// then whole runs of `plain` from the file's state assembled onto the
+/// loops and its modes relaxed (`FLEXLOOP_STIFF_START=released`: as
+/// assembled, undeformed), each method's rigid-body error printed first:
+/// the largest difference of a joint coordinate at any row from a
+/// Dormand–Prince run at rtol 1e-10.
 fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     c: &mut Criterion,
     name: &str,
@@ -88,7 +105,6 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
     plain: &F,
     exact: &E,
     initial: State<NQ, NU>,
-    coordinates: &[&str],
 ) where
     F: Solver<NQ, NU, NC, NI, NP>,
     E: Solver<NQ, NU, NC, NI, NP>,
@@ -98,28 +114,27 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
         tolerance: 1e-12,
         max_iterations: 50,
     };
-    assemble(
-        plain,
-        &mut state,
-        &SVector::repeat(true),
-        Weighting::Euclidean,
-        &newton,
-    )
-    .expect("assembles");
-    let truth = run(
+    let free = flexloop_runtime::joint_mask(plain.joint_speeds());
+    assemble(plain, &mut state, &free, Weighting::Euclidean, &newton).expect("assembles");
+    let released = std::env::var("FLEXLOOP_STIFF_START").is_ok_and(|s| s == "released");
+    if !released {
+        flexloop_runtime::relax(plain, &mut state, &Inputs::zeros(), &newton).expect("relaxes");
+    }
+    let start = if released { "released" } else { "relaxed" };
+    let marks = plain.joint_coordinates();
+    let joints: Vec<usize> = (0..NQ)
+        .filter(|&i| marks.get(i).copied().unwrap_or(true))
+        .collect();
+    let (truth, truth_rows) = run(
         plain,
         state,
-        &options(span, Integrator::DormandPrince(adaptive(1e-10, 1e-12))),
+        &options(span, Integrator::DormandPrince(adaptive(1e-10))),
+        &joints,
     );
-    let joints: Vec<usize> = (0..NQ).filter(|&i| !coordinates[i].contains(".mode")).collect();
-    let (rtol, atol) = tolerances();
-    let methods: [(&str, Integrator); 2] = [
-        ("dormand-prince", Integrator::DormandPrince(adaptive(rtol, atol))),
-        (
-            "rosenbrock",
-            Integrator::Rosenbrock(adaptive(rtol, atol), ErrorScope::All),
-        ),
-    ];
+    eprintln!(
+        "{name} {span} s {start}: truth {} steps, energy drift {:.1e} J of {:.3} J",
+        truth.summary.stats.accepted, truth.summary.max_energy_drift, truth.summary.energy_start
+    );
     // One evaluation, one directional derivative, one exact Jacobian.
     let inputs = Inputs::<NI, NP>::zeros();
     let mut j = Box::new(flexloop_runtime::Jacobian::<NQ, NU, NC, NI>::zeros());
@@ -136,34 +151,27 @@ fn compare<F, E, const NQ: usize, const NU: usize, const NC: usize, const NI: us
         b.iter(|| exact.jacobian(black_box(&state), &inputs, &mut j))
     });
     g.finish();
-    let mut g = c.benchmark_group(format!("stiff/{name}"));
+    let mut g = c.benchmark_group(format!("stiff/{name}/{start}"));
     g.sample_size(10).warm_up_time(Duration::from_millis(200));
-    for (label, integrator) in methods {
+    for (label, integrator) in methods() {
         let o = options(span, integrator);
-        let report = |what: &str, f: driver::Finished<NQ, NU>| {
-            let err = joints
-                .iter()
-                .map(|&i| (f.state.q[i] - truth.state.q[i]).abs())
-                .fold(0.0, f64::max);
-            eprintln!(
-                "{name} {span} s {what}: joint error {err:.1e}, {} steps, {} evaluations, {} Jacobians, energy drift {:.1e} J",
-                f.summary.stats.accepted,
-                f.summary.stats.evaluations,
-                f.summary.dynamics_jacobians,
-                f.summary.max_energy_drift
-            );
-        };
-        report(label, run(plain, state, &o));
+        let (f, rows) = run(plain, state, &o, &joints);
+        let err = rows
+            .iter()
+            .zip(&truth_rows)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name} {span} s {start} {label}: joint error {err:.1e} rad, {} steps, {} evaluations, {} Jacobians, \
+             energy drift {:.1e} J",
+            f.summary.stats.accepted,
+            f.summary.stats.evaluations,
+            f.summary.dynamics_jacobians,
+            f.summary.max_energy_drift
+        );
         g.bench_function(BenchmarkId::new(label, span), |b| {
-            b.iter(|| run(plain, black_box(state), &o))
+            b.iter(|| run(plain, black_box(state), &o, &[]))
         });
-        if matches!(integrator, Integrator::Rosenbrock(..)) {
-            let what = "rosenbrock-exact";
-            report(what, run(exact, state, &o));
-            g.bench_function(BenchmarkId::new(what, span), |b| {
-                b.iter(|| run(exact, black_box(state), &o))
-            });
-        }
     }
     g.finish();
 }
@@ -178,7 +186,6 @@ macro_rules! stiff {
             &m::Solver,
             &with_jacobian::$exact::Solver,
             m::INITIAL,
-            &m::COORDINATES,
         );
     }};
 }
@@ -227,7 +234,7 @@ fn stiff(c: &mut Criterion) {
     let span: f64 = std::env::var("FLEXLOOP_STIFF_SPAN")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(0.05);
+        .unwrap_or(1.0);
     stiff!(c, whirling_chain_4, whirling_chain_4_jacobian, span);
     stiff!(c, multiloop_4, multiloop_4_jacobian, span);
     stiff!(c, whirling_chain_12, whirling_chain_12_jacobian, span);

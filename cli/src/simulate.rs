@@ -502,8 +502,16 @@ impl Run<'_> {
                 }
             }
         }
+        let modes = solver.joint_speeds().iter().any(|&j| !j);
         if self.args.relax {
             self.relax(solver, &mut state, &inputs)?;
+        } else if modes && self.args.integrator == Method::Rosenbrock {
+            eprintln!(
+                "note: the modes start as the state gives them (a file's default: undeformed); away from their \
+                 quasi-static deflection, undamped modes ring for the whole run and hold the stiff integrator \
+                 to steps that resolve them\n  = help: --relax starts them deflected and at rest under the \
+                 initial motion"
+            );
         }
         Ok((state, inputs, Pending::create(output)?))
     }

@@ -13,9 +13,10 @@
 //!   k_q = r_q + hγ W k_U. J_uq W is formed once per Jacobian, S factored
 //!   once per step size, and every matrix has the solver's compile-time
 //!   sizes.
-//! - A Jacobian serves [`REUSE`] accepted steps (a rejection rebuilds it),
-//!   and the step size is held while the controller would grow it by less
-//!   than [`HOLD`], so that S is refactored only when h changes.
+//! - A Jacobian serves [`REUSE`] accepted steps (a second rejection of
+//!   one step rebuilds it), and the step size is held while the controller
+//!   would grow it by less than [`HOLD`], so that S is refactored only
+//!   when h changes.
 //!
 //! J is the solver's own ([`Solver::jacobian`], exact) or, for a solver
 //! built without it, forward differences of `derivatives`.
@@ -65,9 +66,11 @@ const B_EMBEDDED: [f64; 4] = [
     0.217_933_260_754_229_5,
 ];
 
-/// Accepted steps a Jacobian serves before it is rebuilt (a rejected step
-/// rebuilds it too): a Jacobian costs NQ + NU evaluations or more, a step
-/// four.
+/// Accepted steps a Jacobian serves before it is rebuilt (a step rejected
+/// twice rebuilds it too): a Jacobian costs NQ + NU evaluations or more, a
+/// step four. Measured on the relaxed paper mechanisms (1 s, watching the
+/// joints): 20 halves the Jacobians at the same errors, but 30 lets the
+/// joint error of whirling_chain_12 grow 8× past its tolerance unseen.
 pub const REUSE: u32 = 10;
 
 /// Growth of the step the controller may propose without it being taken:
@@ -204,15 +207,6 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         }
     }
 
-    /// A v, with A = [[0, W], [J_uq, J_uu]].
-    fn times(&self, v: &State<NQ, NU>) -> State<NQ, NU> {
-        let j = &self.jacobian;
-        State {
-            q: j.qdot_u * v.u,
-            u: j.udot_q * v.q + j.udot_u * v.u,
-        }
-    }
-
     /// Takes one accepted step from (t, y), not past `t_stop`, with the
     /// inputs at (t, y) held over the step; returns the new time.
     pub fn step<S, const NP: usize>(
@@ -232,6 +226,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         let marks = solver.joint_coordinates();
         let watched = (self.scope == ErrorScope::Joints)
             .then(|| SVector::<bool, NQ>::from_fn(|i, _| marks.get(i).copied().unwrap_or(true)));
+        let mut rejected = false;
         loop {
             let (h, limited) = o.trial(self.h, t, t_stop)?;
             if self.age.is_none_or(|a| a >= REUSE) {
@@ -247,7 +242,8 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                     return Err(StepError::Solver(e));
                 }
                 _ => {
-                    self.reject(h * o.factor_min)?;
+                    self.reject(h * o.factor_min, rejected)?;
+                    rejected = true;
                     continue;
                 }
             };
@@ -268,16 +264,18 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
                 self.h = if limited { self.h.max(grown) } else { grown };
                 return Ok(if limited { t_stop } else { t + h });
             }
-            self.reject(h * factor.min(1.0))?;
+            self.reject(h * factor.min(1.0), rejected)?;
+            rejected = true;
         }
     }
 
-    /// A rejected trial: the next is `h`, with a fresh Jacobian (a stale
-    /// one may be why).
-    fn reject(&mut self, h: f64) -> Result<(), StepError> {
+    /// A rejected trial: the next is `h`; after a second rejection of the
+    /// same step, with a fresh Jacobian (a stale one may be why: a first
+    /// rejection is most often the step-size control's overshoot).
+    fn reject(&mut self, h: f64, again: bool) -> Result<(), StepError> {
         self.stats.rejected += 1;
         self.h = h;
-        if self.age.is_some_and(|a| a > 0) {
+        if again && self.age.is_some_and(|a| a > 0) {
             self.age = None;
         }
         if self.h < self.options.h_min {
@@ -297,17 +295,22 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
     where
         S: Solver<NQ, NU, NC, NI, NP>,
     {
+        // A kⱼ comes from stage j's own equation, (I − hγA) kⱼ = rⱼ, as
+        // A kⱼ = (kⱼ − rⱼ) / (hγ): no product with A (Hairer & Wanner's
+        // transformed form, IV.7.25, in the original variables).
         let mut k = [State::<NQ, NU>::zeros(); 4];
+        let mut ak = [State::<NQ, NU>::zeros(); 4];
         for i in 0..4 {
-            let (mut x, mut g) = (*y, State::zeros());
+            let (mut x, mut ag) = (*y, State::zeros());
             for j in 0..i {
                 x = x.add_scaled(ALPHA[i][j], &k[j]);
-                g = g.add_scaled(GAMMAS[i][j], &k[j]);
+                ag = ag.add_scaled(GAMMAS[i][j], &ak[j]);
             }
             self.stats.evaluations += 1;
             let f = solver.derivatives(&x, input)?.rate;
-            let r = State::zeros().add_scaled(h, &f).add_scaled(h, &self.times(&g));
+            let r = State::zeros().add_scaled(h, &f).add_scaled(h, &ag);
             k[i] = self.solve(h, &r);
+            ak[i] = k[i].add_scaled(-1.0, &r).scaled(1.0 / (h * GAMMA));
         }
         let (mut next, mut err) = (*y, State::zeros());
         for i in 0..4 {

@@ -22,6 +22,14 @@ impl<const NQ: usize, const NU: usize> State<NQ, NU> {
         self.q.iter().chain(self.u.iter()).all(|x| x.is_finite())
     }
 
+    /// a · self.
+    pub fn scaled(&self, a: f64) -> Self {
+        State {
+            q: self.q * a,
+            u: self.u * a,
+        }
+    }
+
     /// self + a · rate.
     pub fn add_scaled(&self, a: f64, rate: &State<NQ, NU>) -> Self {
         State {
