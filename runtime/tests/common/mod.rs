@@ -4,6 +4,16 @@
 use flexloop_runtime::{Constraints, Derivatives, Inputs, Solver, SolverError, State};
 use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 
+/// The derivatives of a solver without loops or prescribed dofs.
+fn unconstrained<const NQ: usize, const NU: usize>(rate: State<NQ, NU>) -> Derivatives<NQ, NU, 0, 0> {
+    Derivatives {
+        rate,
+        lambda: SVector::zeros(),
+        prescribed_loads: SVector::zeros(),
+        rank: 0,
+    }
+}
+
 /// q̈ = −ω²q as (q̇, u̇) = (u, −ω²q): q = cos ωt, u = −ω sin ωt from (1, 0).
 pub struct Oscillator {
     pub omega: f64,
@@ -18,12 +28,7 @@ impl Solver<1, 1, 0, 0, 0> for Oscillator {
             q: s.u,
             u: -s.q * self.omega * self.omega,
         };
-        Ok(Derivatives {
-            rate,
-            lambda: SVector::zeros(),
-            prescribed_loads: SVector::zeros(),
-            rank: 0,
-        })
+        Ok(unconstrained(rate))
     }
     fn rate_matrix(&self, _: &SVector<f64, 1>) -> Result<SMatrix<f64, 1, 1>, SolverError> {
         Ok(SMatrix::identity())
@@ -91,12 +96,7 @@ impl Solver<2, 2, 0, 0, 0> for Kepler {
             q: s.u,
             u: -s.q / (r * r * r),
         };
-        Ok(Derivatives {
-            rate,
-            lambda: SVector::zeros(),
-            prescribed_loads: SVector::zeros(),
-            rank: 0,
-        })
+        Ok(unconstrained(rate))
     }
     fn rate_matrix(&self, _: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {
         Ok(SMatrix::identity())
@@ -243,12 +243,7 @@ impl Solver<1, 1, 0, 0, 0> for Damped {
             q: s.u,
             u: -s.q * self.omega * self.omega - s.u * self.c,
         };
-        Ok(Derivatives {
-            rate,
-            lambda: SVector::zeros(),
-            prescribed_loads: SVector::zeros(),
-            rank: 0,
-        })
+        Ok(unconstrained(rate))
     }
     fn directional_derivative(
         &self,
@@ -315,12 +310,7 @@ impl Solver<2, 2, 0, 0, 0> for Flexed {
             q: Vector2::new(u, sigma - self.g * u),
             u: Vector2::new(udot, bddot + self.g * udot),
         };
-        Ok(Derivatives {
-            rate,
-            lambda: SVector::zeros(),
-            prescribed_loads: SVector::zeros(),
-            rank: 0,
-        })
+        Ok(unconstrained(rate))
     }
     fn rate_matrix(&self, _: &SVector<f64, 2>) -> Result<SMatrix<f64, 2, 2>, SolverError> {
         Ok(SMatrix::<f64, 2, 2>::new(1.0, 0.0, -self.g, 1.0))
