@@ -104,5 +104,6 @@ fn check(file: &std::path::Path) -> crate::Outcome {
             "note: the constraint rank is unknown: A_c cannot be evaluated at the initial state ({e})\n"
         ),
     };
+    let rank = rank + &crate::still_children::notes(&model, &plan, &reference);
     crate::output::print(&crate::summary::summary(&model, &plan, (&fast, &dense), &rank))
 }

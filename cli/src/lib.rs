@@ -34,6 +34,8 @@ mod modal_beam;
 #[cfg(feature = "bundled")]
 mod redundancy;
 #[cfg(feature = "bundled")]
+mod still_children;
+#[cfg(feature = "bundled")]
 mod summary;
 
 #[cfg(feature = "bundled")]

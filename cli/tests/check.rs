@@ -352,3 +352,36 @@ fn generate_customary_converts_the_initial_speeds_to_relative_rates() {
         String::from_utf8_lossy(&refused.stderr)
     );
 }
+
+/// Joint speeds are the child's absolute rates: a child left at zero under
+/// a turning parent starts still, and `check` says so with the speeds that
+/// turn it along (the elbow's axis is the shoulder's, so they are the
+/// shoulder's 1.5 rad/s).
+#[test]
+fn check_notes_a_child_held_still_under_a_turning_parent() {
+    let pendulum = std::fs::read_to_string(common::root().join("mechanisms/double_pendulum.toml")).unwrap();
+    let check = |shoulder: &str, elbow: &str| {
+        let text = pendulum
+            .replace(
+                "initial = { coordinates = [0.0] }",
+                &format!("initial = {{ coordinates = [0.0], speeds = [{shoulder}] }}"),
+            )
+            .replace("speeds = [0.0] }", &format!("speeds = [{elbow}] }}"));
+        let path = common::temp("check-still", "double_pendulum.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = flexloop(&["check", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let still = check("1.5", "0.0");
+    assert!(
+        still.contains("note: joint `elbow`: `lower` starts turning at 1.5 rad/s relative to its parent"),
+        "{still}"
+    );
+    assert!(
+        still.contains("set `initial = { speeds = [1.5] }` on joint `elbow`"),
+        "{still}"
+    );
+    assert!(!check("1.5", "1.5").contains("note: joint"));
+    assert!(!check("0.0", "0.0").contains("note: joint"));
+}
