@@ -78,8 +78,8 @@ where
 /// modes' stability limit, it takes about the same steps at each), and the
 /// Rosenbrock–W method on differences of `derivatives` (the exact Jacobian
 /// costs more evaluations' worth than differences on these mechanisms),
-/// watching the joint coordinates at three tolerances or everything.
-fn methods() -> [(&'static str, Integrator); 7] {
+/// watching the joint coordinates at four tolerances or everything.
+fn methods() -> [(&'static str, Integrator); 8] {
     let rosenbrock = |rtol, scope| Integrator::Rosenbrock(adaptive(rtol), scope);
     [
         ("dormand-prince-3e-4", Integrator::DormandPrince(adaptive(3e-4))),
@@ -88,6 +88,7 @@ fn methods() -> [(&'static str, Integrator); 7] {
         ("rosenbrock-joints-1e-5", rosenbrock(1e-5, ErrorScope::Joints)),
         ("rosenbrock-joints-3e-6", rosenbrock(3e-6, ErrorScope::Joints)),
         ("rosenbrock-joints-1e-6", rosenbrock(1e-6, ErrorScope::Joints)),
+        ("rosenbrock-joints-3e-7", rosenbrock(3e-7, ErrorScope::Joints)),
         ("rosenbrock-all-1e-5", rosenbrock(1e-5, ErrorScope::All)),
     ]
 }

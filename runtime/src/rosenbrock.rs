@@ -13,8 +13,8 @@
 //!   k_q = r_q + hγ W k_U. J_uq W is formed once per Jacobian, S factored
 //!   once per step size, and every matrix has the solver's compile-time
 //!   sizes.
-//! - A Jacobian serves [`REUSE`] accepted steps (a second rejection of
-//!   one step rebuilds it), and the step size is held while the controller
+//! - A Jacobian serves up to [`REUSE`] accepted steps, until it fails the
+//!   secant test ([`SECANT`]) or a step is rejected twice, and the step size is held while the controller
 //!   would grow it by less than [`HOLD`], so that S is refactored only
 //!   when h changes.
 //!
@@ -66,12 +66,22 @@ const B_EMBEDDED: [f64; 4] = [
     0.217_933_260_754_229_5,
 ];
 
-/// Accepted steps a Jacobian serves before it is rebuilt (a step rejected
-/// twice rebuilds it too): a Jacobian costs NQ + NU evaluations or more, a
-/// step four. Measured on the relaxed paper mechanisms (1 s, watching the
-/// joints): 20 halves the Jacobians at the same errors, but 30 lets the
-/// joint error of whirling_chain_12 grow 8× past its tolerance unseen.
-pub const REUSE: u32 = 10;
+/// Accepted steps a Jacobian serves at most before it is rebuilt: a
+/// Jacobian costs NQ + NU evaluations or more, a step four. Sooner, a step
+/// rejected twice rebuilds it, and so does the secant test ([`SECANT`]).
+pub const REUSE: u32 = 100;
+
+/// The secant test of a Jacobian in use: the step's first two stages
+/// evaluate f at y and at y + Δx (Δx = α₂₁k₁), and when A mispredicts the
+/// change of U̇ between them, ‖Δf_U − (AΔx)_U‖ > SECANT · ‖(AΔx)_U‖, the
+/// next step rebuilds it. Along k₁ the stiff directions dominate Δf, so
+/// this watches what the method's stability rests on, at no extra
+/// evaluation. Measured on the relaxed paper mechanisms (1 s, watching the
+/// joints): a fixed reuse of 30 steps let whirling_chain_12's joint error
+/// grow 8× past its tolerance unseen; with this test (0.3) its errors stay
+/// at their tolerance while multiloop_12 runs on 4–8 Jacobians instead of
+/// 15–29.
+pub const SECANT: f64 = 0.3;
 
 /// Growth of the step the controller may propose without it being taken:
 /// below it h is held and S reused.
@@ -113,6 +123,8 @@ pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const N
     pub jacobians: u64,
     pub differenced: u64,
     pub factorizations: u64,
+    /// The secant test failed: the next step rebuilds the Jacobian.
+    stale: bool,
 }
 
 impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbrock<NQ, NU, NC, NI> {
@@ -130,6 +142,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             jacobians: 0,
             differenced: 0,
             factorizations: 0,
+            stale: false,
         }
     }
 
@@ -229,6 +242,9 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         let mut rejected = false;
         loop {
             let (h, limited) = o.trial(self.h, t, t_stop)?;
+            if core::mem::take(&mut self.stale) {
+                self.age = None;
+            }
             if self.age.is_none_or(|a| a >= REUSE) {
                 self.build(solver, y, &input)?;
                 self.age = Some(0);
@@ -284,6 +300,18 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         Ok(())
     }
 
+    /// The secant test ([`SECANT`]) of the Jacobian in use, from the first
+    /// stage k₁ and f at its start and at its second stage's point.
+    fn secant(&mut self, k1: &State<NQ, NU>, f1: &State<NQ, NU>, f2: &State<NQ, NU>) {
+        let j = &self.jacobian;
+        let dx = k1.scaled(ALPHA[1][0]);
+        let predicted = j.udot_q * dx.q + j.udot_u * dx.u;
+        let change = f2.u - f1.u;
+        if (change - predicted).norm() > SECANT * predicted.norm() {
+            self.stale = true;
+        }
+    }
+
     /// The four stages: the order-3 solution and its error estimate.
     fn stages<S, const NP: usize>(
         &mut self,
@@ -298,6 +326,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         // A kⱼ comes from stage j's own equation, (I − hγA) kⱼ = rⱼ, as
         // A kⱼ = (kⱼ − rⱼ) / (hγ): no product with A (Hairer & Wanner's
         // transformed form, IV.7.25, in the original variables).
+        let mut first = State::<NQ, NU>::zeros();
         let mut k = [State::<NQ, NU>::zeros(); 4];
         let mut ak = [State::<NQ, NU>::zeros(); 4];
         for i in 0..4 {
@@ -308,6 +337,11 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             }
             self.stats.evaluations += 1;
             let f = solver.derivatives(&x, input)?.rate;
+            match i {
+                0 => first = f,
+                1 if self.age.is_some_and(|a| a > 0) => self.secant(&k[0], &first, &f),
+                _ => {}
+            }
             let r = State::zeros().add_scaled(h, &f).add_scaled(h, &ag);
             k[i] = self.solve(h, &r);
             ak[i] = k[i].add_scaled(-1.0, &r).scaled(1.0 / (h * GAMMA));
