@@ -162,3 +162,47 @@ fn watching_the_joints_steps_over_a_mode_that_rings_apart() {
     // Unwatched, the ringing is damped (|R(hλ)| ≪ 1 at these steps).
     assert!(mode < 1e-6, "{mode:e}");
 }
+
+/// The secant test refreshes the Jacobian only when it has gone stale: a
+/// linear system (stiff decay) keeps one per 100 steps, while a circular
+/// Kepler orbit, whose Jacobian turns with the position, gets fresh ones
+/// along the way and follows its closed form.
+#[test]
+fn the_secant_test_refreshes_a_jacobian_that_has_turned() {
+    let linear = Damped {
+        omega: 1.0,
+        c: 1e4,
+        exact: false,
+    };
+    let (_, steps, jacobians, _) = run(&linear, 1e-8, 100.0);
+    eprintln!("stiff decay: {steps} steps, {jacobians} Jacobians");
+    // f is linear: a differenced Jacobian predicts every change to ~1e-8,
+    // far inside 30 %; the cap (100 steps) and rejections rebuild it.
+    assert!(jacobians <= steps / 100 + 4, "{jacobians} for {steps} steps");
+
+    let kepler = common::Kepler;
+    let t_end = 2.0 * core::f64::consts::PI;
+    let mut r = Rosenbrock::<2, 2, 0, 0>::new(options(1e-8));
+    let (mut t, mut y) = (0.0, common::Kepler::exact(0.0));
+    while t < t_end {
+        t = r.step(&kepler, t, &mut y, t_end, &mut no_inputs()).unwrap();
+    }
+    let want = common::Kepler::exact(t_end);
+    let e = (y.q - want.q).amax().max((y.u - want.u).amax());
+    eprintln!(
+        "Kepler orbit: {} steps, {} Jacobians, error {e:.1e}",
+        r.stats.accepted, r.jacobians
+    );
+    // One orbit turns the Jacobian through 360°: the test rebuilds it
+    // every ~27 steps (measured: 60 for 1 592), where the cap alone would
+    // give 16.
+    assert!(
+        r.jacobians > r.stats.accepted / 100 + 4,
+        "{} Jacobians for {} steps",
+        r.jacobians,
+        r.stats.accepted
+    );
+    // rtol 1e-8 per step over one orbit: measured 5.5e-8; 1e-6 allows for
+    // another platform's step sequence.
+    assert!(e < 1e-6, "{e:e}");
+}
