@@ -25,13 +25,24 @@ fn options(rtol: f64) -> AdaptiveOptions {
     }
 }
 
+/// Steps `y` from t = 0 to `t_end` with `r`.
+fn advance<S: Solver<N, N, 0, 0, 0>, const N: usize>(
+    r: &mut Rosenbrock<N, N, 0, 0>,
+    s: &S,
+    y: &mut State<N, N>,
+    t_end: f64,
+) {
+    let mut t = 0.0;
+    while t < t_end {
+        t = r.step(s, t, y, t_end, &mut no_inputs()).unwrap();
+    }
+}
+
 /// Integrates to `t_end`; (final state, accepted steps, Jacobians, by differences).
 fn run<S: Solver<1, 1, 0, 0, 0>>(s: &S, rtol: f64, t_end: f64) -> (State<1, 1>, u64, u64, u64) {
     let mut r = Rosenbrock::<1, 1, 0, 0>::new(options(rtol));
-    let (mut t, mut y) = (0.0, start());
-    while t < t_end {
-        t = r.step(s, t, &mut y, t_end, &mut no_inputs()).unwrap();
-    }
+    let mut y = start();
+    advance(&mut r, s, &mut y, t_end);
     (y, r.stats.accepted, r.jacobians, r.differenced)
 }
 
@@ -139,10 +150,7 @@ fn watching_the_joints_steps_over_a_mode_that_rings_apart() {
             q: nalgebra::Vector2::new(1.0, 1e-3),
             u: nalgebra::Vector2::new(0.0, 0.0),
         };
-        let mut t = 0.0;
-        while t < t_end {
-            t = r.step(&s, t, &mut y, t_end, &mut no_inputs()).unwrap();
-        }
+        advance(&mut r, &s, &mut y, t_end);
         let error = (y.q[0] - t_end.cos()).abs().max((y.u[0] + t_end.sin()).abs());
         (error, r.stats.accepted, y.q[1].abs())
     };
@@ -183,10 +191,8 @@ fn the_secant_test_refreshes_a_jacobian_that_has_turned() {
     let kepler = common::Kepler;
     let t_end = 2.0 * core::f64::consts::PI;
     let mut r = Rosenbrock::<2, 2, 0, 0>::new(options(1e-8));
-    let (mut t, mut y) = (0.0, common::Kepler::exact(0.0));
-    while t < t_end {
-        t = r.step(&kepler, t, &mut y, t_end, &mut no_inputs()).unwrap();
-    }
+    let mut y = common::Kepler::exact(0.0);
+    advance(&mut r, &kepler, &mut y, t_end);
     let want = common::Kepler::exact(t_end);
     let e = (y.q - want.q).amax().max((y.u - want.u).amax());
     eprintln!(
