@@ -4,6 +4,7 @@
 //! its own operation count.
 
 use crate::algorithm::Outputs;
+use crate::ir::graph::LANES;
 use crate::ir::{Field, Graph, Id, Mat, Pass};
 use std::collections::BTreeMap;
 
@@ -18,11 +19,14 @@ pub struct Method {
     /// (shared by hash-consing: M w of the energy first made by the bias
     /// terms) is computed where the method first uses it.
     pub passes: &'static [Pass],
+    /// For outputs of lane values ([`crate::algorithm::Jacobian`]): the
+    /// lane of each column.
+    pub column_lanes: Vec<(&'static str, Vec<usize>)>,
 }
 
 /// The methods of a traced mechanism, in the order they are rendered.
 pub fn methods(o: &Outputs) -> Vec<Method> {
-    use Field::{DirectionInputs, DirectionQ, DirectionU, Inputs, Lambda, Prescribed, Q, U};
+    use Field::{DirectionInputs, DirectionQ, DirectionU, Inputs, Lambda, Lane, Prescribed, Q, U};
     let mut m = vec![
         Method {
             name: "derivatives",
@@ -41,30 +45,35 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::Accelerations,
                 Pass::Standard,
             ],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "coordinate_rates",
             outputs: vec![("qdot", o.qdot.clone())],
             given: &[Q, U],
             passes: &[Pass::Kinematics],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "rate_matrix",
             outputs: vec![("w", o.rate_matrix.clone())],
             given: &[Q],
             passes: &[Pass::Kinematics, Pass::RateMatrix],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "residual",
             outputs: vec![("residual", o.residual.clone())],
             given: &[Q],
             passes: &[Pass::Kinematics, Pass::Closure],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "velocity_residual",
             outputs: vec![("velocity", o.velocity_residual.clone())],
             given: &[Q, U],
             passes: &[Pass::Kinematics, Pass::Closure],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "constraints",
@@ -74,18 +83,21 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             ],
             given: &[Q],
             passes: &[Pass::Kinematics, Pass::Closure, Pass::ConstraintJacobian],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "nodes",
             outputs: vec![("nodes", o.nodes.clone())],
             given: &[Q, U],
             passes: &[Pass::Kinematics],
+            column_lanes: Vec::new(),
         },
         Method {
             name: "energy",
             outputs: vec![("energy", o.energy.clone())],
             given: &[Q, U],
             passes: &[Pass::Kinematics, Pass::Energy],
+            column_lanes: Vec::new(),
         },
     ];
     if o.loop_loads.rows() > 0 {
@@ -94,6 +106,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             outputs: vec![("loads", o.loop_loads.clone())],
             given: &[Q, Lambda],
             passes: &[Pass::Kinematics],
+            column_lanes: Vec::new(),
         });
     }
     if let Some(r) = &o.constraint_response {
@@ -102,16 +115,18 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
             outputs: vec![("response", r.clone())],
             given: &[Q],
             passes: &[Pass::Kinematics, Pass::Articulated, Pass::ConstraintResponse],
+            column_lanes: Vec::new(),
         });
     }
     if let Some(j) = &o.jacobian {
         let mut outputs: Vec<(&'static str, Mat)> =
-            j.blocks().into_iter().map(|(n, b)| (n, b.clone())).collect();
+            j.blocks().into_iter().map(|(n, b, _)| (n, b.clone())).collect();
         outputs.push(("qdot_u", o.rate_matrix.clone()));
+        let column_lanes = j.blocks().into_iter().map(|(n, _, l)| (n, l.to_vec())).collect();
         m.push(Method {
             name: "jacobian",
             outputs,
-            given: &[Q, U, Inputs, Prescribed],
+            given: &[Q, U, Inputs, Prescribed, Lane],
             passes: &[
                 Pass::Kinematics,
                 Pass::Articulated,
@@ -121,6 +136,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::RateMatrix,
                 Pass::Jacobian,
             ],
+            column_lanes,
         });
     }
     if let Some(d) = &o.directional {
@@ -141,6 +157,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
                 Pass::Standard,
                 Pass::Jacobian,
             ],
+            column_lanes: Vec::new(),
         });
     }
     m
@@ -153,11 +170,21 @@ pub struct Analysis {
     pub live: Vec<bool>,
     /// Uses of each node by live nodes and outputs.
     pub uses: Vec<u32>,
-    /// Floating-point operations, in all and per pass.
+    /// Floating-point operations, in all and per pass (an operation on
+    /// lane values counts once per lane).
     pub flops: u64,
+    /// Operations on lane values (each [`crate::ir::graph::LANES`] wide).
+    pub lane_ops: u64,
     pub by_pass: BTreeMap<Pass, u64>,
     /// The inputs it reads.
     pub reads: Vec<Field>,
+}
+
+impl Analysis {
+    /// Operations as written: one per lane operation, however wide.
+    pub fn operations(&self) -> u64 {
+        self.flops - self.lane_ops * (LANES as u64 - 1)
+    }
 }
 
 /// A method reads an input it is not given: the outputs were meant to be
@@ -180,7 +207,12 @@ pub fn analyse(g: &Graph, method: &Method) -> Result<Analysis, ReadsUngiven> {
             uses[id.index()] += 1;
         }
     }
-    let (mut flops, mut by_pass, mut reads) = (0, BTreeMap::new(), Vec::new());
+    let lane = if method.given.contains(&Field::Lane) {
+        g.lane_nodes()
+    } else {
+        vec![false; n]
+    };
+    let (mut flops, mut lane_ops, mut by_pass, mut reads) = (0, 0, BTreeMap::new(), Vec::new());
     for i in (0..n).rev() {
         if !live[i] {
             continue;
@@ -196,7 +228,11 @@ pub fn analyse(g: &Graph, method: &Method) -> Result<Analysis, ReadsUngiven> {
         {
             reads.push(*f);
         }
-        let f = op.flops();
+        let mut f = op.flops();
+        if lane[i] {
+            lane_ops += f;
+            f *= LANES as u64;
+        }
         flops += f;
         *by_pass.entry(g.regions[g.region_of(id)].pass).or_insert(0) += f;
     }
@@ -211,6 +247,7 @@ pub fn analyse(g: &Graph, method: &Method) -> Result<Analysis, ReadsUngiven> {
         live,
         uses,
         flops,
+        lane_ops,
         by_pass,
         reads,
     })

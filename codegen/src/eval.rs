@@ -2,10 +2,11 @@
 //! interpreted at a point, with the same operations and helpers as the
 //! generated code (so the same bits).
 
-use crate::algorithm::{Traced, trace};
+use crate::algorithm::{Jacobian, Traced, trace};
 use crate::analyse::{analyse, methods};
 use crate::ir::eval::{Values, evaluate as interpret};
-use crate::ir::{Formulation, Mat, Settings};
+use crate::ir::graph::LANES;
+use crate::ir::{Formulation, Id, Mat, Settings};
 use flexloop_model::{Model, Plan};
 use flexloop_runtime::SolverError;
 use nalgebra::{DMatrix, DVector};
@@ -51,7 +52,13 @@ impl Point {
             prescribed: self.prescribed.as_slice(),
             lambda: &[],
             direction: [&[], &[], &[]],
+            lane: 0,
         }
+    }
+
+    /// [`Self::view`] with the lane inputs of lane `lane`.
+    fn view_lane(&self, lane: usize) -> crate::ir::eval::Point<'_> {
+        crate::ir::eval::Point { lane, ..self.view() }
     }
 }
 
@@ -121,26 +128,46 @@ impl Evaluator {
             rate_matrix: matrix(&v, &o.rate_matrix),
             constraint_jacobian: matrix(&v, &o.constraint_jacobian),
             constraint_response: o.constraint_response.as_ref().map(|m| matrix(&v, m)),
-            jacobian: o.jacobian.as_ref().map(|j| {
-                let (nq, nu) = (o.qdot.rows(), o.udot.rows());
-                let (nc, ni) = (o.lambda.rows(), j.udot_inputs.cols());
-                let mut m = DMatrix::zeros(nq + nu + nc, nq + nu + ni);
-                let blocks = [
-                    (0, 0, &j.qdot_q),
-                    (0, nq, &o.rate_matrix),
-                    (nq, 0, &j.udot_q),
-                    (nq, nq, &j.udot_u),
-                    (nq, nq + nu, &j.udot_inputs),
-                    (nq + nu, 0, &j.lambda_q),
-                    (nq + nu, nq, &j.lambda_u),
-                    (nq + nu, nq + nu, &j.lambda_inputs),
-                ];
-                for (r, c, b) in blocks {
-                    m.view_mut((r, c), b.shape()).copy_from(&matrix(&v, b));
-                }
-                m
-            }),
+            jacobian: o.jacobian.as_ref().map(|j| self.jacobian(point, &v, j)),
         })
+    }
+}
+
+impl Evaluator {
+    /// The traced Jacobian at a point, from the evaluation `lane0` in lane
+    /// 0 and one more per further lane (each lane a column of every group).
+    fn jacobian(&self, point: &Point, lane0: &Values, j: &Jacobian) -> DMatrix<f64> {
+        let o = &self.traced.outputs;
+        let lanes: Vec<Values> = (1..LANES)
+            .map(|lane| interpret(&self.traced.graph, &Point::view_lane(point, lane)))
+            .collect();
+        let value = |id: Id, lane: usize| match lane {
+            0 => lane0.get(id),
+            k => lanes[k - 1].get(id),
+        };
+        let (nq, nu) = (o.qdot.rows(), o.udot.rows());
+        let (nc, ni) = (o.lambda.rows(), j.udot_inputs.cols());
+        let mut m = DMatrix::zeros(nq + nu + nc, nq + nu + ni);
+        m.view_mut((0, nq), (nq, nu))
+            .copy_from(&matrix(lane0, &o.rate_matrix));
+        let origin = |name: &str| match name {
+            "qdot_q" => (0, 0),
+            "udot_q" => (nq, 0),
+            "udot_u" => (nq, nq),
+            "udot_inputs" => (nq, nq + nu),
+            "lambda_q" => (nq + nu, 0),
+            "lambda_u" => (nq + nu, nq),
+            _ => (nq + nu, nq + nu),
+        };
+        for (name, b, block_lanes) in j.blocks() {
+            let (r, c) = origin(name);
+            for i in 0..b.rows() {
+                for (k, &lane) in block_lanes.iter().enumerate() {
+                    m[(r + i, c + k)] = value(b.id(i, k), lane);
+                }
+            }
+        }
+        m
     }
 }
 

@@ -27,6 +27,7 @@ pub mod compiled;
 pub mod driver;
 pub mod integrate;
 pub mod jacobian;
+pub mod lanes;
 pub mod linalg;
 pub mod projection;
 pub mod relax;
@@ -45,7 +46,7 @@ pub use projection::{
 };
 pub use relax::{RelaxError, Relaxed, relax};
 pub use rosenbrock::{ErrorScope, Rosenbrock};
-pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError};
+pub use solver::{Constraints, Derivatives, Inputs, LoopLoad, NodeState, Solver, SolverError, all_finite};
 pub use state::State;
 pub use tableau::{DORMAND_PRINCE, KUTTA_MERSON, RK4, Tableau};
 

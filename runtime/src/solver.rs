@@ -39,6 +39,19 @@ impl core::fmt::Display for SolverError {
     }
 }
 
+/// Whether every value is finite, branch-free: an OR over the values of
+/// "the exponent bits are all set" (infinity or NaN), which the compiler
+/// vectorizes, where an early-exit `all(is_finite)` goes value by value.
+/// Generated solvers check their results with it.
+#[inline]
+pub fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    values
+        .iter()
+        .fold(0u64, |bad, v| bad | u64::from(v.to_bits() & EXPONENT == EXPONENT))
+        == 0
+}
+
 /// Inputs of one evaluation: actuator and load values (the mechanism's input
 /// order), and the accelerations u̇ of the prescribed speeds.
 #[derive(Debug, Clone, Copy, PartialEq)]

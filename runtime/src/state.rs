@@ -19,7 +19,7 @@ impl<const NQ: usize, const NU: usize> State<NQ, NU> {
     }
 
     pub fn is_finite(&self) -> bool {
-        self.q.iter().chain(self.u.iter()).all(|x| x.is_finite())
+        crate::solver::all_finite(self.q.as_slice()) && crate::solver::all_finite(self.u.as_slice())
     }
 
     /// a · self.

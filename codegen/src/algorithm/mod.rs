@@ -28,8 +28,9 @@ pub mod rotation;
 pub mod schur;
 pub mod standard;
 
-use crate::ir::diff::{NotDifferentiable, directional, jacobian};
-use crate::ir::{Field, Formulation, Graph, Mat, Pass, Settings, trace as trace_graph};
+use crate::ir::diff::{NotDifferentiable, directional, jacobian, lanes};
+use crate::ir::graph::LANES;
+use crate::ir::{Field, Formulation, Graph, Id, Mat, Pass, Settings, trace as trace_graph};
 use flexloop_model::{Model, Plan};
 
 /// Everything the algorithm reads, shared by the passes.
@@ -90,6 +91,11 @@ pub struct Outputs {
 /// ∂U̇/∂inputs and λ's (∂q̇/∂U is W, [`Outputs::rate_matrix`]; q̇ reads no
 /// inputs). Derivatives in q are along every coordinate, quaternion
 /// entries included (the caller restricts them to the unit sphere).
+///
+/// Entries are lane values ([`crate::ir::diff::lanes`]): column j of a
+/// block is lane `lanes[j]` of its nodes, one node serving the columns of
+/// a group (`q_lanes`, `u_lanes` and `input_lanes` for the blocks' column
+/// spaces).
 pub struct Jacobian {
     pub qdot_q: Mat,
     pub udot_q: Mat,
@@ -98,21 +104,51 @@ pub struct Jacobian {
     pub lambda_q: Mat,
     pub lambda_u: Mat,
     pub lambda_inputs: Mat,
+    pub q_lanes: Vec<usize>,
+    pub u_lanes: Vec<usize>,
+    pub input_lanes: Vec<usize>,
 }
 
 impl Jacobian {
-    /// The blocks by the names of the runtime's `Jacobian` fields.
-    pub fn blocks(&self) -> [(&'static str, &Mat); 7] {
+    /// The blocks by the names of the runtime's `Jacobian` fields, with
+    /// the lane of each of their columns.
+    pub fn blocks(&self) -> [(&'static str, &Mat, &[usize]); 7] {
+        let (q, u, i) = (&self.q_lanes[..], &self.u_lanes[..], &self.input_lanes[..]);
         [
-            ("qdot_q", &self.qdot_q),
-            ("udot_q", &self.udot_q),
-            ("udot_u", &self.udot_u),
-            ("udot_inputs", &self.udot_inputs),
-            ("lambda_q", &self.lambda_q),
-            ("lambda_u", &self.lambda_u),
-            ("lambda_inputs", &self.lambda_inputs),
+            ("qdot_q", &self.qdot_q, q),
+            ("udot_q", &self.udot_q, q),
+            ("udot_u", &self.udot_u, u),
+            ("udot_inputs", &self.udot_inputs, i),
+            ("lambda_q", &self.lambda_q, q),
+            ("lambda_u", &self.lambda_u, u),
+            ("lambda_inputs", &self.lambda_inputs, i),
         ]
     }
+}
+
+/// Groups of at most [`LANES`] consecutive seeds of one block (a body's
+/// joint or modal coordinates, joint or modal speeds, or the inputs), whose
+/// tangents have the same sparsity: (first seed's index, length) in the
+/// stacked (q, U, inputs).
+fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
+    let l = &plan.layout;
+    let mut groups = Vec::new();
+    let mut chunk = |r: std::ops::Range<usize>, offset: usize| {
+        for start in r.clone().step_by(LANES) {
+            groups.push((offset + start, LANES.min(r.end - start)));
+        }
+    };
+    for b in &l.bodies {
+        chunk(b.joint_coordinates.clone(), 0);
+        chunk(b.modal_coordinates.clone(), 0);
+    }
+    for b in &l.bodies {
+        chunk(b.joint_speeds.clone(), l.coordinates);
+        chunk(b.modal_speeds.clone(), l.coordinates);
+    }
+    chunk(0..l.inputs.len(), l.coordinates + l.speeds);
+    groups.sort_unstable();
+    groups
 }
 
 /// The state and inputs (q, U, inputs), stacked: the seeds of the derivatives.
@@ -139,13 +175,30 @@ fn directional_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<M
 }
 
 /// Differentiates q̇, U̇ and λ in q, U and the inputs in one forward sweep
-/// (the tangents of a body's kinematics are those of its ancestors'
-/// coordinates alone).
+/// of lane values, a group of seeds per lane value (the tangents of a
+/// body's kinematics are those of its ancestors' coordinates alone).
 fn jacobian_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
     let l = &plan.layout;
     let (nq, nu, ni, nc) = (l.coordinates, l.speeds, l.inputs.len(), lambda.rows());
-    let j = jacobian(&Mat::vstack(&[qdot, udot, lambda]), &seeds(plan), Pass::Jacobian)?;
-    let block = |r0, rows, c0, cols, role: &str| j.block(r0, c0, rows, cols).name("mechanism", role, "");
+    let seeds = seeds(plan);
+    let groups = lane_groups(plan);
+    let seed_groups: Vec<Vec<Id>> = groups
+        .iter()
+        .map(|&(start, len)| seeds.ids()[start..start + len].to_vec())
+        .collect();
+    let j = lanes(&Mat::vstack(&[qdot, udot, lambda]), &seed_groups, Pass::Jacobian)?;
+    // Column c of the state: its group's lane value, in lane c − start.
+    let mut group_of = vec![0; nq + nu + ni];
+    let mut lane_of = vec![0; nq + nu + ni];
+    for (g, &(start, len)) in groups.iter().enumerate() {
+        for k in 0..len {
+            group_of[start + k] = g;
+            lane_of[start + k] = k;
+        }
+    }
+    let block = |r0: usize, rows: usize, c0: usize, cols: usize, role: &str| {
+        Mat::build(rows, cols, |_, i, c| j.id(r0 + i, group_of[c0 + c])).name("mechanism", role, "")
+    };
     Ok(Jacobian {
         qdot_q: block(0, nq, 0, nq, "dqdot_dq"),
         udot_q: block(nq, nu, 0, nq, "dudot_dq"),
@@ -154,6 +207,9 @@ fn jacobian_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jaco
         lambda_q: block(nq + nu, nc, 0, nq, "dlambda_dq"),
         lambda_u: block(nq + nu, nc, nq, nu, "dlambda_du"),
         lambda_inputs: block(nq + nu, nc, nq + nu, ni, "dlambda_dinputs"),
+        q_lanes: lane_of[..nq].to_vec(),
+        u_lanes: lane_of[nq..nq + nu].to_vec(),
+        input_lanes: lane_of[nq + nu..].to_vec(),
     })
 }
 

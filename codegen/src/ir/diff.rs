@@ -4,7 +4,7 @@
 //! rules as everything else, so a map linear in the seeds — q̇ = W(q) U,
 //! A_c(q) U, U̇(λ) — yields its matrix directly, free of the seeds.
 
-use super::graph::{Bin, Func, Graph, Id, Op, Pass, Un};
+use super::graph::{Bin, Field, Func, Graph, Id, LANES, Op, Pass, Un};
 use super::mat::{Mat, sum_of_products};
 use super::trace::with;
 use std::collections::HashMap;
@@ -27,6 +27,28 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
         .map(|(k, &s)| (s, vec![(k as u32, Id::ONE)]))
         .collect();
     sweep(outputs, initial, seeds.ids(), pass)
+}
+
+/// ∂outputs/∂seeds with the seeds in groups, lane-wise: entry (i, g) is a
+/// lane value whose lane k is ∂outputs[i]/∂groups[g][k] (lane input k,
+/// [`Field::Lane`], is the unit vector of lane k). The seeds of a group
+/// share their tangents' sparsity (one body's block), so each node made
+/// serves all of them at once.
+pub fn lanes(outputs: &Mat, groups: &[Vec<Id>], pass: Pass) -> Result<Mat, NotDifferentiable> {
+    let units: Vec<Id> = with(|g| (0..LANES).map(|k| g.input(Field::Lane, k)).collect());
+    let initial = groups
+        .iter()
+        .enumerate()
+        .flat_map(|(c, group)| {
+            assert!(group.len() <= LANES, "a group of at most LANES seeds");
+            group
+                .iter()
+                .zip(&units)
+                .map(move |(&s, &e)| (s, vec![(c as u32, e)]))
+        })
+        .collect();
+    let wrt: Vec<Id> = groups.iter().map(|group| group[0]).collect();
+    sweep(outputs, initial, &wrt, pass)
 }
 
 /// The derivative of `outputs` along `direction`, Σₖ ∂outputs/∂seeds[k] ·

@@ -16,6 +16,9 @@ pub struct Point<'a> {
     pub lambda: &'a [f64],
     /// (δq, δU, δinputs) of a directional derivative.
     pub direction: [&'a [f64]; 3],
+    /// The lane a lane-wise Jacobian is evaluated in: lane input k is 1
+    /// in lane k, else 0.
+    pub lane: usize,
 }
 
 impl Point<'_> {
@@ -29,6 +32,7 @@ impl Point<'_> {
             Field::DirectionQ => self.direction[0],
             Field::DirectionU => self.direction[1],
             Field::DirectionInputs => self.direction[2],
+            Field::Lane => return f64::from(u8::from(i == self.lane)),
         };
         v.get(i).copied().unwrap_or(f64::NAN)
     }

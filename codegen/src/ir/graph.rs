@@ -46,10 +46,16 @@ pub enum Field {
     DirectionQ,
     DirectionU,
     DirectionInputs,
+    /// The unit vector of lane k of a lane value (k < [`LANES`]), read by
+    /// the lane-wise Jacobian only ([`super::diff::lanes`]).
+    Lane,
 }
 
+/// How many columns of a Jacobian one lane value holds.
+pub const LANES: usize = flexloop_runtime::lanes::LANES;
+
 impl Field {
-    pub const ALL: [Field; 8] = [
+    pub const ALL: [Field; 9] = [
         Field::Q,
         Field::U,
         Field::Inputs,
@@ -58,6 +64,7 @@ impl Field {
         Field::DirectionQ,
         Field::DirectionU,
         Field::DirectionInputs,
+        Field::Lane,
     ];
 
     /// The letter of the field in generated identifiers and docs.
@@ -71,6 +78,7 @@ impl Field {
             Field::DirectionQ => "dq",
             Field::DirectionU => "du",
             Field::DirectionInputs => "dinputs",
+            Field::Lane => "lane",
         }
     }
 }
@@ -719,6 +727,17 @@ impl Graph {
     /// Output `k` of call node `call`, if it was made.
     pub fn output_of(&self, call: Id, k: usize) -> Option<Id> {
         self.index.get(&Op::Out([call], k as u32)).copied()
+    }
+
+    /// Whether each node is a lane value: a lane input ([`Field::Lane`])
+    /// or computed from one.
+    pub fn lane_nodes(&self) -> Vec<bool> {
+        let mut lane = vec![false; self.ops.len()];
+        for (i, op) in self.ops.iter().enumerate() {
+            lane[i] =
+                matches!(op, Op::Input(Field::Lane, _)) || op.operands().iter().any(|a| lane[a.index()]);
+        }
+        lane
     }
 
     /// The node of an input entry, if it was made.

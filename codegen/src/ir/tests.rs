@@ -33,6 +33,7 @@ fn point() -> Point<'static> {
         prescribed: &[],
         lambda: &[],
         direction: [&[], &[], &[]],
+        lane: 0,
     }
 }
 
@@ -339,6 +340,7 @@ fn jacobians_of_nonlinear_and_linear_maps() {
         prescribed: &[],
         lambda: &[],
         direction: [&[], &[], &[]],
+        lane: 0,
     };
     let v = evaluate(&g, &p);
     let [x, y, z, ..] = Q;
@@ -407,6 +409,7 @@ fn dense_kernels_match_dense_linear_algebra_and_differentiate_linearly() {
             prescribed: &[],
             lambda: &[],
             direction: [&[], &[], &[]],
+            lane: 0,
         },
     );
     assert!(v.failures.is_empty());

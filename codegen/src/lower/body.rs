@@ -5,7 +5,7 @@
 //! gets a comment citing its equation.
 
 use super::step::Step;
-use crate::ir::graph::{Bin, Func, Guard, Op, Test, Un};
+use crate::ir::graph::{Bin, Func, Guard, LANES, Op, Test, Un};
 use crate::ir::{Graph, Id};
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write;
@@ -90,6 +90,8 @@ pub struct Rendered {
 
 struct Printer<'g> {
     g: &'g Graph,
+    /// Whether each node is a lane value ([`Graph::lane_nodes`]).
+    lane: &'g [bool],
     bound: HashMap<Id, String>,
     /// Results of dense kernels kept as arrays: (variable, entries
     /// row-major, whether only the strict lower part is meaningful).
@@ -219,6 +221,38 @@ impl Printer<'_> {
             outs[..rows * cols].to_vec(),
             matches!(f, Func::DenseFactor { .. }),
         ));
+    }
+
+    /// A call with lane arguments: the helper once per lane, on that lane
+    /// of each (its arguments are bound, [`render`]), its outputs packed
+    /// back into lane values.
+    fn lane_call(&mut self, out: &mut String, f: Func, args: &[Id], outs: &[Option<String>]) {
+        let lane_args: Vec<(Id, String)> = args
+            .iter()
+            .filter(|a| self.lane[a.index()])
+            .map(|&a| (a, self.bound[&a].clone()))
+            .collect();
+        for k in 0..LANES {
+            for (a, name) in &lane_args {
+                self.bound.insert(*a, format!("{name}.lane({k})"));
+            }
+            let lane_outs: Vec<Option<String>> = outs
+                .iter()
+                .map(|o| o.as_ref().map(|o| format!("{o}_lane{k}")))
+                .collect();
+            self.call(out, f, args, &lane_outs);
+        }
+        for (a, name) in lane_args {
+            self.bound.insert(a, name);
+        }
+        for o in outs.iter().flatten() {
+            let lanes: Vec<String> = (0..LANES).map(|k| format!("{o}_lane{k}")).collect();
+            let _ = writeln!(
+                out,
+                "let {o} = ::flexloop_runtime::lanes::Lanes::new([{}]);",
+                lanes.join(", ")
+            );
+        }
     }
 
     /// `let [[o00, …], …] = <helper>(…);` for a call node.
@@ -354,9 +388,10 @@ fn guard(out: &mut String, name: &str, guard: &Guard) {
 /// Renders a step's statements; parameters come destructured from `x`
 /// when `destructure` (a step function), else they are already bound by
 /// the caller under `local`'s names.
-pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> Rendered {
+pub fn render(g: &Graph, lane: &[bool], step: &Step, local: &mut Local, destructure: bool) -> Rendered {
     let mut p = Printer {
         g,
+        lane,
         bound: HashMap::new(),
         arrays: Vec::new(),
     };
@@ -365,8 +400,18 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
     for (x, n) in step.params.iter().zip(&params) {
         p.bound.insert(*x, n.clone());
     }
-    if destructure && !params.is_empty() {
-        let _ = writeln!(out, "let [{}] = x;", params.join(", "));
+    if destructure {
+        let (lanes, scalars): (Vec<_>, Vec<_>) = step
+            .params
+            .iter()
+            .zip(&params)
+            .partition(|(x, _)| lane[x.index()]);
+        for (array, list) in [("x", scalars), ("y", lanes)] {
+            if !list.is_empty() {
+                let names: Vec<&str> = list.iter().map(|(_, n)| n.as_str()).collect();
+                let _ = writeln!(out, "let [{}] = {array};", names.join(", "));
+            }
+        }
     }
     let in_step: HashSet<Id> = step.nodes.iter().copied().collect();
     let outputs: HashSet<Id> = step.outputs.iter().copied().collect();
@@ -379,6 +424,12 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
     // Which nodes get a `let`.
     let mut size: HashMap<Id, u32> = HashMap::new();
     let mut binds: HashSet<Id> = HashSet::new();
+    // A lane argument of a call is read lane by lane: bound, not inlined.
+    for &n in &step.nodes {
+        if let Op::Call(_, args) = g.op(n) {
+            binds.extend(args.iter().filter(|a| lane[a.index()] && in_step.contains(a)));
+        }
+    }
     for &n in &step.nodes {
         let op = g.op(n);
         let bind = match op {
@@ -396,6 +447,7 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
                     || uses.get(&n).copied().unwrap_or(0) > 1
                     || (local.name)(n).is_some()
                     || g.guards.contains_key(&n)
+                    || binds.contains(&n)
                     || s > INLINE_SIZE
             }
         };
@@ -434,7 +486,11 @@ pub fn render(g: &Graph, step: &Step, local: &mut Local, destructure: bool) -> R
                         })
                     })
                     .collect();
-                p.call(&mut out, *f, args, &outs);
+                if args.iter().any(|a| lane[a.index()]) {
+                    p.lane_call(&mut out, *f, args, &outs);
+                } else {
+                    p.call(&mut out, *f, args, &outs);
+                }
                 fallible |= f.failure().is_some();
             }
             Op::Out(..) => {}

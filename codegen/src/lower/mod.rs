@@ -28,7 +28,7 @@ use crate::ir::{Field, Graph, Id, Mat};
 pub use body::literal;
 use body::{Local, comment, render};
 pub use names::Names;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write;
 use step::{Step, steps};
 
@@ -59,6 +59,8 @@ pub struct Lowered {
 pub struct MethodBody {
     pub statements: String,
     roots: HashMap<Id, String>,
+    /// The roots that are lane values.
+    lane_roots: HashSet<Id>,
 }
 
 impl MethodBody {
@@ -71,6 +73,24 @@ impl MethodBody {
     /// `SMatrix::from_array_storage(ArrayStorage([[column 0], …]))`, or for
     /// a large matrix mostly zero, a zero array with its nonzero entries set.
     pub fn matrix(&self, m: &Mat) -> String {
+        self.matrix_of(m, &|_, id| self.root(id).to_string())
+    }
+
+    /// [`Self::matrix`] of lane values: column j is lane `lanes[j]` of its
+    /// entries.
+    pub fn lane_matrix(&self, m: &Mat, lanes: &[usize]) -> String {
+        self.matrix_of(m, &|j, id| {
+            let e = self.root(id);
+            if self.lane_roots.contains(&id) {
+                format!("{e}.lane({})", lanes[j])
+            } else {
+                e.to_string()
+            }
+        })
+    }
+
+    /// The matrix whose entry (i, j) is `entry(j, m.id(i, j))`.
+    fn matrix_of(&self, m: &Mat, entry: &dyn Fn(usize, Id) -> String) -> String {
         let (rows, cols) = m.shape();
         let nonzero = m.ids().iter().filter(|&&x| x != Id::ZERO).count();
         if rows * cols > 64 && nonzero * 4 < rows * cols {
@@ -79,7 +99,7 @@ impl MethodBody {
                 for i in 0..rows {
                     let id = m.id(i, j);
                     if id != Id::ZERO {
-                        let _ = write!(s, " a[{j}][{i}] = {};", self.root(id));
+                        let _ = write!(s, " a[{j}][{i}] = {};", entry(j, id));
                     }
                 }
             }
@@ -88,7 +108,7 @@ impl MethodBody {
         }
         let columns: Vec<String> = (0..cols)
             .map(|j| {
-                let col: Vec<&str> = (0..rows).map(|i| self.root(m.id(i, j))).collect();
+                let col: Vec<String> = (0..rows).map(|i| entry(j, m.id(i, j))).collect();
                 format!("[{}]", col.join(", "))
             })
             .collect();
@@ -120,6 +140,7 @@ pub fn lower(
     methods: &[(Method, Analysis)],
     sources: &dyn Fn(&Method) -> Sources,
 ) -> Lowered {
+    let lane = g.lane_nodes();
     // Steps of every method and their canonical forms.
     let mut per_method: Vec<MethodSteps> = Vec::new();
     let mut functions: Vec<Function> = Vec::new();
@@ -132,7 +153,7 @@ pub fn lower(
             .collect();
         let mut list = Vec::new();
         for s in steps(g, a, &roots, m.passes) {
-            let k = s.key(g);
+            let k = s.key(g, &lane);
             let f = *by_key.entry(k).or_insert_with(|| {
                 functions.push(Function {
                     name: String::new(),
@@ -183,7 +204,7 @@ pub fn lower(
             (&full, &full_term)
         };
         let mut local = Local::new(name_of, term_of);
-        let body = render(g, &f.step, &mut local, true);
+        let body = render(g, &lane, &f.step, &mut local, true);
         f.fallible = body.fallible;
         let mut served: Vec<String> = Vec::new();
         for (m, r) in &f.instances {
@@ -198,22 +219,14 @@ pub fn lower(
         } else {
             served.join(", ")
         };
+        let is_lane: Vec<bool> = f.step.outputs.iter().map(|o| lane[o.index()]).collect();
+        let (ty, value) = typed(&body.outputs, &is_lane);
         let (ret, ok) = if f.fallible {
-            (
-                format!("Result<[f64; {}], SolverError>", f.step.outputs.len()),
-                format!("Ok([{}])", body.outputs.join(", ")),
-            )
+            (format!("Result<{ty}, SolverError>"), format!("Ok({value})"))
         } else {
-            (
-                format!("[f64; {}]", f.step.outputs.len()),
-                format!("[{}]", body.outputs.join(", ")),
-            )
+            (ty, value)
         };
-        let params = if f.step.params.is_empty() {
-            String::new()
-        } else {
-            format!("x: [f64; {}]", f.step.params.len())
-        };
+        let params = signature(&f.step.params, &lane);
         let _ = writeln!(
             text,
             "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
@@ -274,13 +287,17 @@ pub fn lower(
                     n
                 })
                 .collect();
-            let call = if args.is_empty() {
-                format!("{}()", fun.name)
+            let arg_lanes: Vec<bool> = s.params.iter().map(|p| lane[p.index()]).collect();
+            let out_lanes: Vec<bool> = s.outputs.iter().map(|o| lane[o.index()]).collect();
+            let call = format!("{}({})", fun.name, split(&args, &arg_lanes, false).join(", "));
+            let outs = split(&outs, &out_lanes, true);
+            let outs = if outs.len() == 1 {
+                outs[0].clone()
             } else {
-                format!("{}([{}])", fun.name, args.join(", "))
+                format!("({})", outs.join(", "))
             };
             let q = if fun.fallible { "?" } else { "" };
-            let _ = writeln!(out, "let [{}] = {call}{q};", outs.join(", "));
+            let _ = writeln!(out, "let {outs} = {call}{q};");
         }
         let roots: HashMap<Id, String> = m
             .outputs
@@ -300,6 +317,7 @@ pub fn lower(
             m.name,
             MethodBody {
                 statements: out,
+                lane_roots: roots.keys().copied().filter(|id| lane[id.index()]).collect(),
                 roots,
             },
         );
@@ -311,6 +329,61 @@ pub fn lower(
         shared_steps,
         unnamed_exports,
     }
+}
+
+/// Values as the arrays a step function takes or returns: the scalars
+/// (`[a, b]`) then the lane values, each array present only when it has
+/// entries, except that values with no lane value at all are one array even
+/// when empty (`[]`) when `keep_empty`.
+fn split(values: &[String], lane: &[bool], keep_empty: bool) -> Vec<String> {
+    let pick = |want: bool| -> Vec<&str> {
+        values
+            .iter()
+            .zip(lane)
+            .filter(|(_, l)| **l == want)
+            .map(|(v, _)| v.as_str())
+            .collect()
+    };
+    let (scalars, lanes) = (pick(false), pick(true));
+    let mut arrays = Vec::new();
+    if !scalars.is_empty() || (keep_empty && lanes.is_empty()) {
+        arrays.push(format!("[{}]", scalars.join(", ")));
+    }
+    if !lanes.is_empty() {
+        arrays.push(format!("[{}]", lanes.join(", ")));
+    }
+    arrays
+}
+
+/// A step function's return type and value: `[f64; n]`, or with lane
+/// values `[Lanes; m]` or `([f64; n], [Lanes; m])`.
+fn typed(outputs: &[String], lane: &[bool]) -> (String, String) {
+    let lanes = lane.iter().filter(|l| **l).count();
+    let scalars = lane.len() - lanes;
+    let arrays = split(outputs, lane, true);
+    let lane_ty = format!("[::flexloop_runtime::lanes::Lanes; {lanes}]");
+    match (scalars, lanes) {
+        (_, 0) => (format!("[f64; {scalars}]"), arrays[0].clone()),
+        (0, _) => (lane_ty, arrays[0].clone()),
+        _ => (
+            format!("([f64; {scalars}], {lane_ty})"),
+            format!("({})", arrays.join(", ")),
+        ),
+    }
+}
+
+/// A step function's parameters: `x` the scalars, `y` the lane values.
+fn signature(params: &[Id], lane: &[bool]) -> String {
+    let lanes = params.iter().filter(|p| lane[p.index()]).count();
+    let scalars = params.len() - lanes;
+    let mut list = Vec::new();
+    if scalars > 0 {
+        list.push(format!("x: [f64; {scalars}]"));
+    }
+    if lanes > 0 {
+        list.push(format!("y: [::flexloop_runtime::lanes::Lanes; {lanes}]"));
+    }
+    list.join(", ")
 }
 
 /// Steps of at most this many nodes are `#[inline(always)]` (see the

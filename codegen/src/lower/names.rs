@@ -76,6 +76,7 @@ impl Names {
                         Field::DirectionQ => &slots.coordinates,
                         Field::DirectionU => &slots.speeds,
                         Field::DirectionInputs => &slots.inputs,
+                        Field::Lane => &Vec::new(),
                     };
                     let slot = list.get(*i as usize).map_or_else(|| i.to_string(), |s| s.clone());
                     let part = slot.split_once('.').map_or(slot.as_str(), |(_, p)| p);

@@ -103,8 +103,9 @@ pub fn steps(g: &Graph, a: &Analysis, roots: &[Id], passes: &[Pass]) -> Vec<Step
 impl Step {
     /// The canonical form: every node's operation with operands as local
     /// positions, parameter positions or constant bits, guards, and the
-    /// outputs' positions. Equal forms compute the same function.
-    pub fn key(&self, g: &Graph) -> String {
+    /// outputs' positions, which parameters are lane values. Equal forms
+    /// compute the same function.
+    pub fn key(&self, g: &Graph, lane: &[bool]) -> String {
         let local: HashMap<Id, usize> = self.nodes.iter().enumerate().map(|(k, n)| (*n, k)).collect();
         let param: HashMap<Id, usize> = self.params.iter().enumerate().map(|(k, n)| (*n, k)).collect();
         let mut key = String::new();
@@ -136,7 +137,10 @@ impl Step {
         for o in &self.outputs {
             let _ = write!(key, "{},", local[o]);
         }
-        let _ = write!(key, "|{}", self.params.len());
+        let _ = write!(key, "|{}|", self.params.len());
+        for p in &self.params {
+            key.push(if lane[p.index()] { 'l' } else { 's' });
+        }
         key
     }
 }

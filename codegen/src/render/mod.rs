@@ -9,7 +9,7 @@ use crate::algorithm::{Traced, trace};
 use crate::analyse::{Analysis, analyse, methods};
 use crate::eval::Point;
 use crate::ir::Formulation;
-use crate::ir::graph::Op;
+use crate::ir::graph::{LANES, Op};
 use crate::lower::{Names, literal, lower};
 use flexloop_model::{Model, Plan, SlotNames};
 use flexloop_runtime::SolverError;
@@ -166,7 +166,7 @@ fn with_unrolled_jacobian(
         .map_err(|e| e.to_string())?
         .unwrap_or(0);
     let columns = (l.coordinates + l.speeds + l.inputs.len()) as u64;
-    if columns * derivatives * 6 / 10 > 2 * UNROLLED_JACOBIAN {
+    if columns * derivatives * 6 / 10 > 2 * UNROLLED_JACOBIAN * LANES as u64 {
         return Ok(traced);
     }
     let settings = crate::ir::Settings {
@@ -177,7 +177,7 @@ fn with_unrolled_jacobian(
     let unrolled = methods(&full.outputs)
         .into_iter()
         .find(|m| m.name == "jacobian")
-        .map(|m| analyse(&full.graph, &m).map(|a| a.flops))
+        .map(|m| analyse(&full.graph, &m).map(|a| a.operations()))
         .transpose()
         .map_err(|e| e.to_string())?;
     Ok(if unrolled.is_some_and(|f| f <= UNROLLED_JACOBIAN) {
@@ -527,6 +527,7 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         l.coordinates,
         l.speeds,
         l.inputs.len(),
+        crate::ir::graph::LANES,
     ];
     let lowered = lower(g, &names, &an.methods, &|m| solver::sources(m, &sizes));
     let methods: Vec<&crate::analyse::Method> = an.methods.iter().map(|(m, _)| m).collect();

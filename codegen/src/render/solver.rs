@@ -9,7 +9,7 @@ use std::fmt::Write;
 
 /// Where a method finds an input vector: its parameters are
 /// `(state, inputs)` for `derivatives`, `state` for `energy`, else `q`, `u`.
-pub fn sources(method: &Method, sizes: &[usize; 8]) -> Vec<(Field, &'static str, usize)> {
+pub fn sources(method: &Method, sizes: &[usize; 9]) -> Vec<(Field, &'static str, usize)> {
     Field::ALL
         .iter()
         .zip(sizes)
@@ -30,6 +30,7 @@ pub fn sources(method: &Method, sizes: &[usize; 8]) -> Vec<(Field, &'static str,
                 (_, Field::DirectionQ) => "direction.q",
                 (_, Field::DirectionU) => "direction.u",
                 (_, Field::DirectionInputs) => "direction.inputs",
+                (_, Field::Lane) => "::flexloop_runtime::lanes::UNITS",
             };
             (f, source, n)
         })
@@ -102,8 +103,12 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
              if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n{}",
             j.code()
         );
-        for (name, _) in &j.method.outputs {
-            let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
+        for (name, m) in &j.method.outputs {
+            let value = match j.method.column_lanes.iter().find(|(n, _)| n == name) {
+                Some((_, lanes)) => j.body.lane_matrix(m, lanes),
+                None => j.value(name),
+            };
+            let _ = writeln!(code, "out.{name} = checked({value})?;");
         }
         code.push_str("Ok(true)\n}\n");
         code
@@ -123,7 +128,7 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
     let energy = en.body.root(en.method.outputs[0].1.s()).to_string();
     let _ = write!(
         out,
-        "fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {{ m.iter().all(|v| v.is_finite()) }}\n\
+        "fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {{ ::flexloop_runtime::all_finite(m.as_slice()) }}\n\
          /// The result, unless an entry overflowed.\n\
          fn checked<const R: usize, const C: usize>(m: SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, SolverError> {{\n\
          if finite(&m) {{ Ok(m) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n\

@@ -46,7 +46,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xe5afb424838bb1d5;
+    pub const DIGEST: u64 = 0x358a100765069e5b;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -70,7 +70,7 @@ pub mod double_pendulum {
     #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
     pub struct Solver;
     fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-        m.iter().all(|v| v.is_finite())
+        ::flexloop_runtime::all_finite(m.as_slice())
     }
     /// The result, unless an entry overflowed.
     fn checked<const R: usize, const C: usize>(

@@ -46,7 +46,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x50b4f12ec53ecb18;
+    pub const DIGEST: u64 = 0x877e896469348130;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -87,7 +87,7 @@ pub mod flexible_arm {
     #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
     pub struct Solver;
     fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-        m.iter().all(|v| v.is_finite())
+        ::flexloop_runtime::all_finite(m.as_slice())
     }
     /// The result, unless an entry overflowed.
     fn checked<const R: usize, const C: usize>(

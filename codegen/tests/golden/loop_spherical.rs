@@ -50,7 +50,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xe35b2c32438b7939;
+    pub const DIGEST: u64 = 0x59182248f8ced7c1;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -123,7 +123,7 @@ pub mod loop_spherical {
     #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
     pub struct Solver;
     fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-        m.iter().all(|v| v.is_finite())
+        ::flexloop_runtime::all_finite(m.as_slice())
     }
     /// The result, unless an entry overflowed.
     fn checked<const R: usize, const C: usize>(

@@ -1,0 +1,90 @@
+//! Lane values: [`LANES`] numbers that move together, one per column of a
+//! Jacobian. A generated `jacobian` differentiates with respect to a
+//! group of state entries at once (one body's block, whose tangents share
+//! their sparsity), so each tangent it computes is one lane value: the same
+//! operations on all lanes, as vector instructions (`wide::f64x4`: two
+//! SSE2 halves on the baseline x86-64 target, one AVX register where it is
+//! enabled). Each lane gets exactly the scalar operation's IEEE result.
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+use wide::f64x4;
+
+/// How many Jacobian columns one lane value holds.
+pub const LANES: usize = 4;
+
+/// [`LANES`] numbers, one per column of a group.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Lanes(f64x4);
+
+/// The unit lane values, lane k of `UNITS[k]` one and the others zero:
+/// the tangents of a group's seeds (a column, so that generated code
+/// destructures it like the state's vectors).
+pub const UNITS: nalgebra::SMatrix<Lanes, LANES, 1> =
+    nalgebra::SMatrix::from_array_storage(nalgebra::ArrayStorage([[
+        Lanes::new([1.0, 0.0, 0.0, 0.0]),
+        Lanes::new([0.0, 1.0, 0.0, 0.0]),
+        Lanes::new([0.0, 0.0, 1.0, 0.0]),
+        Lanes::new([0.0, 0.0, 0.0, 1.0]),
+    ]]));
+
+impl Lanes {
+    /// The lane value with these lanes.
+    #[inline(always)]
+    pub const fn new(lanes: [f64; LANES]) -> Lanes {
+        Lanes(f64x4::new(lanes))
+    }
+
+    /// Lane `k` (`k < LANES`).
+    #[inline(always)]
+    pub fn lane(self, k: usize) -> f64 {
+        self.0.as_array()[k % LANES]
+    }
+}
+
+impl Add for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn add(self, other: Lanes) -> Lanes {
+        Lanes(self.0 + other.0)
+    }
+}
+
+impl Sub for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn sub(self, other: Lanes) -> Lanes {
+        Lanes(self.0 - other.0)
+    }
+}
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Lanes(-self.0)
+    }
+}
+
+impl Mul<f64> for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn mul(self, b: f64) -> Lanes {
+        Lanes(self.0 * f64x4::splat(b))
+    }
+}
+
+impl Mul<Lanes> for f64 {
+    type Output = Lanes;
+    #[inline(always)]
+    fn mul(self, b: Lanes) -> Lanes {
+        Lanes(f64x4::splat(self) * b.0)
+    }
+}
+
+impl Div<f64> for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn div(self, b: f64) -> Lanes {
+        Lanes(self.0 / f64x4::splat(b))
+    }
+}
