@@ -16,22 +16,20 @@ pub const LANES: usize = 4;
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Lanes(f64x4);
 
-/// The unit lane values, lane k of `UNITS[k]` one and the others zero:
-/// the tangents of a group's seeds (a column, so that generated code
-/// destructures it like the state's vectors).
-pub const UNITS: nalgebra::SMatrix<Lanes, LANES, 1> =
-    nalgebra::SMatrix::from_array_storage(nalgebra::ArrayStorage([[
-        Lanes::new([1.0, 0.0, 0.0, 0.0]),
-        Lanes::new([0.0, 1.0, 0.0, 0.0]),
-        Lanes::new([0.0, 0.0, 1.0, 0.0]),
-        Lanes::new([0.0, 0.0, 0.0, 1.0]),
-    ]]));
-
 impl Lanes {
     /// The lane value with these lanes.
     #[inline(always)]
     pub const fn new(lanes: [f64; LANES]) -> Lanes {
         Lanes(f64x4::new(lanes))
+    }
+
+    /// The unit lane value of lane `k` (`k < LANES`): one in lane k, zero
+    /// in the others, the tangent of a seed.
+    #[inline(always)]
+    pub const fn unit(k: usize) -> Lanes {
+        let mut lanes = [0.0; LANES];
+        lanes[k % LANES] = 1.0;
+        Lanes::new(lanes)
     }
 
     /// Lane `k` (`k < LANES`).

@@ -30,25 +30,32 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
 }
 
 /// ∂outputs/∂seeds with the seeds in groups, lane-wise: entry (i, g) is a
-/// lane value whose lane k is ∂outputs[i]/∂groups[g][k] (lane input k,
-/// [`Field::Lane`], is the unit vector of lane k). The seeds of a group
+/// lane value whose lane k is ∂outputs[i]/∂groups[g][k] (lane input
+/// g·LANES + k, [`Field::Lane`], is the unit vector of lane k). The seeds of a group
 /// share their tangents' sparsity (one body's block), so each node made
 /// serves all of them at once.
 pub fn lanes(outputs: &Mat, groups: &[Vec<Id>], pass: Pass) -> Result<Mat, NotDifferentiable> {
-    let units: Vec<Id> = with(|g| (0..LANES).map(|k| g.input(Field::Lane, k)).collect());
-    let initial = groups
-        .iter()
-        .enumerate()
-        .flat_map(|(c, group)| {
-            assert!(group.len() <= LANES, "a group of at most LANES seeds");
-            group
-                .iter()
-                .zip(&units)
-                .map(move |(&s, &e)| (s, vec![(c as u32, e)]))
-        })
-        .collect();
+    // Units of their own for each group (lane input c·LANES + k), so that
+    // no node serves two groups: each group's tangents stay in its regions.
+    let initial = with(|g| {
+        groups
+            .iter()
+            .enumerate()
+            .flat_map(|(c, group)| {
+                assert!(group.len() <= LANES, "a group of at most LANES seeds");
+                group
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &s)| (s, vec![(c as u32, g.input(Field::Lane, c * LANES + k))]))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    });
     let wrt: Vec<Id> = groups.iter().map(|group| group[0]).collect();
-    sweep(outputs, initial, &wrt, pass)
+    with(|g| g.split_by_seed(true));
+    let j = sweep(outputs, initial, &wrt, pass);
+    with(|g| g.split_by_seed(false));
+    j
 }
 
 /// The derivative of `outputs` along `direction`, Σₖ ∂outputs/∂seeds[k] ·
@@ -132,6 +139,7 @@ fn sweep(
                 g.begin_region(pass, &primal.label, &primal.doc);
             }
             let t = |a: &Id| tangents[a.index()].clone().unwrap_or_default();
+            g.leave_seed();
             let tangent = match &op {
                 Op::Bin(Bin::Add, [a, b]) => merge(g, &t(a), &t(b), |g, x, y| g.add(x, y)),
                 Op::Bin(Bin::Sub, [a, b]) => merge(g, &t(a), &t(b), |g, x, y| g.sub(x, y)),
@@ -144,15 +152,19 @@ fn sweep(
                     // d(a/b) = (da − (a/b) db) / b.
                     let tb = scale(g, &t(b), id);
                     let num = merge(g, &t(a), &tb, |g, x, y| g.sub(x, y));
-                    num.into_iter().map(|(k, x)| (k, g.div(x, *b))).collect()
+                    num.into_iter()
+                        .map(|(k, x)| (k, in_seed(g, k).div(x, *b)))
+                        .collect()
                 }
-                Op::Un(Un::Neg, [a]) => t(a).into_iter().map(|(k, x)| (k, g.neg(x))).collect(),
+                Op::Un(Un::Neg, [a]) => t(a).into_iter().map(|(k, x)| (k, in_seed(g, k).neg(x))).collect(),
                 Op::Un(Un::Hold, [a]) => t(a),
                 Op::Un(Un::Sqrt, [a]) => {
                     // d√a = da / (2√a).
                     let two = g.number(2.0);
                     let den = g.mul(two, id);
-                    t(a).into_iter().map(|(k, x)| (k, g.div(x, den))).collect()
+                    t(a).into_iter()
+                        .map(|(k, x)| (k, in_seed(g, k).div(x, den)))
+                        .collect()
                 }
                 Op::Call(f, args) => {
                     let t = match f {
@@ -231,7 +243,7 @@ fn smooth_call_tangents(
             let dcos = dx
                 .iter()
                 .map(|&(k, x)| {
-                    let p = g.mul(x, out[0]);
+                    let p = in_seed(g, k).mul(x, out[0]);
                     (k, g.neg(p))
                 })
                 .collect();
@@ -247,6 +259,7 @@ fn smooth_call_tangents(
             let n = n as usize;
             let mut result: Vec<Tangent> = vec![Vec::new(); n * n];
             for &k in &seeds {
+                g.enter_seed(k);
                 // −K dA K with K = A⁻¹ (row-major `out`).
                 let da: Vec<Id> = args.iter().map(|&a| component(tangents, a, k)).collect();
                 let mut kda = vec![Id::ZERO; n * n];
@@ -266,50 +279,79 @@ fn smooth_call_tangents(
             }
             Some(result)
         }
-        Func::Solve { n, m } => {
-            let (n, m, s) = (n as usize, m as usize, seeds.len());
-            let mut result: Vec<Tangent> = vec![Vec::new(); n * m + 1];
-            if s == 0 {
-                return Some(result);
-            }
-            // Right-hand sides dB_k − dA_k x, seed blocks side by side.
-            let (a, b) = args.split_at(n * n);
-            let mut rhs = vec![Id::ZERO; n * m * s];
-            for i in 0..n {
-                for (c, &k) in seeds.iter().enumerate() {
-                    for j in 0..m {
-                        let dax = sum_of_products(
-                            g,
-                            (0..n).map(|p| (component(tangents, a[i * n + p], k), out[p * m + j])),
-                        );
-                        let db = component(tangents, b[i * m + j], k);
-                        rhs[i * m * s + c * m + j] = g.sub(db, dax);
-                    }
-                }
-            }
-            let mut wide = a.to_vec();
-            wide.extend(rhs);
-            let dx = g.call(
-                Func::Solve {
-                    n: n as u16,
-                    m: (m * s) as u16,
-                },
-                &wide,
-            );
-            for i in 0..n {
-                for (c, &k) in seeds.iter().enumerate() {
-                    for j in 0..m {
-                        let x = dx[i * m * s + c * m + j];
-                        if x != Id::ZERO {
-                            result[i * m + j].push((k, x));
-                        }
-                    }
+        Func::Solve { n, m } if g.splitting() => {
+            // A solve per seed, in its seed's region (one wide solve would
+            // join the groups' steps).
+            let mut result: Vec<Tangent> = vec![Vec::new(); n as usize * m as usize + 1];
+            for &k in &seeds {
+                g.enter_seed(k);
+                for (o, t) in solve_tangents(g, n as usize, m as usize, args, &out, tangents, &[k])
+                    .into_iter()
+                    .enumerate()
+                {
+                    result[o].extend(t);
                 }
             }
             Some(result)
         }
+        Func::Solve { n, m } => Some(solve_tangents(
+            g, n as usize, m as usize, args, &out, tangents, &seeds,
+        )),
         _ => None,
     }
+}
+
+/// The tangents of x = A⁺B (and of the rank, none) for `seeds`: one solve
+/// of A dx = dB − dA x for all of them, their blocks side by side.
+fn solve_tangents(
+    g: &mut Graph,
+    n: usize,
+    m: usize,
+    args: &[Id],
+    out: &[Id],
+    tangents: &[Option<Tangent>],
+    seeds: &[u32],
+) -> Vec<Tangent> {
+    let s = seeds.len();
+    let mut result: Vec<Tangent> = vec![Vec::new(); n * m + 1];
+    if s == 0 {
+        return result;
+    }
+    // Right-hand sides dB_k − dA_k x, seed blocks side by side.
+    let (a, b) = args.split_at(n * n);
+    let mut rhs = vec![Id::ZERO; n * m * s];
+    for i in 0..n {
+        for (c, &k) in seeds.iter().enumerate() {
+            for j in 0..m {
+                let dax = sum_of_products(
+                    g,
+                    (0..n).map(|p| (component(tangents, a[i * n + p], k), out[p * m + j])),
+                );
+                let db = component(tangents, b[i * m + j], k);
+                rhs[i * m * s + c * m + j] = g.sub(db, dax);
+            }
+        }
+    }
+    let mut wide = a.to_vec();
+    wide.extend(rhs);
+    let dx = g.call(
+        Func::Solve {
+            n: n as u16,
+            m: (m * s) as u16,
+        },
+        &wide,
+    );
+    for i in 0..n {
+        for (c, &k) in seeds.iter().enumerate() {
+            for j in 0..m {
+                let x = dx[i * m * s + c * m + j];
+                if x != Id::ZERO {
+                    result[i * m + j].push((k, x));
+                }
+            }
+        }
+    }
+    result
 }
 
 /// The tangents of a call's outputs, one new call per seed with the
@@ -335,6 +377,7 @@ fn call_tangents(g: &mut Graph, f: Func, args: &[Id], tangents: &[Option<Tangent
     }
     let mut out: Vec<Tangent> = vec![Vec::new(); f.outputs()];
     for k in seeds {
+        g.enter_seed(k);
         let varied: Vec<Id> = args
             .iter()
             .zip(&linear)
@@ -418,7 +461,14 @@ fn batched(
 }
 
 fn scale(g: &mut Graph, t: &Tangent, by: Id) -> Tangent {
-    t.iter().map(|&(k, x)| (k, g.mul(x, by))).collect()
+    t.iter().map(|&(k, x)| (k, in_seed(g, k).mul(x, by))).collect()
+}
+
+/// The graph, its new nodes in seed `k`'s region while a lane sweep
+/// splits them ([`Graph::enter_seed`]).
+fn in_seed(g: &mut Graph, k: u32) -> &mut Graph {
+    g.enter_seed(k);
+    g
 }
 
 /// Entry-wise f(a, b) of two sparse tangents, zero where one is absent.
@@ -439,7 +489,7 @@ fn merge(g: &mut Graph, a: &Tangent, b: &Tangent, mut f: impl FnMut(&mut Graph, 
             j += 1;
             (ka, a[i - 1].1, b[j - 1].1)
         };
-        out.push((k, f(g, x, y)));
+        out.push((k, f(in_seed(g, k), x, y)));
     }
     out
 }

@@ -2,7 +2,7 @@
 //! same operations (and the same runtime helpers) as the generated code, so
 //! both give the same bits.
 
-use super::graph::{Bin, Field, Func, Graph, Id, Op, Un};
+use super::graph::{Bin, Field, Func, Graph, Id, LANES, Op, Un};
 use flexloop_runtime::{SolverError, linalg, spatial};
 use std::collections::HashMap;
 
@@ -16,8 +16,8 @@ pub struct Point<'a> {
     pub lambda: &'a [f64],
     /// (δq, δU, δinputs) of a directional derivative.
     pub direction: [&'a [f64]; 3],
-    /// The lane a lane-wise Jacobian is evaluated in: lane input k is 1
-    /// in lane k, else 0.
+    /// The lane a lane-wise Jacobian is evaluated in: lane input i is 1
+    /// in lane i mod LANES, else 0.
     pub lane: usize,
 }
 
@@ -32,7 +32,7 @@ impl Point<'_> {
             Field::DirectionQ => self.direction[0],
             Field::DirectionU => self.direction[1],
             Field::DirectionInputs => self.direction[2],
-            Field::Lane => return f64::from(u8::from(i == self.lane)),
+            Field::Lane => return f64::from(u8::from(i % LANES == self.lane)),
         };
         v.get(i).copied().unwrap_or(f64::NAN)
     }

@@ -46,8 +46,9 @@ pub enum Field {
     DirectionQ,
     DirectionU,
     DirectionInputs,
-    /// The unit vector of lane k of a lane value (k < [`LANES`]), read by
-    /// the lane-wise Jacobian only ([`super::diff::lanes`]).
+    /// The unit vector of lane i mod [`LANES`] (a lane value, of seed
+    /// group i / LANES), read by the lane-wise Jacobian only
+    /// ([`super::diff::lanes`]).
     Lane,
 }
 
@@ -421,8 +422,22 @@ pub struct Graph {
     region_of: Vec<u32>,
     name_of: Vec<Option<NameRef>>,
     pub regions: Vec<Region>,
+    /// The region new nodes go to.
+    current: u32,
+    /// While a lane sweep splits its tangents by seed group.
+    split: Option<SeedRegions>,
     pub values: Vec<Value>,
     pub guards: BTreeMap<Id, Guard>,
+}
+
+/// A lane sweep's tangent regions: one per region it differentiates and
+/// seed group, so that the same step of two bodies or two groups (a link
+/// of a uniform chain) is one function. `base` takes the tangent rules'
+/// nodes that no seed's tangent is made of.
+#[derive(Debug, Clone)]
+struct SeedRegions {
+    base: u32,
+    by_seed: FxHashMap<(u32, u32), u32>,
 }
 
 fn canonical(x: f64) -> u64 {
@@ -444,6 +459,8 @@ impl Graph {
                 label: String::new(),
                 doc: String::new(),
             }],
+            current: 0,
+            split: None,
             values: Vec::new(),
             guards: BTreeMap::new(),
         };
@@ -489,10 +506,57 @@ impl Graph {
             label: label.to_string(),
             doc: doc.to_string(),
         });
+        self.current = self.regions.len() as u32 - 1;
+        if let Some(split) = &mut self.split {
+            split.base = self.current;
+        }
     }
 
     pub fn current_region(&self) -> &Region {
-        self.regions.last().expect("the graph starts with a region")
+        &self.regions[self.current as usize]
+    }
+
+    /// Splits the tangent regions begun from now on by seed group (on)
+    /// or stops (off): see [`Self::enter_seed`].
+    pub fn split_by_seed(&mut self, on: bool) {
+        self.current = self.regions.len() as u32 - 1;
+        self.split = on.then(|| SeedRegions {
+            base: self.current,
+            by_seed: FxHashMap::default(),
+        });
+    }
+
+    /// While splitting: nodes made from now on belong to the region of the
+    /// current base region and seed group `k` (made on first use; its
+    /// label is the base's, so that equal steps get one function).
+    pub fn enter_seed(&mut self, k: u32) {
+        let Some(split) = &mut self.split else {
+            return;
+        };
+        let key = (split.base, k);
+        let current = match split.by_seed.get(&key) {
+            Some(&r) => r,
+            None => {
+                let base = self.regions[split.base as usize].clone();
+                self.regions.push(base);
+                let r = self.regions.len() as u32 - 1;
+                split.by_seed.insert(key, r);
+                r
+            }
+        };
+        self.current = current;
+    }
+
+    /// While splitting: back to the base region (nodes of no seed).
+    pub fn leave_seed(&mut self) {
+        if let Some(split) = &self.split {
+            self.current = split.base;
+        }
+    }
+
+    /// Whether tangents are split by seed group ([`Self::split_by_seed`]).
+    pub fn splitting(&self) -> bool {
+        self.split.is_some()
     }
 
     fn intern(&mut self, op: Op) -> Id {
@@ -502,7 +566,7 @@ impl Graph {
         let id = Id(self.ops.len() as u32);
         self.index.insert(op.clone(), id);
         self.ops.push(op);
-        self.region_of.push(self.regions.len() as u32 - 1);
+        self.region_of.push(self.current);
         self.name_of.push(None);
         id
     }

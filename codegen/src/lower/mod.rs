@@ -24,6 +24,7 @@ pub mod names;
 pub mod step;
 
 use crate::analyse::{Analysis, Method};
+use crate::ir::graph::{LANES, Op};
 use crate::ir::{Field, Graph, Id, Mat};
 pub use body::literal;
 use body::{Local, comment, render};
@@ -73,24 +74,6 @@ impl MethodBody {
     /// `SMatrix::from_array_storage(ArrayStorage([[column 0], …]))`, or for
     /// a large matrix mostly zero, a zero array with its nonzero entries set.
     pub fn matrix(&self, m: &Mat) -> String {
-        self.matrix_of(m, &|_, id| self.root(id).to_string())
-    }
-
-    /// [`Self::matrix`] of lane values: column j is lane `lanes[j]` of its
-    /// entries.
-    pub fn lane_matrix(&self, m: &Mat, lanes: &[usize]) -> String {
-        self.matrix_of(m, &|j, id| {
-            let e = self.root(id);
-            if self.lane_roots.contains(&id) {
-                format!("{e}.lane({})", lanes[j])
-            } else {
-                e.to_string()
-            }
-        })
-    }
-
-    /// The matrix whose entry (i, j) is `entry(j, m.id(i, j))`.
-    fn matrix_of(&self, m: &Mat, entry: &dyn Fn(usize, Id) -> String) -> String {
         let (rows, cols) = m.shape();
         let nonzero = m.ids().iter().filter(|&&x| x != Id::ZERO).count();
         if rows * cols > 64 && nonzero * 4 < rows * cols {
@@ -99,7 +82,7 @@ impl MethodBody {
                 for i in 0..rows {
                     let id = m.id(i, j);
                     if id != Id::ZERO {
-                        let _ = write!(s, " a[{j}][{i}] = {};", entry(j, id));
+                        let _ = write!(s, " a[{j}][{i}] = {};", self.root(id));
                     }
                 }
             }
@@ -108,7 +91,7 @@ impl MethodBody {
         }
         let columns: Vec<String> = (0..cols)
             .map(|j| {
-                let col: Vec<String> = (0..rows).map(|i| entry(j, m.id(i, j))).collect();
+                let col: Vec<&str> = (0..rows).map(|i| self.root(m.id(i, j))).collect();
                 format!("[{}]", col.join(", "))
             })
             .collect();
@@ -116,6 +99,31 @@ impl MethodBody {
             "SMatrix::from_array_storage(ArrayStorage([{}]))",
             columns.join(", ")
         )
+    }
+
+    /// Statements that store a matrix of lane values into `target` (an
+    /// `SMatrix` place) in place, column j from lane `lanes[j]` of its
+    /// entries: the zero array, then the nonzero entries (a Jacobian block
+    /// is too large to build on the stack and move).
+    pub fn store_lanes(&self, target: &str, m: &Mat, lanes: &[usize]) -> String {
+        let (rows, cols) = m.shape();
+        let mut s = format!("{{ let a = &mut {target}.data.0; *a = [[0.0; {rows}]; {cols}];");
+        for (j, lane) in lanes.iter().enumerate().take(cols) {
+            for i in 0..rows {
+                let id = m.id(i, j);
+                if id == Id::ZERO {
+                    continue;
+                }
+                let e = self.root(id);
+                if self.lane_roots.contains(&id) {
+                    let _ = write!(s, " a[{j}][{i}] = {e}.lane({lane});");
+                } else {
+                    let _ = write!(s, " a[{j}][{i}] = {e};");
+                }
+            }
+        }
+        s.push_str(" }");
+        s
     }
 }
 
@@ -232,7 +240,7 @@ pub fn lower(
             "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
             r.pass.name(),
             r.doc,
-            inline_attribute(&f.step),
+            inline_attribute(&f.step, shared && r.pass == crate::ir::Pass::Jacobian),
             f.name,
             body.text
         );
@@ -251,8 +259,21 @@ pub fn lower(
         let mut local = Local::new(&full, &term);
         let mut out = String::new();
         let mut bound: HashMap<Id, String> = HashMap::new();
+        // The unit lane values: lane input i is unit k = i mod LANES (of
+        // seed group i / LANES).
+        for id in g.ids().filter(|id| a.live[id.index()]) {
+            if let Op::Input(Field::Lane, i) = g.op(id) {
+                let n = local.bind(id);
+                bound.insert(id, n.clone());
+                let _ = writeln!(
+                    out,
+                    "let {n} = ::flexloop_runtime::lanes::Lanes::unit({});",
+                    *i as usize % LANES
+                );
+            }
+        }
         for (field, source, len) in sources(m) {
-            if !a.reads.contains(&field) {
+            if !a.reads.contains(&field) || field == Field::Lane {
                 continue;
             }
             let entries: Vec<String> = (0..len)
@@ -394,8 +415,8 @@ const INLINE_LIMIT: usize = 500;
 /// through memory would cost more than their arithmetic; larger ones are
 /// left to the optimizer (forcing them inline multiplies the code of a
 /// step shared by many bodies and the optimizer's time on it).
-fn inline_attribute(step: &Step) -> &'static str {
-    if step.nodes.len() <= INLINE_LIMIT {
+fn inline_attribute(step: &Step, shared_tangents: bool) -> &'static str {
+    if step.nodes.len() <= INLINE_LIMIT && !shared_tangents {
         "#[inline(always)]\n"
     } else {
         ""

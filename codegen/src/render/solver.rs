@@ -30,7 +30,8 @@ pub fn sources(method: &Method, sizes: &[usize; 9]) -> Vec<(Field, &'static str,
                 (_, Field::DirectionQ) => "direction.q",
                 (_, Field::DirectionU) => "direction.u",
                 (_, Field::DirectionInputs) => "direction.inputs",
-                (_, Field::Lane) => "::flexloop_runtime::lanes::UNITS",
+                // Bound one by one (`lower`), not from a vector.
+                (_, Field::Lane) => "",
             };
             (f, source, n)
         })
@@ -104,11 +105,18 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
             j.code()
         );
         for (name, m) in &j.method.outputs {
-            let value = match j.method.column_lanes.iter().find(|(n, _)| n == name) {
-                Some((_, lanes)) => j.body.lane_matrix(m, lanes),
-                None => j.value(name),
-            };
-            let _ = writeln!(code, "out.{name} = checked({value})?;");
+            match j.method.column_lanes.iter().find(|(n, _)| n == name) {
+                Some((_, lanes)) => {
+                    let _ = writeln!(
+                        code,
+                        "{}\nif !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}",
+                        j.body.store_lanes(&format!("out.{name}"), m, lanes)
+                    );
+                }
+                None => {
+                    let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
+                }
+            }
         }
         code.push_str("Ok(true)\n}\n");
         code
