@@ -142,7 +142,7 @@ pub fn methods(o: &Outputs) -> Vec<Method> {
     if let Some(d) = &o.directional {
         let (nq, nu) = (o.qdot.rows(), o.udot.rows());
         m.push(Method {
-            name: "directional_derivative",
+            name: "directional_derivatives",
             outputs: vec![
                 ("dqdot", d.rows_at(0, nq)),
                 ("dudot", d.rows_at(nq, nu)),
@@ -207,11 +207,7 @@ pub fn analyse(g: &Graph, method: &Method) -> Result<Analysis, ReadsUngiven> {
             uses[id.index()] += 1;
         }
     }
-    let lane = if method.given.contains(&Field::Lane) {
-        g.lane_nodes()
-    } else {
-        vec![false; n]
-    };
+    let lane = g.lane_nodes();
     let (mut flops, mut lane_ops, mut by_pass, mut reads) = (0, 0, BTreeMap::new(), Vec::new());
     for i in (0..n).rev() {
         if !live[i] {

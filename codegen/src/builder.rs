@@ -101,9 +101,9 @@ impl Builder {
         self
     }
 
-    /// Also emit `Solver::directional_derivative`, the exact derivative of
-    /// the dynamics along a direction, so that `Solver::jacobian` returns
-    /// the Jacobian (see [`Options::jacobian`]).
+    /// Also emit `Solver::directional_derivatives`, the exact derivatives
+    /// of the dynamics along four directions at once, so that
+    /// `Solver::jacobian` returns the Jacobian (see [`Options::jacobian`]).
     pub fn jacobian(mut self, on: bool) -> Self {
         self.options.jacobian = on;
         self

@@ -5,6 +5,7 @@
 //! stacks).
 
 use crate::State;
+use crate::lanes::LANES;
 use crate::solver::{Inputs, Solver, SolverError};
 use nalgebra::{SMatrix, SVector};
 
@@ -117,9 +118,11 @@ impl Column {
     }
 }
 
-/// The Jacobian from one [`Solver::directional_derivative`] per column
-/// (NQ + NU + NI of them), into `out`; `Ok(false)`, `out` untouched, when
-/// the solver has no directional derivative.
+/// The Jacobian from directional derivatives along the unit directions,
+/// [`LANES`] columns per [`Solver::directional_derivatives`] call (or one
+/// per [`Solver::directional_derivative`] call, for a solver with only
+/// that), into `out`; `Ok(false)`, `out` untouched, when the solver has
+/// neither.
 pub fn assemble<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     solver: &S,
     state: &State<NQ, NU>,
@@ -129,10 +132,46 @@ pub fn assemble<S, const NQ: usize, const NU: usize, const NC: usize, const NI: 
 where
     S: Solver<NQ, NU, NC, NI, NP> + ?Sized,
 {
+    if by_lanes(solver, state, inputs, out)? {
+        return Ok(true);
+    }
     for column in Column::all(NQ, NU, NI) {
         match solver.directional_derivative(state, inputs, &column.direction())? {
             Some(t) => column.store(&t, out),
             None => return Ok(false),
+        }
+    }
+    Ok(true)
+}
+
+/// [`assemble`] by [`LANES`] columns per call; `Ok(false)`, `out`
+/// untouched, when the solver has no [`Solver::directional_derivatives`].
+fn by_lanes<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
+    solver: &S,
+    state: &State<NQ, NU>,
+    inputs: &Inputs<NI, NP>,
+    out: &mut Jacobian<NQ, NU, NC, NI>,
+) -> Result<bool, SolverError>
+where
+    S: Solver<NQ, NU, NC, NI, NP> + ?Sized,
+{
+    let mut columns = Column::all(NQ, NU, NI).peekable();
+    while columns.peek().is_some() {
+        let mut chunk = [None; LANES];
+        let mut directions = [Direction::zeros(); LANES];
+        for (slot, d) in chunk.iter_mut().zip(directions.iter_mut()) {
+            if let Some(c) = columns.next() {
+                *slot = Some(c);
+                *d = c.direction();
+            }
+        }
+        let Some(tangents) = solver.directional_derivatives(state, inputs, &directions)? else {
+            return Ok(false);
+        };
+        for (c, t) in chunk.iter().zip(&tangents) {
+            if let Some(c) = c {
+                c.store(t, out);
+            }
         }
     }
     Ok(true)

@@ -39,6 +39,13 @@ impl Lanes {
     }
 }
 
+/// The lane values of `LANES` vectors, entry by entry: lane k of entry i
+/// is `columns[k][i]` (the directions of a generated solver's
+/// `directional_derivatives`).
+pub fn gather<const N: usize>(columns: [&nalgebra::SVector<f64, N>; LANES]) -> nalgebra::SVector<Lanes, N> {
+    nalgebra::SVector::from_fn(|i, _| Lanes::new(columns.map(|c| c[i])))
+}
+
 impl Add for Lanes {
     type Output = Lanes;
     #[inline(always)]

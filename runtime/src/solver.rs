@@ -3,6 +3,7 @@
 
 use crate::State;
 use crate::jacobian::{Direction, Jacobian, Tangent, assemble};
+use crate::lanes::LANES;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Why a solver could not evaluate. Copyable and allocation-free.
@@ -228,17 +229,34 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
     /// Total energy (J), for drift monitoring.
     fn energy(&self, state: &State<NQ, NU>) -> Result<f64, SolverError>;
 
-    /// The derivative of q̇, U̇ and λ along `direction` (δq, δU, δinputs),
-    /// exact, when the solver has it (generated with `Builder::jacobian`);
-    /// the prescribed accelerations are held.
+    /// The derivatives of q̇, U̇ and λ along [`LANES`] directions at once
+    /// (δq, δU, δinputs each), exact, when the solver has them (generated
+    /// with `Builder::jacobian`: the state's part evaluated once, the
+    /// tangents as lane values, [`crate::lanes`]); the prescribed
+    /// accelerations are held.
+    fn directional_derivatives(
+        &self,
+        state: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+        directions: &[Direction<NQ, NU, NI>; LANES],
+    ) -> Result<Option<[Tangent<NQ, NU, NC>; LANES]>, SolverError> {
+        let _ = (state, inputs, directions);
+        Ok(None)
+    }
+
+    /// The derivative of q̇, U̇ and λ along one `direction`: by default the
+    /// first lane of [`Solver::directional_derivatives`], the others zero.
     fn directional_derivative(
         &self,
         state: &State<NQ, NU>,
         inputs: &Inputs<NI, NP>,
         direction: &Direction<NQ, NU, NI>,
     ) -> Result<Option<Tangent<NQ, NU, NC>>, SolverError> {
-        let _ = (state, inputs, direction);
-        Ok(None)
+        let mut directions = [Direction::zeros(); LANES];
+        directions[0] = *direction;
+        Ok(self
+            .directional_derivatives(state, inputs, &directions)?
+            .map(|t| t[0]))
     }
 
     /// The Jacobian of q̇, U̇ and λ in q, U and the inputs, into `out`.

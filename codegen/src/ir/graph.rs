@@ -42,7 +42,8 @@ pub enum Field {
     Prescribed,
     /// Loop constraint forces, read by the loop-load outputs only.
     Lambda,
-    /// A direction (δq, δU, δinputs), read by the directional derivative only.
+    /// A direction (δq, δU, δinputs) per lane ([`LANES`] of them), read by
+    /// the directional derivatives only.
     DirectionQ,
     DirectionU,
     DirectionInputs,
@@ -793,13 +794,18 @@ impl Graph {
         self.index.get(&Op::Out([call], k as u32)).copied()
     }
 
-    /// Whether each node is a lane value: a lane input ([`Field::Lane`])
-    /// or computed from one.
+    /// Whether each node is a lane value: a lane input ([`Field::Lane`],
+    /// and the directions, one per lane) or computed from one.
     pub fn lane_nodes(&self) -> Vec<bool> {
         let mut lane = vec![false; self.ops.len()];
         for (i, op) in self.ops.iter().enumerate() {
-            lane[i] =
-                matches!(op, Op::Input(Field::Lane, _)) || op.operands().iter().any(|a| lane[a.index()]);
+            lane[i] = matches!(
+                op,
+                Op::Input(
+                    Field::Lane | Field::DirectionQ | Field::DirectionU | Field::DirectionInputs,
+                    _
+                )
+            ) || op.operands().iter().any(|a| lane[a.index()]);
         }
         lane
     }

@@ -227,6 +227,13 @@ impl Printer<'_> {
     /// of each (its arguments are bound, [`render`]), its outputs packed
     /// back into lane values.
     fn lane_call(&mut self, out: &mut String, f: Func, args: &[Id], outs: &[Option<String>]) {
+        if let Func::Solve { n, m } = f
+            && !args[..n as usize * n as usize]
+                .iter()
+                .any(|a| self.lane[a.index()])
+        {
+            return self.lane_solve(out, f, n as usize, m as usize, args, outs);
+        }
         let lane_args: Vec<(Id, String)> = args
             .iter()
             .filter(|a| self.lane[a.index()])
@@ -246,6 +253,71 @@ impl Printer<'_> {
             self.bound.insert(a, name);
         }
         for o in outs.iter().flatten() {
+            let lanes: Vec<String> = (0..LANES).map(|k| format!("{o}_lane{k}")).collect();
+            let _ = writeln!(
+                out,
+                "let {o} = ::flexloop_runtime::lanes::Lanes::new([{}]);",
+                lanes.join(", ")
+            );
+        }
+    }
+
+    /// A solve with lane right-hand sides and a matrix of scalars: one
+    /// solve of the lanes side by side (B's m columns per lane), one
+    /// factorization for all lanes.
+    fn lane_solve(
+        &mut self,
+        out: &mut String,
+        f: Func,
+        n: usize,
+        m: usize,
+        args: &[Id],
+        outs: &[Option<String>],
+    ) {
+        let (a, b) = args.split_at(n * n);
+        let entry = |x: Id, k: usize| {
+            let (e, _) = self.expr(x);
+            if self.lane[x.index()] {
+                format!("{e}.lane({k})")
+            } else {
+                e
+            }
+        };
+        let rows = |f: &dyn Fn(usize, usize, usize) -> String| -> String {
+            let rows: Vec<String> = (0..n)
+                .map(|i| {
+                    let row: Vec<String> = (0..LANES)
+                        .flat_map(|k| (0..m).map(move |j| (k, j)))
+                        .map(|(k, j)| f(i, j, k))
+                        .collect();
+                    format!("[{}]", row.join(", "))
+                })
+                .collect();
+            format!("[{}]", rows.join(", "))
+        };
+        let wide_b = rows(&|i, j, k| entry(b[i * m + j], k));
+        let call = format!("linalg::solve_rank_revealing({}, {wide_b})", self.array(a, n, n));
+        let name = |i: usize, j: usize, k: usize| {
+            outs[i * m + j]
+                .as_ref()
+                .map_or("_".to_string(), |o| format!("{o}_lane{k}"))
+        };
+        let pattern = rows(&name);
+        let rank = outs[n * m]
+            .as_ref()
+            .map_or("_".to_string(), |o| format!("{o}_lane0"));
+        let _ = writeln!(out, "let ({pattern}, {rank}) = {};", fallible(&call, f));
+        if let Some(o) = &outs[n * m] {
+            let _ = writeln!(
+                out,
+                "let {o} = ::flexloop_runtime::lanes::Lanes::new([{o}_lane0; ::flexloop_runtime::lanes::LANES]);"
+            );
+        }
+        for (o, _) in outs[..n * m]
+            .iter()
+            .zip(0..)
+            .filter_map(|(o, i)| o.as_ref().map(|o| (o, i)))
+        {
             let lanes: Vec<String> = (0..LANES).map(|k| format!("{o}_lane{k}")).collect();
             let _ = writeln!(
                 out,

@@ -101,6 +101,31 @@ impl MethodBody {
         )
     }
 
+    /// [`Self::matrix`] of lane values, each entry's lane `lane` (an
+    /// expression of the generated code).
+    pub fn lane_matrix(&self, m: &Mat, lane: &str) -> String {
+        let columns: Vec<String> = (0..m.cols())
+            .map(|j| {
+                let col: Vec<String> = (0..m.rows())
+                    .map(|i| {
+                        let id = m.id(i, j);
+                        let e = self.root(id);
+                        if self.lane_roots.contains(&id) {
+                            format!("{e}.lane({lane})")
+                        } else {
+                            e.to_string()
+                        }
+                    })
+                    .collect();
+                format!("[{}]", col.join(", "))
+            })
+            .collect();
+        format!(
+            "SMatrix::from_array_storage(ArrayStorage([{}]))",
+            columns.join(", ")
+        )
+    }
+
     /// Statements that store a matrix of lane values into `target` (an
     /// `SMatrix` place) in place, column j from lane `lanes[j]` of its
     /// entries: the zero array, then the nonzero entries (a Jacobian block

@@ -29,11 +29,13 @@ pub struct Options {
     /// of 17 s, release) and runs slower (30 µs instead of 17 µs per
     /// `derivatives` call). Off by default.
     pub compact: bool,
-    /// Also emit `Solver::directional_derivative`: the exact derivative of
-    /// q̇, U̇ and λ along a direction (δq, δU, δinputs), forward mode over the
-    /// traced graph, from which the runtime's `Solver::jacobian` assembles
-    /// the Jacobian column by column. Off by default: it adds about twice
-    /// the code of `derivatives`. Needs `compact` off.
+    /// Also emit `Solver::directional_derivatives`: the exact derivatives
+    /// of q̇, U̇ and λ along four directions (δq, δU, δinputs) at once,
+    /// forward mode over the traced graph with lane-valued tangents, from
+    /// which the runtime's `Solver::jacobian` assembles the Jacobian four
+    /// columns at a time (unrolled instead within [`UNROLLED_JACOBIAN`]).
+    /// Off by default: it adds about twice the code of `derivatives`.
+    /// Needs `compact` off.
     pub jacobian: bool,
     /// The formulation of the equations of motion: the recursive algorithm
     /// in efficient variables (default), or a baseline of the CPU-time
@@ -136,14 +138,14 @@ pub enum GenerateError {
     NonFinite { mechanism: String, value: f64 },
 }
 
-/// Operations up to which a solver built with the Jacobian also gets it
-/// unrolled (one tangent per state entry, sparse: each body's kinematics
-/// depend on its ancestors' coordinates only), which overrides the
-/// runtime's column-by-column `Solver::jacobian`. Measured: the unrolled
-/// Jacobian of the 8-link spherical chain is 64 k operations, 6.5× fewer
-/// than its 56 directional derivatives; the 16-link chain's is 272 k. The
-/// bound keeps the added straight-line code within the size of a large
-/// `derivatives` (multiloop_12's 63 k operations build in 17–27 s).
+/// Operations (a lane operation counts once) up to which a solver built
+/// with the Jacobian also gets it unrolled: one lane-valued tangent per
+/// seed group, sparse (each body's kinematics depend on its ancestors'
+/// coordinates only), its steps shared between bodies, which overrides the
+/// runtime's assembly from `directional_derivatives`. Measured: the 8-link
+/// spherical chain's is 18.6 k lane operations (64.5 k scalar ones), the
+/// 16-link chain's 85 k. The bound keeps the added code within the size of
+/// a large `derivatives` (multiloop_12's 63 k operations build in 17–27 s).
 pub const UNROLLED_JACOBIAN: u64 = 100_000;
 
 /// The trace again with the unrolled Jacobian when it stays within

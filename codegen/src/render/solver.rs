@@ -16,10 +16,10 @@ pub fn sources(method: &Method, sizes: &[usize; 9]) -> Vec<(Field, &'static str,
         .filter(|(f, _)| method.given.contains(f))
         .map(|(&f, &n)| {
             let source = match (method.name, f) {
-                ("derivatives" | "energy" | "nodes" | "directional_derivative" | "jacobian", Field::Q) => {
+                ("derivatives" | "energy" | "nodes" | "directional_derivatives" | "jacobian", Field::Q) => {
                     "state.q"
                 }
-                ("derivatives" | "energy" | "nodes" | "directional_derivative" | "jacobian", Field::U) => {
+                ("derivatives" | "energy" | "nodes" | "directional_derivatives" | "jacobian", Field::U) => {
                     "state.u"
                 }
                 (_, Field::Q) => "q",
@@ -27,9 +27,15 @@ pub fn sources(method: &Method, sizes: &[usize; 9]) -> Vec<(Field, &'static str,
                 (_, Field::Inputs) => "inputs.loads",
                 (_, Field::Prescribed) => "inputs.prescribed",
                 (_, Field::Lambda) => "lambda",
-                (_, Field::DirectionQ) => "direction.q",
-                (_, Field::DirectionU) => "direction.u",
-                (_, Field::DirectionInputs) => "direction.inputs",
+                (_, Field::DirectionQ) => {
+                    "::flexloop_runtime::lanes::gather(directions.each_ref().map(|d| &d.q))"
+                }
+                (_, Field::DirectionU) => {
+                    "::flexloop_runtime::lanes::gather(directions.each_ref().map(|d| &d.u))"
+                }
+                (_, Field::DirectionInputs) => {
+                    "::flexloop_runtime::lanes::gather(directions.each_ref().map(|d| &d.inputs))"
+                }
                 // Bound one by one (`lower`), not from a vector.
                 (_, Field::Lane) => "",
             };
@@ -55,6 +61,19 @@ impl Parts<'_> {
             .expect("an output of the method")
             .1;
         self.body.matrix(m)
+    }
+
+    /// A lane-valued output as the `SVector`/`SMatrix` of lane `k` (a
+    /// variable of the generated code).
+    fn lane_value(&self, name: &str) -> String {
+        let m = &self
+            .method
+            .outputs
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("an output of the method")
+            .1;
+        self.body.lane_matrix(m, "k")
     }
 
     fn code(&self) -> &str {
@@ -86,16 +105,16 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
             r.value("response")
         )
     });
-    let tangent = get("directional_derivative").map(|t| {
+    let tangent = get("directional_derivatives").map(|t| {
         format!(
-            "fn directional_derivative(&self, state: &State, inputs: &Inputs, direction: &::flexloop_runtime::Direction<NQ, NU, NI>) -> Result<Option<::flexloop_runtime::Tangent<NQ, NU, NC>>, SolverError> {{\n\
-             if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed) && finite(&direction.q) && finite(&direction.u) && finite(&direction.inputs)) {{ return Err(SolverError::NonFiniteState); }}\n\
-             {}let t = ::flexloop_runtime::Tangent {{ rate: State {{ q: {}, u: {} }}, lambda: {} }};\n\
-             if t.rate.is_finite() && finite(&t.lambda) {{ Ok(Some(t)) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n",
+            "fn directional_derivatives(&self, state: &State, inputs: &Inputs, directions: &[::flexloop_runtime::Direction<NQ, NU, NI>; ::flexloop_runtime::lanes::LANES]) -> Result<Option<[::flexloop_runtime::Tangent<NQ, NU, NC>; ::flexloop_runtime::lanes::LANES]>, SolverError> {{\n\
+             if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed) && directions.iter().all(|d| finite(&d.q) && finite(&d.u) && finite(&d.inputs))) {{ return Err(SolverError::NonFiniteState); }}\n\
+             {}let t: [::flexloop_runtime::Tangent<NQ, NU, NC>; ::flexloop_runtime::lanes::LANES] = ::core::array::from_fn(|k| ::flexloop_runtime::Tangent {{ rate: State {{ q: {}, u: {} }}, lambda: {} }});\n\
+             if t.iter().all(|t| t.rate.is_finite() && finite(&t.lambda)) {{ Ok(Some(t)) }} else {{ Err(SolverError::NonFiniteResult) }}\n}}\n",
             t.code(),
-            t.value("dqdot"),
-            t.value("dudot"),
-            t.value("dlambda")
+            t.lane_value("dqdot"),
+            t.lane_value("dudot"),
+            t.lane_value("dlambda")
         )
     });
     let unrolled = get("jacobian").map(|j| {
