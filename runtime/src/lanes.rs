@@ -20,7 +20,7 @@ impl Lanes {
     /// The lane value with these lanes.
     #[inline(always)]
     pub const fn new(lanes: [f64; LANES]) -> Lanes {
-        Lanes(f64x4::new(lanes))
+        Lanes(f64x4::from_array(lanes))
     }
 
     /// The unit lane value of lane `k` (`k < LANES`): one in lane k, zero
