@@ -51,29 +51,26 @@ struct Parts<'a> {
 }
 
 impl Parts<'_> {
-    /// An output as an `SVector`/`SMatrix` expression.
-    fn value(&self, name: &str) -> String {
-        let m = &self
+    /// The output of this name.
+    fn output(&self, name: &str) -> &crate::ir::Mat {
+        &self
             .method
             .outputs
             .iter()
             .find(|(n, _)| *n == name)
             .expect("an output of the method")
-            .1;
-        self.body.matrix(m)
+            .1
+    }
+
+    /// An output as an `SVector`/`SMatrix` expression.
+    fn value(&self, name: &str) -> String {
+        self.body.matrix(self.output(name))
     }
 
     /// A lane-valued output as the `SVector`/`SMatrix` of lane `k` (a
     /// variable of the generated code).
     fn lane_value(&self, name: &str) -> String {
-        let m = &self
-            .method
-            .outputs
-            .iter()
-            .find(|(n, _)| *n == name)
-            .expect("an output of the method")
-            .1;
-        self.body.lane_matrix(m, "k")
+        self.body.lane_matrix(self.output(name), "k")
     }
 
     fn code(&self) -> &str {
