@@ -43,7 +43,8 @@ impl Lanes {
 /// is `columns[k][i]` (the directions of a generated solver's
 /// `directional_derivatives`).
 pub fn gather<const N: usize>(columns: [&nalgebra::SVector<f64, N>; LANES]) -> nalgebra::SVector<Lanes, N> {
-    nalgebra::SVector::from_fn(|i, _| Lanes::new(columns.map(|c| c[i])))
+    // `get` for an index from_fn keeps below N: no panic path.
+    nalgebra::SVector::from_fn(|i, _| Lanes::new(columns.map(|c| c.get(i).copied().unwrap_or(0.0))))
 }
 
 impl Add for Lanes {
