@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Jacobians of the dynamics, flexloop against Pinocchio (not part of CI):
-# flexloop's generated Jacobian (`Solver::jacobian`, NQ + NU directional
-# derivatives, `Builder::jacobian`) against Pinocchio's analytical ABA
+# flexloop's generated Jacobian (`Solver::jacobian` of `Builder::jacobian`:
+# unrolled in lane values, or from four-wide directional derivatives)
+# against Pinocchio's analytical ABA
 # derivatives (`computeABADerivatives`) on the peer chains of 8, 16 and 32
 # spherical links, with each library's forward dynamics beside it, in one
 # run. Both are built for the baseline x86-64 target (no -march=native),
