@@ -325,6 +325,9 @@ pub struct Region {
     pub label: String,
     /// The equations it implements, for the comment.
     pub doc: String,
+    /// The seed group of a lane sweep's tangent region
+    /// ([`Graph::enter_seed`]).
+    pub seed: Option<u32>,
 }
 
 /// A named matrix value: its entries' names in generated code are
@@ -459,6 +462,7 @@ impl Graph {
                 pass: Pass::Kinematics,
                 label: String::new(),
                 doc: String::new(),
+                seed: None,
             }],
             current: 0,
             split: None,
@@ -506,6 +510,7 @@ impl Graph {
             pass,
             label: label.to_string(),
             doc: doc.to_string(),
+            seed: None,
         });
         self.current = self.regions.len() as u32 - 1;
         if let Some(split) = &mut self.split {
@@ -538,7 +543,10 @@ impl Graph {
         let current = match split.by_seed.get(&key) {
             Some(&r) => r,
             None => {
-                let base = self.regions[split.base as usize].clone();
+                let base = Region {
+                    seed: Some(k),
+                    ..self.regions[split.base as usize].clone()
+                };
                 self.regions.push(base);
                 let r = self.regions.len() as u32 - 1;
                 split.by_seed.insert(key, r);

@@ -18,6 +18,11 @@
 //! Larger steps (the modal eliminations of multi-mode bodies) are left to
 //! the optimizer: forcing them inline too made multiloop_12's release build
 //! 22 s instead of 17 s for no measurable gain.
+//!
+//! A method that stores its outputs in place ([`Sink`]: the Jacobian) has
+//! each seed group's tangent steps in a function of their own
+//! ([`Calls::seed_groups`]), which reads the values of the state from one
+//! struct and stores the group's columns.
 
 pub mod body;
 pub mod names;
@@ -125,31 +130,6 @@ impl MethodBody {
             columns.join(", ")
         )
     }
-
-    /// Statements that store a matrix of lane values into `target` (an
-    /// `SMatrix` place) in place, column j from lane `lanes[j]` of its
-    /// entries: the zero array, then the nonzero entries (a Jacobian block
-    /// is too large to build on the stack and move).
-    pub fn store_lanes(&self, target: &str, m: &Mat, lanes: &[usize]) -> String {
-        let (rows, cols) = m.shape();
-        let mut s = format!("{{ let a = &mut {target}.data.0; *a = [[0.0; {rows}]; {cols}];");
-        for (j, lane) in lanes.iter().enumerate().take(cols) {
-            for i in 0..rows {
-                let id = m.id(i, j);
-                if id == Id::ZERO {
-                    continue;
-                }
-                let e = self.root(id);
-                if self.lane_roots.contains(&id) {
-                    let _ = write!(s, " a[{j}][{i}] = {e}.lane({lane});");
-                } else {
-                    let _ = write!(s, " a[{j}][{i}] = {e};");
-                }
-            }
-        }
-        s.push_str(" }");
-        s
-    }
 }
 
 /// Where a method finds each input vector it is given (field, expression,
@@ -172,6 +152,7 @@ pub fn lower(
     names: &Names,
     methods: &[(Method, Analysis)],
     sources: &dyn Fn(&Method) -> Sources,
+    sinks: &dyn Fn(&Method) -> Option<Sink>,
 ) -> Lowered {
     let lane = g.lane_nodes();
     // Steps of every method and their canonical forms.
@@ -282,19 +263,29 @@ pub fn lower(
         let full = |id: Id| names.get(id).map(str::to_string);
         let term = |id: Id| names.term(id);
         let mut local = Local::new(&full, &term);
+        let sink = sinks(m);
+        if let Some(sink) = &sink {
+            // The seed groups' functions' parameters.
+            local.unique(Some(sink.place.to_string()));
+            local.unique(Some(PRIMAL.to_string()));
+        }
         let mut out = String::new();
         let mut bound: HashMap<Id, String> = HashMap::new();
-        // The unit lane values: lane input i is unit k = i mod LANES (of
-        // seed group i / LANES).
-        for id in g.ids().filter(|id| a.live[id.index()]) {
-            if let Op::Input(Field::Lane, i) = g.op(id) {
-                let n = local.bind(id);
-                bound.insert(id, n.clone());
-                let _ = writeln!(
-                    out,
-                    "let {n} = ::flexloop_runtime::lanes::Lanes::unit({});",
-                    *i as usize % LANES
-                );
+        let mut calls = Calls {
+            g,
+            names,
+            lane: &lane,
+            functions: &functions,
+            unnamed_exports: &mut unnamed_exports,
+            lazy_units: sink.is_some(),
+        };
+        if sink.is_none() {
+            // The unit lane values: lane input i is unit k = i mod LANES
+            // (of seed group i / LANES).
+            for id in g.ids().filter(|id| a.live[id.index()]) {
+                if let Op::Input(Field::Lane, _) = g.op(id) {
+                    calls.unit(&mut out, id, &mut local, &mut bound);
+                }
             }
         }
         for (field, source, len) in sources(m) {
@@ -313,50 +304,29 @@ pub fn lower(
                 .collect();
             let _ = writeln!(out, "let [[{}]] = {source}.data.0;", entries.join(", "));
         }
-        for (s, f) in &list {
-            let fun = &functions[*f];
-            let r = &g.regions[s.region];
-            let what = if r.label.is_empty() {
-                String::new()
-            } else {
-                format!(" `{}`", r.label)
-            };
-            comment(&mut out, &format!("{}{what}", r.pass.name()));
-            let args: Vec<String> = s.params.iter().map(|p| bound[p].clone()).collect();
-            let outs: Vec<String> = s
-                .outputs
-                .iter()
-                .map(|o| {
-                    unnamed_exports += usize::from(names.get(*o).is_none() && names.term(*o).is_none());
-                    let n = local.bind_export(*o);
-                    bound.insert(*o, n.clone());
-                    n
-                })
-                .collect();
-            let arg_lanes: Vec<bool> = s.params.iter().map(|p| lane[p.index()]).collect();
-            let out_lanes: Vec<bool> = s.outputs.iter().map(|o| lane[o.index()]).collect();
-            let call = format!("{}({})", fun.name, split(&args, &arg_lanes, false).join(", "));
-            let outs = split(&outs, &out_lanes, true);
-            let outs = if outs.len() == 1 {
-                outs[0].clone()
-            } else {
-                format!("({})", outs.join(", "))
-            };
-            let q = if fun.fallible { "?" } else { "" };
-            let _ = writeln!(out, "let {outs} = {call}{q};");
+        let seed_of = |s: &Step| sink.as_ref().and(g.regions[s.region].seed);
+        for (s, f) in list.iter().filter(|(s, _)| seed_of(s).is_none()) {
+            calls.emit(&mut out, s, *f, &mut local, &mut bound);
+        }
+        if let Some(sink) = &sink {
+            let groups = grouped(&list, seed_of);
+            out.push_str(&calls.seed_groups(&mut text, m, sink, &groups, &mut local, &bound));
         }
         let roots: HashMap<Id, String> = m
             .outputs
             .iter()
             .flat_map(|(_, x)| x.ids().iter().copied())
-            .map(|id| {
-                let e = bound.get(&id).cloned().unwrap_or_else(|| {
-                    literal(
+            .filter_map(|id| {
+                let e = match bound.get(&id) {
+                    Some(n) => n.clone(),
+                    // Stored by its seed group's function.
+                    None if lane[id.index()] => return None,
+                    None => literal(
                         g.any_constant(id)
                             .expect("a root computed by no step is a constant"),
-                    )
-                });
-                (id, e)
+                    ),
+                };
+                Some((id, e))
             })
             .collect();
         bodies.insert(
@@ -374,6 +344,247 @@ pub fn lower(
         function_count: functions.len(),
         shared_steps,
         unnamed_exports,
+    }
+}
+
+/// Where a method stores its outputs in place, one seed group's columns
+/// at a time (the Jacobian, [`crate::analyse::Method::column_lanes`]): its
+/// parameter as the seed groups' functions declare it, and the place
+/// (`out`, whose fields are the outputs' names).
+pub struct Sink {
+    pub param: &'static str,
+    pub place: &'static str,
+}
+
+/// The name of the struct that carries a grouped method's values from its
+/// state's steps to its seed groups' functions, and of its parameter.
+const PRIMAL: &str = "primal";
+
+fn struct_name(method: &str) -> String {
+    let mut name = String::new();
+    for part in method.split('_') {
+        let mut c = part.chars();
+        if let Some(first) = c.next() {
+            name.extend(first.to_uppercase());
+            name.extend(c);
+        }
+    }
+    name + "Primal"
+}
+
+/// The steps of each seed group, in order of the groups' first steps.
+fn grouped(
+    list: &[(Step, usize)],
+    seed_of: impl Fn(&Step) -> Option<u32>,
+) -> Vec<(u32, Vec<&(Step, usize)>)> {
+    let mut groups: Vec<(u32, Vec<&(Step, usize)>)> = Vec::new();
+    for x in list {
+        if let Some(k) = seed_of(&x.0) {
+            match groups.iter_mut().find(|(j, _)| *j == k) {
+                Some((_, v)) => v.push(x),
+                None => groups.push((k, vec![x])),
+            }
+        }
+    }
+    groups
+}
+
+/// What rendering a method's step calls needs.
+struct Calls<'a> {
+    g: &'a Graph,
+    names: &'a Names,
+    lane: &'a [bool],
+    functions: &'a [Function],
+    unnamed_exports: &'a mut usize,
+    /// Whether unit lane values are bound where first read (in their seed
+    /// group's function) rather than all up front.
+    lazy_units: bool,
+}
+
+impl Calls<'_> {
+    /// `let v = Lanes::unit(k);` for lane input `id` (lane input i is unit
+    /// i mod LANES of seed group i / LANES).
+    fn unit(&self, out: &mut String, id: Id, local: &mut Local, bound: &mut HashMap<Id, String>) {
+        let Op::Input(Field::Lane, i) = self.g.op(id) else {
+            return;
+        };
+        let n = local.bind(id);
+        bound.insert(id, n.clone());
+        let _ = writeln!(
+            out,
+            "let {n} = ::flexloop_runtime::lanes::Lanes::unit({});",
+            *i as usize % LANES
+        );
+    }
+
+    /// `let outputs = step(arguments);` for step `s` served by function `f`.
+    fn emit(
+        &mut self,
+        out: &mut String,
+        s: &Step,
+        f: usize,
+        local: &mut Local,
+        bound: &mut HashMap<Id, String>,
+    ) {
+        let fun = &self.functions[f];
+        let r = &self.g.regions[s.region];
+        let what = if r.label.is_empty() {
+            String::new()
+        } else {
+            format!(" `{}`", r.label)
+        };
+        comment(out, &format!("{}{what}", r.pass.name()));
+        if self.lazy_units {
+            for &p in &s.params {
+                if !bound.contains_key(&p) {
+                    self.unit(out, p, local, bound);
+                }
+            }
+        }
+        let args: Vec<String> = s.params.iter().map(|p| bound[p].clone()).collect();
+        let outs: Vec<String> = s
+            .outputs
+            .iter()
+            .map(|o| {
+                *self.unnamed_exports +=
+                    usize::from(self.names.get(*o).is_none() && self.names.term(*o).is_none());
+                let n = local.bind_export(*o);
+                bound.insert(*o, n.clone());
+                n
+            })
+            .collect();
+        let arg_lanes: Vec<bool> = s.params.iter().map(|p| self.lane[p.index()]).collect();
+        let out_lanes: Vec<bool> = s.outputs.iter().map(|o| self.lane[o.index()]).collect();
+        let call = format!("{}({})", fun.name, split(&args, &arg_lanes, false).join(", "));
+        let outs = split(&outs, &out_lanes, true);
+        let outs = if outs.len() == 1 {
+            outs[0].clone()
+        } else {
+            format!("({})", outs.join(", "))
+        };
+        let q = if fun.fallible { "?" } else { "" };
+        let _ = writeln!(out, "let {outs} = {call}{q};");
+    }
+
+    /// The seed groups of a method stored in place: one function per group
+    /// (appended to `functions`) that reads the values of the state's steps
+    /// from one struct, computes the group's tangents and stores its
+    /// columns; and the method's statements that build the struct, zero the
+    /// outputs and store their entries of no group, then call each group's
+    /// function. Functions of their own, not inlined, keep each body the
+    /// optimizer sees to one group's steps (one body of all of them made
+    /// LLVM's memcpy optimization quadratic: over 8 minutes for the 32-link
+    /// chain).
+    fn seed_groups(
+        &mut self,
+        functions: &mut String,
+        m: &Method,
+        sink: &Sink,
+        groups: &[(u32, Vec<&(Step, usize)>)],
+        local: &mut Local,
+        bound: &HashMap<Id, String>,
+    ) -> String {
+        let struct_name = struct_name(m.name);
+        let mut fields: Vec<Id> = Vec::new();
+        let mut group_calls = String::new();
+        for (k, steps) in groups {
+            let mut body = String::new();
+            // The state's values are read in place, as `primal.name`.
+            let mut bound_k: HashMap<Id, String> = bound
+                .iter()
+                .map(|(&id, n)| (id, format!("{PRIMAL}.{n}")))
+                .collect();
+            let mut reads: Vec<Id> = Vec::new();
+            for (s, _) in steps.iter().copied() {
+                for p in &s.params {
+                    if bound.contains_key(p) && !reads.contains(p) {
+                        reads.push(*p);
+                    }
+                }
+            }
+            for (s, f) in steps.iter().copied() {
+                self.emit(&mut body, s, *f, local, &mut bound_k);
+            }
+            let stores = self.stores(m, sink, |id| {
+                (!bound.contains_key(&id)).then(|| bound_k.get(&id)).flatten()
+            });
+            for r in &reads {
+                if !fields.contains(r) {
+                    fields.push(*r);
+                }
+            }
+            let name = format!("{}_seeds_{k}", m.name);
+            let _ = writeln!(
+                functions,
+                "/// {}: the tangents of seed group {k} and the columns they make.\n#[inline(never)]\n\
+                 fn {name}({PRIMAL}: &{struct_name}, {}) -> Result<(), SolverError> {{\n{body}{stores}Ok(())\n}}\n",
+                m.name, sink.param,
+            );
+            let _ = writeln!(group_calls, "{name}(&{PRIMAL}, {})?;", sink.place);
+        }
+        let declared: Vec<String> = fields.iter().map(|f| format!("{}: f64", bound[f])).collect();
+        let _ = writeln!(
+            functions,
+            "/// `{}`'s values of the state that its seed groups' tangents read.\nstruct {struct_name} {{ {} }}\n",
+            m.name,
+            declared.join(", ")
+        );
+        let given: Vec<&str> = fields.iter().map(|f| bound[f].as_str()).collect();
+        let mut out = format!("let {PRIMAL} = {struct_name} {{ {} }};\n", given.join(", "));
+        for (name, mat) in m
+            .outputs
+            .iter()
+            .filter(|(n, _)| m.column_lanes.iter().any(|(c, _)| c == n))
+        {
+            let (rows, cols) = mat.shape();
+            let _ = writeln!(out, "{}.{name}.data.0 = [[0.0; {rows}]; {cols}];", sink.place);
+        }
+        let constants: HashMap<Id, String> = m
+            .outputs
+            .iter()
+            .flat_map(|(_, x)| x.ids().iter().copied())
+            .filter(|&id| id != Id::ZERO && !self.lane[id.index()])
+            .map(|id| {
+                let e = bound.get(&id).cloned().unwrap_or_else(|| {
+                    literal(
+                        self.g
+                            .any_constant(id)
+                            .expect("a root computed by no step is a constant"),
+                    )
+                });
+                (id, e)
+            })
+            .collect();
+        out.push_str(&self.stores(m, sink, |id| constants.get(&id)));
+        out.push_str(&group_calls);
+        out
+    }
+
+    /// Statements storing the entries of `m`'s outputs that `value` gives
+    /// (column j of an output from lane `column_lanes[j]` of lane values).
+    fn stores<'v>(&self, m: &Method, sink: &Sink, value: impl Fn(Id) -> Option<&'v String>) -> String {
+        let mut s = String::new();
+        for (name, mat) in &m.outputs {
+            let Some((_, lanes)) = m.column_lanes.iter().find(|(n, _)| n == name) else {
+                continue;
+            };
+            let mut entries = String::new();
+            for (j, lane_j) in lanes.iter().enumerate().take(mat.cols()) {
+                for i in 0..mat.rows() {
+                    let id = mat.id(i, j);
+                    let Some(e) = value(id) else { continue };
+                    if self.lane[id.index()] {
+                        let _ = write!(entries, " dst[{j}][{i}] = {e}.lane({lane_j});");
+                    } else {
+                        let _ = write!(entries, " dst[{j}][{i}] = {e};");
+                    }
+                }
+            }
+            if !entries.is_empty() {
+                let _ = writeln!(s, "{{ let dst = &mut {}.{name}.data.0;{entries} }}", sink.place);
+            }
+        }
+        s
     }
 }
 
@@ -439,9 +650,14 @@ const INLINE_LIMIT: usize = 500;
 /// `#[inline(always)]` for steps small enough that passing their values
 /// through memory would cost more than their arithmetic; larger ones are
 /// left to the optimizer (forcing them inline multiplies the code of a
-/// step shared by many bodies and the optimizer's time on it).
+/// step shared by many bodies and the optimizer's time on it). Tangent
+/// steps shared between bodies or seed groups are `#[inline(never)]`: left
+/// to it, the optimizer inlined them into each seed group's function,
+/// 1.4 MB of code that made the 16-link chain's Jacobian twice as slow.
 fn inline_attribute(step: &Step, shared_tangents: bool) -> &'static str {
-    if step.nodes.len() <= INLINE_LIMIT && !shared_tangents {
+    if shared_tangents {
+        "#[inline(never)]\n"
+    } else if step.nodes.len() <= INLINE_LIMIT {
         "#[inline(always)]\n"
     } else {
         ""

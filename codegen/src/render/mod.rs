@@ -142,11 +142,13 @@ pub enum GenerateError {
 /// with the Jacobian also gets it unrolled: one lane-valued tangent per
 /// seed group, sparse (each body's kinematics depend on its ancestors'
 /// coordinates only), its steps shared between bodies, which overrides the
-/// runtime's assembly from `directional_derivatives`. Measured: the 8-link
-/// spherical chain's is 18.6 k lane operations (64.5 k scalar ones), the
-/// 16-link chain's 85 k. The bound keeps the added code within the size of
-/// a large `derivatives` (multiloop_12's 63 k operations build in 17–27 s).
-pub const UNROLLED_JACOBIAN: u64 = 100_000;
+/// runtime's assembly from `directional_derivatives`. Measured: the 8-, 16-
+/// and 32-link spherical chains' are 21 k, 84 k and 332 k operations, and
+/// whirling_chain_4's 102 k. Unrolled, the 32-link chain's Jacobian takes
+/// 0.67 and whirling_chain_4's 0.42 of the time of the assembled one, and
+/// the 32-link chain builds in 69 s (each seed group's steps are a function
+/// of their own, [`crate::lower`]); multiloop_4's 488 k stay assembled.
+pub const UNROLLED_JACOBIAN: u64 = 350_000;
 
 /// The trace again with the unrolled Jacobian when it stays within
 /// [`UNROLLED_JACOBIAN`] operations. It is first estimated from the
@@ -531,7 +533,13 @@ fn module(model: &Model, an: &Analysed, report: &Report) -> (String, crate::lowe
         l.inputs.len(),
         crate::ir::graph::LANES,
     ];
-    let lowered = lower(g, &names, &an.methods, &|m| solver::sources(m, &sizes));
+    let lowered = lower(
+        g,
+        &names,
+        &an.methods,
+        &|m| solver::sources(m, &sizes),
+        &solver::sinks,
+    );
     let methods: Vec<&crate::analyse::Method> = an.methods.iter().map(|(m, _)| m).collect();
     solver::solver_impl(&mut out, &lowered, &methods);
     out.push_str(&lowered.functions);

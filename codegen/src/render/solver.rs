@@ -4,7 +4,7 @@
 
 use crate::analyse::Method;
 use crate::ir::Field;
-use crate::lower::{Lowered, MethodBody};
+use crate::lower::{Lowered, MethodBody, Sink};
 use std::fmt::Write;
 
 /// Where a method finds an input vector: its parameters are
@@ -78,6 +78,14 @@ impl Parts<'_> {
     }
 }
 
+/// Where `jacobian` stores its blocks: `out`, a `flexloop_runtime::Jacobian`.
+pub fn sinks(method: &Method) -> Option<Sink> {
+    (method.name == "jacobian").then_some(Sink {
+        param: "out: &mut ::flexloop_runtime::Jacobian<NQ, NU, NC, NI>",
+        place: "out",
+    })
+}
+
 /// Appends `fn finite` and the `Solver` impl.
 pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
     let get = |name: &str| {
@@ -120,18 +128,15 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
              if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n{}",
             j.code()
         );
-        for (name, m) in &j.method.outputs {
-            match j.method.column_lanes.iter().find(|(n, _)| n == name) {
-                Some((_, lanes)) => {
-                    let _ = writeln!(
-                        code,
-                        "{}\nif !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}",
-                        j.body.store_lanes(&format!("out.{name}"), m, lanes)
-                    );
-                }
-                None => {
-                    let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
-                }
+        for (name, _) in &j.method.outputs {
+            if j.method.column_lanes.iter().any(|(n, _)| n == name) {
+                // Stored in place by the statements, seed group by group.
+                let _ = writeln!(
+                    code,
+                    "if !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}"
+                );
+            } else {
+                let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
             }
         }
         code.push_str("Ok(true)\n}\n");

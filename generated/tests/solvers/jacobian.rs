@@ -121,8 +121,9 @@ fn check_here<S, const NQ: usize, const NU: usize, const NC: usize, const NI: us
 }
 
 per_mechanism! { check;
-    // All but zoo_rigid are small enough to get the unrolled Jacobian (710,
-    // 4 134 and 96 004 operations).
+    // All four are small enough to get the unrolled Jacobian (within
+    // `flexloop_codegen::render::UNROLLED_JACOBIAN`); `assemble` checks
+    // the one assembled from their directional derivatives.
     four_bar: crate::four_bar_jacobian, "mechanisms/four_bar.toml";
     satellite_boom: crate::satellite_boom_jacobian, "mechanisms/satellite_boom.toml";
     zoo_rigid: crate::zoo_rigid_jacobian, "reference/tests/data/zoo_rigid.toml";
