@@ -457,10 +457,30 @@ fn guard(out: &mut String, name: &str, guard: &Guard) {
     );
 }
 
-/// Renders a step's statements; parameters come destructured from `x`
-/// when `destructure` (a step function), else they are already bound by
-/// the caller under `local`'s names.
-pub fn render(g: &Graph, lane: &[bool], step: &Step, local: &mut Local, destructure: bool) -> Rendered {
+/// The pattern that binds the entries `used` (position, name; sorted) of
+/// an array: `_` for the others up to the last one used, then `..`.
+pub fn array_pattern(used: &[(usize, &str)]) -> String {
+    let mut items = Vec::new();
+    let mut next = 0;
+    for &(i, n) in used {
+        items.extend((next..i).map(|_| "_"));
+        items.push(n);
+        next = i + 1;
+    }
+    items.push("..");
+    items.join(", ")
+}
+
+/// Renders a step's statements, its parameters destructured from `x` (the
+/// scalars), `y` (the lane values) and, where `refs[k] = Some((j, i))`,
+/// from position i of the array `r{j}` it takes by reference.
+pub fn render(
+    g: &Graph,
+    lane: &[bool],
+    step: &Step,
+    local: &mut Local,
+    refs: &[Option<(usize, usize)>],
+) -> Rendered {
     let mut p = Printer {
         g,
         lane,
@@ -468,22 +488,38 @@ pub fn render(g: &Graph, lane: &[bool], step: &Step, local: &mut Local, destruct
         arrays: Vec::new(),
     };
     let mut out = String::new();
+    // The arrays' parameter names, before any value can take them.
+    let count = refs.iter().flatten().map(|&(j, _)| j + 1).max().unwrap_or(0);
+    for j in 0..count {
+        local.unique(Some(format!("r{j}")));
+    }
     let params: Vec<String> = step.params.iter().map(|&x| local.bind_export(x)).collect();
     for (x, n) in step.params.iter().zip(&params) {
         p.bound.insert(*x, n.clone());
     }
-    if destructure {
-        let (lanes, scalars): (Vec<_>, Vec<_>) = step
-            .params
-            .iter()
-            .zip(&params)
-            .partition(|(x, _)| lane[x.index()]);
-        for (array, list) in [("x", scalars), ("y", lanes)] {
-            if !list.is_empty() {
-                let names: Vec<&str> = list.iter().map(|(_, n)| n.as_str()).collect();
-                let _ = writeln!(out, "let [{}] = {array};", names.join(", "));
+    let by_ref = |k: usize| refs.get(k).copied().flatten();
+    let (mut scalars, mut lanes) = (Vec::new(), Vec::new());
+    let mut arrays: Vec<Vec<(usize, &str)>> = Vec::new();
+    for (k, (x, n)) in step.params.iter().zip(&params).enumerate() {
+        match by_ref(k) {
+            Some((j, i)) => {
+                if arrays.len() <= j {
+                    arrays.resize(j + 1, Vec::new());
+                }
+                arrays[j].push((i, n.as_str()));
             }
+            None if lane[x.index()] => lanes.push(n.as_str()),
+            None => scalars.push(n.as_str()),
         }
+    }
+    for (array, list) in [("x", scalars), ("y", lanes)] {
+        if !list.is_empty() {
+            let _ = writeln!(out, "let [{}] = {array};", list.join(", "));
+        }
+    }
+    for (j, used) in arrays.iter_mut().enumerate() {
+        used.sort_unstable();
+        let _ = writeln!(out, "let [{}] = *r{j};", array_pattern(used));
     }
     let in_step: HashSet<Id> = step.nodes.iter().copied().collect();
     let outputs: HashSet<Id> = step.outputs.iter().copied().collect();

@@ -22,7 +22,14 @@
 //! A method that stores its outputs in place ([`Sink`]: the Jacobian) has
 //! each seed group's tangent steps in a function of their own
 //! ([`Calls::seed_groups`]), which reads the values of the state from one
-//! struct and stores the group's columns.
+//! struct and stores the group's columns. There a step reads what earlier
+//! steps computed in place, by reference to their output arrays ([`Refs`]),
+//! not from argument arrays its caller builds: measured on the spherical
+//! chains, that made the 8-, 16- and 32-link Jacobians 1.27×, 1.42× and
+//! 3× faster and cut the 32-link chain's source from 309 k lines to 99 k
+//! and its build from 69 s to 14 s. (Marshalling those arguments was most
+//! of a call's work: the shared tangent steps are not inlined, see
+//! [`inline_attribute`].)
 
 pub mod body;
 pub mod names;
@@ -45,6 +52,62 @@ struct Function {
     instances: Vec<(&'static str, usize)>,
     step: Step,
     fallible: bool,
+    /// Parameters read in place from arrays of the state's values
+    /// ([`Refs`]), the same for every step it serves.
+    refs: Refs,
+}
+
+/// Where a seed group's step reads the values of earlier steps (the
+/// state's and its group's): parameter k from position
+/// `params[k] = Some((array, position))` of one of the arrays the function
+/// takes by reference, array j the outputs `arrays[j]`, `lens[j]` long.
+/// Empty outside seed groups: there every parameter is passed by value.
+#[derive(Clone, Debug, Default)]
+struct Refs {
+    params: Vec<Option<(usize, usize)>>,
+    arrays: Vec<Output>,
+    lens: Vec<usize>,
+}
+
+/// One of a step's output arrays: (its index in the method's steps,
+/// whether the lane values' array or the scalars').
+type Output = (usize, bool);
+
+impl Refs {
+    /// The parameters of `step` (of a seed group) that earlier steps
+    /// compute: `producer` gives (output array, position, its length).
+    fn of(step: &Step, producer: &HashMap<Id, (Output, usize, usize)>) -> Refs {
+        let mut r = Refs::default();
+        for p in &step.params {
+            r.params.push(producer.get(p).map(|&(k, pos, len)| {
+                let j = r.arrays.iter().position(|&a| a == k).unwrap_or_else(|| {
+                    r.arrays.push(k);
+                    r.lens.push(len);
+                    r.arrays.len() - 1
+                });
+                (j, pos)
+            }));
+        }
+        r
+    }
+
+    /// Its part of a step's canonical form.
+    fn key(&self) -> String {
+        let mut key = String::from("|refs");
+        for p in &self.params {
+            let _ = match p {
+                Some((j, pos)) => write!(key, "{j}.{pos},"),
+                None => write!(key, "-,"),
+            };
+        }
+        let lanes: Vec<bool> = self.arrays.iter().map(|a| a.1).collect();
+        let _ = write!(key, "|{:?}{lanes:?}", self.lens);
+        key
+    }
+
+    fn by_ref(&self, k: usize) -> bool {
+        self.params.get(k).is_some_and(Option::is_some)
+    }
 }
 
 /// The lowered methods of a solver: step functions and method bodies.
@@ -143,7 +206,17 @@ type Namer<'a> = &'a dyn Fn(Id) -> Option<String>;
 struct MethodSteps<'a> {
     method: &'a Method,
     analysis: &'a Analysis,
-    steps: Vec<(Step, usize)>,
+    steps: Vec<Planned>,
+}
+
+/// A step of a method, the function that computes it and the arrays it
+/// reads by reference.
+struct Planned {
+    step: Step,
+    function: usize,
+    refs: Refs,
+    /// Its index in the method's steps.
+    index: usize,
 }
 
 /// Lowers every method.
@@ -166,19 +239,51 @@ pub fn lower(
             .flat_map(|(_, x)| x.ids().iter().copied())
             .collect();
         let mut list = Vec::new();
-        for s in steps(g, a, &roots, m.passes) {
-            let k = s.key(g, &lane);
-            let f = *by_key.entry(k).or_insert_with(|| {
+        // In a method stored by seed group, the groups' steps read the
+        // state's steps' scalar outputs in place (see `Refs`).
+        let grouped = sinks(m).is_some();
+        let mut producer: HashMap<Id, (Output, usize, usize)> = HashMap::new();
+        for (k, s) in steps(g, a, &roots, m.passes).into_iter().enumerate() {
+            let seed = g.regions[s.region].seed.filter(|_| grouped);
+            let refs = match seed {
+                Some(_) => Refs::of(&s, &producer),
+                None => Refs::default(),
+            };
+            // The state's scalar outputs, and all of a group's.
+            let kinds: &[bool] = match (grouped, seed) {
+                (false, _) => &[],
+                (true, None) => &[false],
+                (true, Some(_)) => &[false, true],
+            };
+            for &want in kinds {
+                let values: Vec<Id> = s
+                    .outputs
+                    .iter()
+                    .copied()
+                    .filter(|o| lane[o.index()] == want)
+                    .collect();
+                for (pos, o) in values.iter().enumerate() {
+                    producer.insert(*o, ((k, want), pos, values.len()));
+                }
+            }
+            let key = s.key(g, &lane) + &refs.key();
+            let f = *by_key.entry(key).or_insert_with(|| {
                 functions.push(Function {
                     name: String::new(),
                     instances: Vec::new(),
                     step: s.clone(),
                     fallible: false,
+                    refs: refs.clone(),
                 });
                 functions.len() - 1
             });
             functions[f].instances.push((m.name, s.region));
-            list.push((s, f));
+            list.push(Planned {
+                step: s,
+                function: f,
+                refs,
+                index: k,
+            });
         }
         per_method.push(MethodSteps {
             method: m,
@@ -218,7 +323,7 @@ pub fn lower(
             (&full, &full_term)
         };
         let mut local = Local::new(name_of, term_of);
-        let body = render(g, &lane, &f.step, &mut local, true);
+        let body = render(g, &lane, &f.step, &mut local, &f.refs.params);
         f.fallible = body.fallible;
         let mut served: Vec<String> = Vec::new();
         for (m, r) in &f.instances {
@@ -240,7 +345,7 @@ pub fn lower(
         } else {
             (ty, value)
         };
-        let params = signature(&f.step.params, &lane);
+        let params = signature(&f.step.params, &lane, &f.refs);
         let _ = writeln!(
             text,
             "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
@@ -305,12 +410,12 @@ pub fn lower(
             let _ = writeln!(out, "let [[{}]] = {source}.data.0;", entries.join(", "));
         }
         let seed_of = |s: &Step| sink.as_ref().and(g.regions[s.region].seed);
-        for (s, f) in list.iter().filter(|(s, _)| seed_of(s).is_none()) {
-            calls.emit(&mut out, s, *f, &mut local, &mut bound);
+        for p in list.iter().filter(|p| seed_of(&p.step).is_none()) {
+            calls.emit(&mut out, p, &mut HashMap::new(), None, &mut local, &mut bound);
         }
         if let Some(sink) = &sink {
             let groups = grouped(&list, seed_of);
-            out.push_str(&calls.seed_groups(&mut text, m, sink, &groups, &mut local, &bound));
+            out.push_str(&calls.seed_groups(&mut text, m, sink, &list, &groups, &mut local, &bound));
         }
         let roots: HashMap<Id, String> = m
             .outputs
@@ -373,13 +478,10 @@ fn struct_name(method: &str) -> String {
 }
 
 /// The steps of each seed group, in order of the groups' first steps.
-fn grouped(
-    list: &[(Step, usize)],
-    seed_of: impl Fn(&Step) -> Option<u32>,
-) -> Vec<(u32, Vec<&(Step, usize)>)> {
-    let mut groups: Vec<(u32, Vec<&(Step, usize)>)> = Vec::new();
+fn grouped(list: &[Planned], seed_of: impl Fn(&Step) -> Option<u32>) -> Vec<(u32, Vec<&Planned>)> {
+    let mut groups: Vec<(u32, Vec<&Planned>)> = Vec::new();
     for x in list {
-        if let Some(k) = seed_of(&x.0) {
+        if let Some(k) = seed_of(&x.step) {
             match groups.iter_mut().find(|(j, _)| *j == k) {
                 Some((_, v)) => v.push(x),
                 None => groups.push((k, vec![x])),
@@ -417,16 +519,22 @@ impl Calls<'_> {
         );
     }
 
-    /// `let outputs = step(arguments);` for step `s` served by function `f`.
+    /// `let outputs = step(arguments);` for a step, the arrays it reads by
+    /// reference found in `arrays`. With `kept` (a seed group's step), its
+    /// output arrays that later steps read by reference (`kept.0`) are kept
+    /// whole and put in `arrays`, and only the outputs `kept.1` names are
+    /// bound by name.
     fn emit(
         &mut self,
         out: &mut String,
-        s: &Step,
-        f: usize,
+        planned: &Planned,
+        arrays: &mut HashMap<Output, String>,
+        kept: Option<(&HashSet<Output>, &HashSet<Id>)>,
         local: &mut Local,
         bound: &mut HashMap<Id, String>,
     ) {
-        let fun = &self.functions[f];
+        let (s, refs) = (&planned.step, &planned.refs);
+        let fun = &self.functions[planned.function];
         let r = &self.g.regions[s.region];
         let what = if r.label.is_empty() {
             String::new()
@@ -441,29 +549,81 @@ impl Calls<'_> {
                 }
             }
         }
-        let args: Vec<String> = s.params.iter().map(|p| bound[p].clone()).collect();
-        let outs: Vec<String> = s
-            .outputs
-            .iter()
-            .map(|o| {
-                *self.unnamed_exports +=
-                    usize::from(self.names.get(*o).is_none() && self.names.term(*o).is_none());
-                let n = local.bind_export(*o);
-                bound.insert(*o, n.clone());
-                n
-            })
+        let by_value: Vec<Id> = (0..s.params.len())
+            .filter(|&k| !refs.by_ref(k))
+            .map(|k| s.params[k])
             .collect();
-        let arg_lanes: Vec<bool> = s.params.iter().map(|p| self.lane[p.index()]).collect();
-        let out_lanes: Vec<bool> = s.outputs.iter().map(|o| self.lane[o.index()]).collect();
-        let call = format!("{}({})", fun.name, split(&args, &arg_lanes, false).join(", "));
-        let outs = split(&outs, &out_lanes, true);
-        let outs = if outs.len() == 1 {
-            outs[0].clone()
-        } else {
-            format!("({})", outs.join(", "))
-        };
+        let args: Vec<String> = by_value.iter().map(|p| bound[p].clone()).collect();
+        let arg_lanes: Vec<bool> = by_value.iter().map(|p| self.lane[p.index()]).collect();
+        let mut args = split(&args, &arg_lanes, false);
+        args.extend(refs.arrays.iter().map(|k| arrays[k].clone()));
         let q = if fun.fallible { "?" } else { "" };
-        let _ = writeln!(out, "let {outs} = {call}{q};");
+        let call = format!("{}({}){q}", fun.name, args.join(", "));
+        let mut name = |o: Id, local: &mut Local| {
+            *self.unnamed_exports += usize::from(self.names.get(o).is_none() && self.names.term(o).is_none());
+            let n = local.bind_export(o);
+            bound.insert(o, n.clone());
+            n
+        };
+        let Some((referenced, named)) = kept else {
+            let outs: Vec<String> = s.outputs.iter().map(|&o| name(o, local)).collect();
+            let out_lanes: Vec<bool> = s.outputs.iter().map(|o| self.lane[o.index()]).collect();
+            let outs = split(&outs, &out_lanes, true);
+            let outs = if outs.len() == 1 {
+                outs[0].clone()
+            } else {
+                format!("({})", outs.join(", "))
+            };
+            let _ = writeln!(out, "let {outs} = {call};");
+            return;
+        };
+        // The scalars' array then the lanes', as `typed` returns them.
+        let mut parts = Vec::new();
+        let mut unpack = String::new();
+        for want in [false, true] {
+            let values: Vec<Id> = s
+                .outputs
+                .iter()
+                .copied()
+                .filter(|o| self.lane[o.index()] == want)
+                .collect();
+            if values.is_empty() && (want || s.outputs.iter().any(|o| self.lane[o.index()])) {
+                continue;
+            }
+            let used: Vec<(usize, Id)> = values
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|(_, o)| named.contains(o))
+                .collect();
+            let key = (planned.index, want);
+            if !referenced.contains(&key) && used.is_empty() {
+                parts.push("_".to_string());
+                continue;
+            }
+            let r = &self.g.regions[s.region];
+            let suffix = if want { "lanes" } else { "scalars" };
+            let array = local.unique(Some(names::sanitize(&format!(
+                "{}_{}_{suffix}",
+                r.pass.name(),
+                r.label
+            ))));
+            if !used.is_empty() {
+                let names: Vec<(usize, String)> = used.iter().map(|&(i, o)| (i, name(o, local))).collect();
+                let refs: Vec<(usize, &str)> = names.iter().map(|(i, n)| (*i, n.as_str())).collect();
+                let _ = writeln!(unpack, "let [{}] = {array};", body::array_pattern(&refs));
+            }
+            if referenced.contains(&key) {
+                arrays.insert(key, format!("&{array}"));
+            }
+            parts.push(array);
+        }
+        let pattern = if parts.len() == 1 {
+            parts[0].clone()
+        } else {
+            format!("({})", parts.join(", "))
+        };
+        let _ = writeln!(out, "let {pattern} = {call};\n{unpack}");
     }
 
     /// The seed groups of a method stored in place: one function per group
@@ -475,17 +635,64 @@ impl Calls<'_> {
     /// optimizer sees to one group's steps (one body of all of them made
     /// LLVM's memcpy optimization quadratic: over 8 minutes for the 32-link
     /// chain).
+    #[allow(clippy::too_many_arguments)]
     fn seed_groups(
         &mut self,
         functions: &mut String,
         m: &Method,
         sink: &Sink,
-        groups: &[(u32, Vec<&(Step, usize)>)],
+        list: &[Planned],
+        groups: &[(u32, Vec<&Planned>)],
         local: &mut Local,
         bound: &HashMap<Id, String>,
     ) -> String {
         let struct_name = struct_name(m.name);
+        // The state's values the groups read: by value (`fields`), or as
+        // the arrays of their steps' scalar outputs (`arrays`, by step).
         let mut fields: Vec<Id> = Vec::new();
+        let mut arrays: Vec<usize> = Vec::new();
+        for planned in groups.iter().flat_map(|(_, steps)| steps.iter()) {
+            for (k, p) in planned.step.params.iter().enumerate() {
+                if planned.refs.by_ref(k) || !bound.contains_key(p) || fields.contains(p) {
+                    continue;
+                }
+                fields.push(*p);
+            }
+            for &(a, lanes) in &planned.refs.arrays {
+                if !lanes && !arrays.contains(&a) && self.g.regions[list[a].step.region].seed.is_none() {
+                    arrays.push(a);
+                }
+            }
+        }
+        let array_names: HashMap<usize, String> = arrays
+            .iter()
+            .map(|&a| {
+                let r = &self.g.regions[list[a].step.region];
+                (
+                    a,
+                    local.unique(Some(names::sanitize(&format!("{}_{}", r.pass.name(), r.label)))),
+                )
+            })
+            .collect();
+        let in_place: HashMap<Output, String> = array_names
+            .iter()
+            .map(|(&a, n)| ((a, false), format!("&{PRIMAL}.{n}")))
+            .collect();
+        // The groups' output arrays read by reference, and the outputs read
+        // by name (by value, or stored).
+        let referenced: HashSet<Output> = groups
+            .iter()
+            .flat_map(|(_, steps)| steps.iter().flat_map(|p| p.refs.arrays.iter().copied()))
+            .collect();
+        let mut named: HashSet<Id> = m
+            .outputs
+            .iter()
+            .flat_map(|(_, x)| x.ids().iter().copied())
+            .collect();
+        for planned in groups.iter().flat_map(|(_, steps)| steps.iter()) {
+            let by_value = (0..planned.step.params.len()).filter(|&k| !planned.refs.by_ref(k));
+            named.extend(by_value.map(|k| planned.step.params[k]));
+        }
         let mut group_calls = String::new();
         for (k, steps) in groups {
             let mut body = String::new();
@@ -494,25 +701,20 @@ impl Calls<'_> {
                 .iter()
                 .map(|(&id, n)| (id, format!("{PRIMAL}.{n}")))
                 .collect();
-            let mut reads: Vec<Id> = Vec::new();
-            for (s, _) in steps.iter().copied() {
-                for p in &s.params {
-                    if bound.contains_key(p) && !reads.contains(p) {
-                        reads.push(*p);
-                    }
-                }
-            }
-            for (s, f) in steps.iter().copied() {
-                self.emit(&mut body, s, *f, local, &mut bound_k);
+            let mut arrays_k = in_place.clone();
+            for planned in steps.iter().copied() {
+                self.emit(
+                    &mut body,
+                    planned,
+                    &mut arrays_k,
+                    Some((&referenced, &named)),
+                    local,
+                    &mut bound_k,
+                );
             }
             let stores = self.stores(m, sink, |id| {
                 (!bound.contains_key(&id)).then(|| bound_k.get(&id)).flatten()
             });
-            for r in &reads {
-                if !fields.contains(r) {
-                    fields.push(*r);
-                }
-            }
             let name = format!("{}_seeds_{k}", m.name);
             let _ = writeln!(
                 functions,
@@ -522,14 +724,28 @@ impl Calls<'_> {
             );
             let _ = writeln!(group_calls, "{name}(&{PRIMAL}, {})?;", sink.place);
         }
-        let declared: Vec<String> = fields.iter().map(|f| format!("{}: f64", bound[f])).collect();
+        let scalar_outputs = |a: usize| -> Vec<&str> {
+            list[a]
+                .step
+                .outputs
+                .iter()
+                .filter(|o| !self.lane[o.index()])
+                .map(|o| bound[o].as_str())
+                .collect()
+        };
+        let mut declared: Vec<String> = fields.iter().map(|f| format!("{}: f64", bound[f])).collect();
+        let mut given: Vec<String> = fields.iter().map(|f| bound[f].clone()).collect();
+        for a in &arrays {
+            let values = scalar_outputs(*a);
+            declared.push(format!("{}: [f64; {}]", array_names[a], values.len()));
+            given.push(format!("{}: [{}]", array_names[a], values.join(", ")));
+        }
         let _ = writeln!(
             functions,
             "/// `{}`'s values of the state that its seed groups' tangents read.\nstruct {struct_name} {{ {} }}\n",
             m.name,
             declared.join(", ")
         );
-        let given: Vec<&str> = fields.iter().map(|f| bound[f].as_str()).collect();
         let mut out = format!("let {PRIMAL} = {struct_name} {{ {} }};\n", given.join(", "));
         for (name, mat) in m
             .outputs
@@ -629,16 +845,29 @@ fn typed(outputs: &[String], lane: &[bool]) -> (String, String) {
     }
 }
 
-/// A step function's parameters: `x` the scalars, `y` the lane values.
-fn signature(params: &[Id], lane: &[bool]) -> String {
-    let lanes = params.iter().filter(|p| lane[p.index()]).count();
-    let scalars = params.len() - lanes;
+/// A step function's parameters: `x` the scalars, `y` the lane values,
+/// `r0, r1, …` the arrays it reads by reference.
+fn signature(params: &[Id], lane: &[bool], refs: &Refs) -> String {
+    let by_value: Vec<&Id> = (0..params.len())
+        .filter(|&k| !refs.by_ref(k))
+        .map(|k| &params[k])
+        .collect();
+    let lanes = by_value.iter().filter(|p| lane[p.index()]).count();
+    let scalars = by_value.len() - lanes;
     let mut list = Vec::new();
     if scalars > 0 {
         list.push(format!("x: [f64; {scalars}]"));
     }
     if lanes > 0 {
         list.push(format!("y: [::flexloop_runtime::lanes::Lanes; {lanes}]"));
+    }
+    for (j, (len, (_, lanes))) in refs.lens.iter().zip(&refs.arrays).enumerate() {
+        let ty = if *lanes {
+            "::flexloop_runtime::lanes::Lanes"
+        } else {
+            "f64"
+        };
+        list.push(format!("r{j}: &[{ty}; {len}]"));
     }
     list.join(", ")
 }
