@@ -142,13 +142,14 @@ pub enum GenerateError {
 /// with the Jacobian also gets it unrolled: one lane-valued tangent per
 /// seed group, sparse (each body's kinematics depend on its ancestors'
 /// coordinates only), its steps shared between bodies, which overrides the
-/// runtime's assembly from `directional_derivatives`. Measured: the 8-, 16-
-/// and 32-link spherical chains' are 21 k, 84 k and 332 k operations, and
-/// whirling_chain_4's 102 k. Unrolled, the 32-link chain's Jacobian takes
-/// 0.67 and whirling_chain_4's 0.42 of the time of the assembled one, and
-/// the 32-link chain builds in 69 s (each seed group's steps are a function
-/// of their own, [`crate::lower`]); multiloop_4's 488 k stay assembled.
-pub const UNROLLED_JACOBIAN: u64 = 350_000;
+/// runtime's assembly from `directional_derivatives`. Measured (release
+/// builds of the generated code alone): the 8-, 16- and 32-link spherical
+/// chains' are 21 k, 84 k and 332 k operations (the 32-link one builds in
+/// 14 s), whirling_chain_4's 102 k, multiloop_4's 488 k and
+/// whirling_chain_12's 565 k (builds in 64 s); unrolled, the last two take
+/// 0.65 and 0.62 of the time of the assembled Jacobian. multiloop_12's
+/// 2.6 M stay assembled.
+pub const UNROLLED_JACOBIAN: u64 = 600_000;
 
 /// The trace again with the unrolled Jacobian when it stays within
 /// [`UNROLLED_JACOBIAN`] operations. It is first estimated from the
