@@ -346,9 +346,15 @@ pub fn lower(
             (ty, value)
         };
         let params = signature(&f.step.params, &lane, &f.refs);
+        // One parameter per array a seed group's step reads (`Refs`).
+        let many = if params.matches(": ").count() > 7 {
+            "#[allow(clippy::too_many_arguments)]\n"
+        } else {
+            ""
+        };
         let _ = writeln!(
             text,
-            "/// {}: {}. For {what}.\n{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
+            "/// {}: {}. For {what}.\n{many}{}fn {}({params}) -> {ret} {{\n{}{ok}\n}}\n",
             r.pass.name(),
             r.doc,
             inline_attribute(&f.step, shared && r.pass == crate::ir::Pass::Jacobian),
