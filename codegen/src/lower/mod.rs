@@ -607,7 +607,6 @@ impl Calls<'_> {
                 parts.push("_".to_string());
                 continue;
             }
-            let r = &self.g.regions[s.region];
             let suffix = if want { "lanes" } else { "scalars" };
             let array = local.unique(Some(names::sanitize(&format!(
                 "{}_{}_{suffix}",
