@@ -126,27 +126,42 @@ impl Jacobian {
     }
 }
 
-/// Groups of at most [`LANES`] consecutive seeds of one block (a body's
-/// joint or modal coordinates, joint or modal speeds, or the inputs), whose
-/// tangents have the same sparsity: (first seed's index, length) in the
-/// stacked (q, U, inputs).
+/// Groups of at most [`LANES`] consecutive seeds whose tangents have nearly
+/// the same sparsity: (first seed's index, length) in the stacked (q, U,
+/// inputs). The coordinates (and apart from them the speeds) of a run of
+/// bodies each the child of the one before, and the inputs. A body's
+/// variables reach its descendants' kinematics and, through the articulated
+/// inertias and biases, its ancestors: a child's reach within its parent's
+/// but for the parent itself, so a group spanning a parent and its child
+/// costs about what the parent's alone does (a chain of 1-dof joints fills
+/// every lane, a spherical chain's speeds three groups in four).
 fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
     let l = &plan.layout;
     let mut groups = Vec::new();
-    let mut chunk = |r: std::ops::Range<usize>, offset: usize| {
+    let mut chunk = |r: &std::ops::Range<usize>, offset: usize| {
         for start in r.clone().step_by(LANES) {
             groups.push((offset + start, LANES.min(r.end - start)));
         }
     };
-    for b in &l.bodies {
-        chunk(b.joint_coordinates.clone(), 0);
-        chunk(b.modal_coordinates.clone(), 0);
+    let (mut q, mut u) = (0..0, 0..0);
+    let mut previous = None;
+    for &b in &plan.order {
+        let s = &l.bodies[b];
+        if previous.is_none() || plan.parent[b] != previous {
+            chunk(&q, 0);
+            chunk(&u, l.coordinates);
+            (q, u) = (
+                s.joint_coordinates.start..s.joint_coordinates.start,
+                s.joint_speeds.start..s.joint_speeds.start,
+            );
+        }
+        q.end = s.modal_coordinates.end;
+        u.end = s.modal_speeds.end;
+        previous = Some(b);
     }
-    for b in &l.bodies {
-        chunk(b.joint_speeds.clone(), l.coordinates);
-        chunk(b.modal_speeds.clone(), l.coordinates);
-    }
-    chunk(0..l.inputs.len(), l.coordinates + l.speeds);
+    chunk(&q, 0);
+    chunk(&u, l.coordinates);
+    chunk(&(0..l.inputs.len()), l.coordinates + l.speeds);
     groups.sort_unstable();
     groups
 }
