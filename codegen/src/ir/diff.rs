@@ -149,22 +149,22 @@ fn sweep(
                     merge(g, &ta, &tb, |g, x, y| g.add(x, y))
                 }
                 Op::Bin(Bin::Div, [a, b]) => {
-                    // d(a/b) = (da − (a/b) db) / b.
+                    // d(a/b) = (da − (a/b) db) · (1/b): one primal division
+                    // (the node itself where a = 1) for all seeds, whose
+                    // tangents only multiply.
+                    let one = g.number(1.0);
+                    let inverse = g.div(one, *b);
                     let tb = scale(g, &t(b), id);
                     let num = merge(g, &t(a), &tb, |g, x, y| g.sub(x, y));
-                    num.into_iter()
-                        .map(|(k, x)| (k, in_seed(g, k).div(x, *b)))
-                        .collect()
+                    scale(g, &num, inverse)
                 }
                 Op::Un(Un::Neg, [a]) => t(a).into_iter().map(|(k, x)| (k, in_seed(g, k).neg(x))).collect(),
                 Op::Un(Un::Hold, [a]) => t(a),
                 Op::Un(Un::Sqrt, [a]) => {
-                    // d√a = da / (2√a).
-                    let two = g.number(2.0);
-                    let den = g.mul(two, id);
-                    t(a).into_iter()
-                        .map(|(k, x)| (k, in_seed(g, k).div(x, den)))
-                        .collect()
+                    // d√a = da · (0.5/√a).
+                    let half = g.number(0.5);
+                    let factor = g.div(half, id);
+                    scale(g, &t(a), factor)
                 }
                 Op::Call(f, args) => {
                     let t = match f {
