@@ -40,17 +40,24 @@ impl core::fmt::Display for SolverError {
     }
 }
 
-/// Whether every value is finite, branch-free: an OR over the values of
-/// "the exponent bits are all set" (infinity or NaN), which the compiler
-/// vectorizes, where an early-exit `all(is_finite)` goes value by value.
-/// Generated solvers check their results with it.
+/// Whether every value is finite, branch-free: v·0 is 0 for a finite v and
+/// NaN for an infinity or NaN, so the sum of those products is 0 exactly
+/// when all are finite. Eight independent sums (no reassociation needed)
+/// let the compiler vectorize it into a multiply and an add per vector of
+/// values, where an early-exit `all(is_finite)` goes value by value and
+/// testing exponent bits needs 64-bit compares SSE2 lacks. Generated
+/// solvers check their results with it.
 #[inline]
 pub fn all_finite(values: &[f64]) -> bool {
-    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    values
-        .iter()
-        .fold(0u64, |bad, v| bad | u64::from(v.to_bits() & EXPONENT == EXPONENT))
-        == 0
+    let mut sums = [0.0f64; 8];
+    let chunks = values.chunks_exact(8);
+    let rest: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+    for chunk in chunks {
+        for (s, v) in sums.iter_mut().zip(chunk) {
+            *s += v * 0.0;
+        }
+    }
+    sums.iter().sum::<f64>() + rest == 0.0
 }
 
 /// Inputs of one evaluation: actuator and load values (the mechanism's input
@@ -322,5 +329,44 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
     ) -> Result<(), SolverError> {
         let _ = (q, lambda, out);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    /// Against `f64::is_finite` value by value: every non-finite kind at
+    /// every position of a slice long enough to have both whole chunks of
+    /// eight and a remainder, among extreme finite values (whose products
+    /// with zero are zeros of either sign).
+    #[test]
+    fn all_finite_agrees_with_is_finite() {
+        let finite = [
+            0.0,
+            -0.0,
+            1.0,
+            -f64::MAX,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -3.5,
+        ];
+        let mut values: [f64; 21] = core::array::from_fn(|i| finite[i % finite.len()]);
+        assert!(all_finite(&values));
+        assert!(all_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for i in 0..values.len() {
+                let kept = values[i];
+                values[i] = bad;
+                assert_eq!(
+                    all_finite(&values),
+                    values.iter().all(|v| v.is_finite()),
+                    "{bad} at {i}"
+                );
+                assert!(!all_finite(&values));
+                values[i] = kept;
+            }
+        }
     }
 }
