@@ -128,13 +128,17 @@ impl Jacobian {
 
 /// Groups of at most [`LANES`] consecutive seeds whose tangents have nearly
 /// the same sparsity: (first seed's index, length) in the stacked (q, U,
-/// inputs). The coordinates (and apart from them the speeds) of a run of
-/// bodies each the child of the one before, and the inputs. A body's
-/// variables reach its descendants' kinematics and, through the articulated
-/// inertias and biases, its ancestors: a child's reach within its parent's
-/// but for the parent itself, so a group spanning a parent and its child
-/// costs about what the parent's alone does (a chain of 1-dof joints fills
-/// every lane, a spherical chain's speeds three groups in four).
+/// inputs). The joint coordinates (and apart from them the joint speeds) of
+/// a run of rigid bodies each the child of the one before; a flexible
+/// body's joint and modal blocks each on their own; the inputs. A rigid
+/// body's variables reach its descendants' kinematics and, through the
+/// articulated inertias and biases, its ancestors: a child's reach within
+/// its parent's but for the parent itself, so a group spanning a parent
+/// and its child costs about what the parent's alone does (a chain of
+/// 1-dof joints fills every lane, a spherical chain's speeds three groups
+/// in four). Modal variables also reach their own body's mass matrix, and
+/// measured on whirling_chain_4 a group mixing them with the next body's
+/// joint speeds cost more than it saved.
 fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
     let l = &plan.layout;
     let mut groups = Vec::new();
@@ -143,21 +147,28 @@ fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
             groups.push((offset + start, LANES.min(r.end - start)));
         }
     };
+    // The open run of rigid bodies: its coordinates and speeds so far.
     let (mut q, mut u) = (0..0, 0..0);
     let mut previous = None;
     for &b in &plan.order {
         let s = &l.bodies[b];
-        if previous.is_none() || plan.parent[b] != previous {
+        let rigid = s.modal_coordinates.is_empty() && s.modal_speeds.is_empty();
+        if !rigid || previous.is_none() || plan.parent[b] != previous {
             chunk(&q, 0);
             chunk(&u, l.coordinates);
-            (q, u) = (
-                s.joint_coordinates.start..s.joint_coordinates.start,
-                s.joint_speeds.start..s.joint_speeds.start,
-            );
+            (q, u) = (s.joint_coordinates.clone(), s.joint_speeds.clone());
+        } else {
+            q.end = s.joint_coordinates.end;
+            u.end = s.joint_speeds.end;
         }
-        q.end = s.modal_coordinates.end;
-        u.end = s.modal_speeds.end;
         previous = Some(b);
+        if !rigid {
+            chunk(&q, 0);
+            chunk(&u, l.coordinates);
+            chunk(&s.modal_coordinates, 0);
+            chunk(&s.modal_speeds, l.coordinates);
+            (q, u, previous) = (0..0, 0..0, None);
+        }
     }
     chunk(&q, 0);
     chunk(&u, l.coordinates);
