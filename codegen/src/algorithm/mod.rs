@@ -342,3 +342,72 @@ fn named_nodes(ctx: &Ctx, kin: &mut kinematics::Kinematics) -> Mat {
     }
     Mat::from_ids(ids.len(), 1, ids)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::lane_groups;
+    use flexloop_model::{Plan, load_str};
+
+    /// Ground → a (spherical) → b (revolute) → c (spherical), and a second
+    /// branch d (revolute, a beam of 2 modes) off `a`, then e (revolute)
+    /// under d. By hand from the rule: the rigid run a–b–c has q 0..9 and
+    /// U 0..7 (stacked after NQ = 13), chunked four at a time; d is
+    /// flexible, so its joint and modal blocks are groups of their own and
+    /// e, though d's child, starts a run again.
+    #[test]
+    fn groups_follow_chains_of_rigid_bodies() {
+        let body = |name: &str| {
+            format!(
+                "[[body]]\nname = \"{name}\"\nmass = 1.0\nprincipal_inertia = [0.1, 0.1, 0.1]\nnodes = {{ tip = [1.0, 0.0, 0.0] }}\n"
+            )
+        };
+        let joint = |name: &str, kind: &str, parent: &str, child: &str| {
+            let axis = if kind == "revolute" {
+                "axis = [0.0, 0.0, 1.0]\n"
+            } else {
+                ""
+            };
+            format!(
+                "[[joint]]\nname = \"{name}\"\nkind = \"{kind}\"\nparent = \"{parent}\"\nchild = \"{child}\"\n{axis}"
+            )
+        };
+        let beam = "[body.beam]\nlength = 1.0\nelements = 4\nmodes = 2\ndensity = 2700.0\n\
+                    youngs_modulus = 70.0e9\nshear_modulus = 26.0e9\n\
+                    section = { shape = \"tube\", outer_diameter = 0.03, wall_thickness = 0.002 }\n";
+        let text = [
+            "name = \"groups\"\n".to_string(),
+            body("a"),
+            body("b"),
+            body("c"),
+            body("d") + beam,
+            body("e"),
+            joint("ja", "spherical", "ground", "a"),
+            joint("jb", "revolute", "a.tip", "b"),
+            joint("jc", "spherical", "b.tip", "c"),
+            joint("jd", "revolute", "a.tip", "d"),
+            joint("je", "revolute", "d.tip", "e"),
+        ]
+        .join("\n");
+        let model = load_str(&text, "groups.toml").unwrap_or_else(|d| panic!("{d}"));
+        let plan = Plan::new(&model);
+        let l = &plan.layout;
+        assert_eq!((l.coordinates, l.speeds), (13, 11));
+        let u = l.coordinates;
+        let expected = vec![
+            // q: a–b–c (4 + 1 + 4), then d's joint, d's modes, e.
+            (0, 4),
+            (4, 4),
+            (8, 1),
+            (9, 1),
+            (10, 2),
+            (12, 1),
+            // U: a–b–c (3 + 1 + 3), then d's joint, d's modes, e.
+            (u, 4),
+            (u + 4, 3),
+            (u + 7, 1),
+            (u + 8, 2),
+            (u + 10, 1),
+        ];
+        assert_eq!(lane_groups(&plan), expected);
+    }
+}
