@@ -153,20 +153,23 @@ fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
     for &b in &plan.order {
         let s = &l.bodies[b];
         let rigid = s.modal_coordinates.is_empty() && s.modal_speeds.is_empty();
-        if !rigid || previous.is_none() || plan.parent[b] != previous {
-            chunk(&q, 0);
-            chunk(&u, l.coordinates);
-            (q, u) = (s.joint_coordinates.clone(), s.joint_speeds.clone());
-        } else {
+        if rigid && previous.is_some() && plan.parent[b] == previous {
             q.end = s.joint_coordinates.end;
             u.end = s.joint_speeds.end;
+            previous = Some(b);
+            continue;
         }
-        previous = Some(b);
-        if !rigid {
-            chunk(&q, 0);
-            chunk(&u, l.coordinates);
-            chunk(&s.modal_coordinates, 0);
-            chunk(&s.modal_speeds, l.coordinates);
+        chunk(&q, 0);
+        chunk(&u, l.coordinates);
+        if rigid {
+            (q, u, previous) = (s.joint_coordinates.clone(), s.joint_speeds.clone(), Some(b));
+        } else {
+            for r in [&s.joint_coordinates, &s.modal_coordinates] {
+                chunk(r, 0);
+            }
+            for r in [&s.joint_speeds, &s.modal_speeds] {
+                chunk(r, l.coordinates);
+            }
             (q, u, previous) = (0..0, 0..0, None);
         }
     }
