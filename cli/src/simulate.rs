@@ -513,6 +513,13 @@ impl Run<'_> {
                  initial motion"
             );
         }
+        if modes && self.args.integrator == Method::Rosenbrock && self.args.error_on == Scope::All {
+            eprintln!(
+                "note: the error is controlled on every coordinate and speed, the modes' included, so the steps \
+                 resolve their vibration\n  = help: --error-on joints controls the joint coordinates (the \
+                 rigid-body motion) alone: there the stiff integrator steps over the modes"
+            );
+        }
         Ok((state, inputs, Pending::create(output)?))
     }
 

@@ -491,7 +491,8 @@ fn loop_loads_in_ground_axes_are_the_references_at_every_row() {
 
 /// `--relax` with the stiff integrator watching the joints, as a user of a
 /// flexible mechanism runs it: the joint coordinates follow a tight
-/// Dormand–Prince run from the same relaxed start, in far fewer steps; the
+/// Dormand–Prince run from the same relaxed start, in far fewer steps; run
+/// without either option, the stiff integrator says what they do; the
 /// option is refused where it means nothing.
 #[test]
 fn a_relaxed_start_lets_the_stiff_integrator_step_over_the_modes() {
@@ -534,6 +535,23 @@ fn a_relaxed_start_lets_the_stiff_integrator_step_over_the_modes() {
     // platform's step sequence.
     assert!(worst < 1e-6, "{worst:e}");
     assert!(steps <= 60.0, "{steps} steps");
+    // Run as a user first would (neither option): the notes name both.
+    let out = flexloop(&[
+        "simulate",
+        file,
+        "--integrator",
+        "rosenbrock",
+        "--end",
+        "0.001",
+        "--no-plot",
+        "-o",
+        temp("rosenbrock_as_is.csv").to_str().unwrap(),
+    ]);
+    let notes = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{notes}");
+    for help in ["--relax starts them deflected", "--error-on joints controls"] {
+        assert!(notes.contains(help), "no `{help}` in\n{notes}");
+    }
     let (message, _) = failing(
         &[file, "--error-on", "joints", "--end", "0.1", "--no-plot"],
         &temp("error_on_without_rosenbrock.csv"),
