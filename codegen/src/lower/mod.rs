@@ -9,7 +9,8 @@
 //! information of tens of thousands of nested `let`s in one scope
 //! overflows rustc's stack (and takes minutes); each function stays small
 //! enough to read against the paper, and identical bodies share theirs.
-//! Step functions of up to [`INLINE_LIMIT`] nodes are `#[inline(always)]`:
+//! Step functions of up to [`INLINE_LIMIT`] nodes are `#[inline(always)]`
+//! outside debug builds:
 //! measured on the peer benchmark's chains (`benches/peers`), calls that
 //! marshal each step's ~130 inputs and outputs through memory cost twice
 //! the arithmetic (985 ns against 463 ns a `derivatives` call at 8 links,
@@ -888,11 +889,16 @@ const INLINE_LIMIT: usize = 500;
 /// steps shared between bodies or seed groups are `#[inline(never)]`: left
 /// to it, the optimizer inlined them into each seed group's function,
 /// 1.4 MB of code that made the 16-link chain's Jacobian twice as slow.
+/// Debug builds (`debug_assertions`) inline nothing by force: unoptimized,
+/// every temporary of an inlined step keeps a stack slot of its own in
+/// its caller, and the unrolled Jacobians needed over 1 MB of stack there
+/// (loop_components_flexible; a test thread has 2 MB), under 512 kB with
+/// their steps as calls.
 fn inline_attribute(step: &Step, shared_tangents: bool) -> &'static str {
     if shared_tangents {
         "#[inline(never)]\n"
     } else if step.nodes.len() <= INLINE_LIMIT {
-        "#[inline(always)]\n"
+        "#[cfg_attr(not(debug_assertions), inline(always))]\n"
     } else {
         ""
     }

@@ -46,7 +46,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x358a100765069e5b;
+    pub const DIGEST: u64 = 0xa9a334f88dfff0ef;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -352,7 +352,7 @@ pub mod double_pendulum {
         }
     }
     /// kinematics: revolute joint `shoulder` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `upper` (derivatives), `upper` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_upper(x: [f64; 1]) -> [f64; 2] {
         let [q_angle] = x;
         let [rel_02_neg, rel_00] = spatial::sin_cos(q_angle);
@@ -360,7 +360,7 @@ pub mod double_pendulum {
         [rel_02_neg, rel_00]
     }
     /// kinematics: revolute joint `elbow` from `upper.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `lower` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_lower(x: [f64; 5]) -> [f64; 9] {
         let [q_elbow_angle, u_shoulder_r, u_elbow_r, upper_rel_00, upper_rel_02_neg] = x;
         let [lower_rel_02_neg, lower_rel_00] = spatial::sin_cos(q_elbow_angle);
@@ -392,7 +392,7 @@ pub mod double_pendulum {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `lower` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_lower(x: [f64; 5]) -> [f64; 4] {
         let [lower_rotation_02_neg, lower_rotation_00, lower_velocity_0, u_elbow_r,
         lower_velocity_2] = x;
@@ -409,7 +409,7 @@ pub mod double_pendulum {
         [lower_x_hat_1_neg, lower_x_hat_3, lower_z_1, lower_z_5]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `upper` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_upper(x: [f64; 8]) -> Result<[f64; 2], SolverError> {
         let [upper_rel_00, lower_rel_00, lower_rel_02_neg, lower_zeta_5_neg,
         lower_zeta_3, lower_x_hat_3, lower_z_5, lower_z_1] = x;
@@ -430,7 +430,7 @@ pub mod double_pendulum {
         Ok([upper_x_hat_1, upper_nu_pivot_inv])
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `upper` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_upper(x: [f64; 2]) -> [f64; 1] {
         let [upper_x_hat_1, upper_nu_pivot_inv] = x;
         // upper.udot (Eq. 57)
@@ -438,7 +438,7 @@ pub mod double_pendulum {
         [upper_udot]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `lower` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_lower(x: [f64; 4]) -> [f64; 1] {
         let [lower_rel_00, upper_udot, lower_zeta_5_neg, lower_x_hat_1_neg] = x;
         // lower.alpha (Eq. 37)
@@ -450,7 +450,7 @@ pub mod double_pendulum {
         [lower_udot]
     }
     /// kinematics: revolute joint `elbow` from `upper.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `lower` (coordinate_rates).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_lower_2(x: [f64; 2]) -> [f64; 1] {
         let [u_elbow_r, u_shoulder_r] = x;
         // lower.angle_rate (Eq. 31)
@@ -458,7 +458,7 @@ pub mod double_pendulum {
         [lower_angle_rate]
     }
     /// kinematics: revolute joint `shoulder` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `upper` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_upper_2(x: [f64; 1]) -> [f64; 3] {
         let [q_shoulder_angle] = x;
         let [upper_rel_02_neg, upper_rel_00] = spatial::sin_cos(q_shoulder_angle);
@@ -467,7 +467,7 @@ pub mod double_pendulum {
         [upper_rel_02_neg, upper_rel_00, upper_rel_02]
     }
     /// kinematics: revolute joint `elbow` from `upper.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `lower` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_lower_3(x: [f64; 4]) -> [f64; 7] {
         let [u_shoulder_r, upper_rel_02_neg, upper_rel_00, q_elbow_angle] = x;
         // upper_tip.velocity (Eq. 5)
@@ -496,7 +496,7 @@ pub mod double_pendulum {
         ]
     }
     /// kinematics: named nodes. For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes(x: [f64; 4]) -> [f64; 2] {
         let [lower_velocity_0, lower_rotation_00, lower_velocity_2, lower_rotation_02_neg,
         ] = x;
@@ -508,7 +508,7 @@ pub mod double_pendulum {
         [lower_origin_velocity_0, lower_origin_velocity_2]
     }
     /// kinematics: revolute joint `elbow` from `upper.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `lower` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_lower_4(x: [f64; 4]) -> [f64; 3] {
         let [q_elbow_angle, u_shoulder_r, upper_rel_00, upper_rel_02_neg] = x;
         let [lower_rel_02_neg, lower_rel_00] = spatial::sin_cos(q_elbow_angle);
@@ -522,7 +522,7 @@ pub mod double_pendulum {
         [lower_velocity_0, lower_velocity_2, lower_rotation_02_neg]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `upper` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_upper(x: [f64; 2]) -> [f64; 1] {
         let [u_shoulder_r, upper_rel_02_neg] = x;
         // upper.energy (energy)
@@ -531,7 +531,7 @@ pub mod double_pendulum {
         [upper_energy]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `lower` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_lower(x: [f64; 5]) -> [f64; 1] {
         let [u_elbow_r, lower_velocity_2, lower_velocity_0, lower_rotation_02_neg,
         upper_rel_02_neg] = x;
@@ -544,7 +544,7 @@ pub mod double_pendulum {
         [lower_energy]
     }
     /// energy: the sum. For `total` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_total(x: [f64; 2]) -> [f64; 1] {
         let [upper_energy, lower_energy] = x;
         // mechanism.energy (energy)

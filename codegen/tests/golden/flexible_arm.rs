@@ -46,7 +46,7 @@ pub mod flexible_arm {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x877e896469348130;
+    pub const DIGEST: u64 = 0x1ac6a54400571c2e;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "motor.angle",
@@ -418,7 +418,7 @@ pub mod flexible_arm {
         }
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `arm` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_arm(x: [f64; 11]) -> [f64; 7] {
         let [q_arm_mode1, q_arm_mode2, q_arm_mode3, q_arm_mode4, u_arm_mode1_rate,
         u_arm_mode2_rate, u_arm_mode3_rate, u_arm_mode4_rate, inputs_tip_force_fz,
@@ -459,7 +459,7 @@ pub mod flexible_arm {
         ]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `arm` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_arm(x: [f64; 7]) -> [f64; 5] {
         let [arm_joint_bias_neg, arm_sigma_dot_1_term, arm_elastic_1,
         arm_sigma_dot_3_term, arm_elastic_3, arm_sigma_dot_0_neg, arm_sigma_dot_2_neg] = x;
@@ -475,7 +475,7 @@ pub mod flexible_arm {
         [arm_udot, arm_sigma_dot_0, arm_sigma_dot_1, arm_sigma_dot_2, arm_sigma_dot_3]
     }
     /// kinematics: revolute joint `motor` from `ground`, 4 modes: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `arm` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_arm(x: [f64; 1]) -> [f64; 3] {
         let [q_motor_angle] = x;
         let [arm_rel_01_neg, arm_rel_00] = spatial::sin_cos(q_motor_angle);
@@ -484,7 +484,7 @@ pub mod flexible_arm {
         [arm_rel_01_neg, arm_rel_00, arm_rel_01]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes(x: [f64; 11]) -> [f64; 15] {
         let [q_arm_mode2, q_arm_mode4, q_arm_mode1, q_arm_mode3, u_arm_mode2_rate,
         u_arm_mode4_rate, u_arm_mode1_rate, u_arm_mode3_rate, u_motor_r, arm_rel_01_neg,
@@ -557,7 +557,7 @@ pub mod flexible_arm {
         ]
     }
     /// kinematics: named nodes. For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_2(x: [f64; 11]) -> [f64; 15] {
         let [u_motor_r, q_arm_mode2, q_arm_mode4, q_arm_mode1, q_arm_mode3,
         u_arm_mode2_rate, u_arm_mode4_rate, u_arm_mode1_rate, u_arm_mode3_rate,
@@ -630,7 +630,7 @@ pub mod flexible_arm {
         ]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `arm` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_arm(x: [f64; 9]) -> [f64; 1] {
         let [u_motor_r, q_arm_mode1, q_arm_mode2, q_arm_mode3, q_arm_mode4,
         u_arm_mode2_rate, u_arm_mode4_rate, u_arm_mode1_rate, u_arm_mode3_rate] = x;

@@ -46,7 +46,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x106c00992bcecafb;
+    pub const DIGEST: u64 = 0x1b2fed232806d229;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -861,7 +861,7 @@ pub mod four_bar {
         }
     }
     /// kinematics: revolute joint `crank_pivot` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `crank` (derivatives), `rocker` (derivatives), `crank` (residual), `rocker` (residual), `crank` (velocity_residual), `rocker` (velocity_residual), `crank` (constraints), `rocker` (constraints), `crank` (energy), `crank` (loop_loads), `crank` (constraint_response), `rocker` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_shared(x: [f64; 1]) -> [f64; 2] {
         let [q_angle] = x;
         let [rel_02_neg, rel_00] = spatial::sin_cos(q_angle);
@@ -869,7 +869,7 @@ pub mod four_bar {
         [rel_02_neg, rel_00]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `coupler` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler(x: [f64; 5]) -> [f64; 9] {
         let [q_crank_pin_angle, u_crank_pivot_r, u_crank_pin_r, crank_rel_00,
         crank_rel_02_neg] = x;
@@ -902,7 +902,7 @@ pub mod four_bar {
         ]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes(x: [f64; 8]) -> [f64; 6] {
         let [u_crank_pin_r, coupler_velocity_2, coupler_velocity_0, coupler_rotation_00,
         coupler_rotation_02_neg, u_rocker_pivot_r, rocker_rel_02_neg, rocker_rel_00] = x;
@@ -928,7 +928,7 @@ pub mod four_bar {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `rocker` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_rocker(x: [f64; 4]) -> [f64; 5] {
         let [rocker_rel_00, coupler_rotation_00, coupler_rotation_02_neg,
         rocker_rel_02_neg] = x;
@@ -952,7 +952,7 @@ pub mod four_bar {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `coupler` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_coupler(x: [f64; 5]) -> [f64; 8] {
         let [coupler_rotation_02_neg, coupler_rotation_00, coupler_velocity_0,
         u_crank_pin_r, coupler_velocity_2] = x;
@@ -987,7 +987,7 @@ pub mod four_bar {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `crank` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_crank(x: [f64; 12]) -> Result<[f64; 5], SolverError> {
         let [crank_rel_00, coupler_rel_00, coupler_rel_02_neg, coupler_zeta_5_neg,
         coupler_zeta_3, coupler_z_1, coupler_x_hat_3, coupler_z_5, coupler_g_hat_30_neg,
@@ -1025,7 +1025,7 @@ pub mod four_bar {
         ])
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `crank` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_crank(x: [f64; 5]) -> [f64; 3] {
         let [inputs_crank_pivot_r, crank_accel_free_1_neg_term, crank_nu_pivot_inv,
         crank_g_hat_10, crank_joint_loop_1] = x;
@@ -1038,7 +1038,7 @@ pub mod four_bar {
         [crank_accel_free_1_neg, crank_accel_lambda_10, crank_accel_lambda_11_neg]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `coupler` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_coupler(x: [f64; 9]) -> [f64; 9] {
         let [coupler_rel_02_neg, crank_accel_free_1_neg, coupler_rel_00,
         crank_accel_lambda_10, crank_accel_lambda_11_neg, coupler_zeta_3,
@@ -1072,7 +1072,7 @@ pub mod four_bar {
         ]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `rocker` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_rocker(x: [f64; 3]) -> [f64; 3] {
         let [rocker_x_hat_1_neg, rocker_g_hat_10_neg, rocker_g_hat_11_neg] = x;
         // rocker.accel_free (Eq. 103)
@@ -1083,7 +1083,7 @@ pub mod four_bar {
         [rocker_accel_free_1, rocker_accel_lambda_10_neg, rocker_accel_lambda_11_neg]
     }
     /// loop_forces: acceleration constraints (Eq. 115). For `coupler_rocker` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_coupler_rocker(x: [f64; 29]) -> Result<[f64; 3], SolverError> {
         let [u_crank_pin_r, coupler_rotation_02_neg, coupler_rotation_00,
         coupler_tip_velocity_0, rocker_tip_velocity_0_neg, rocker_tip_velocity_2,
@@ -1140,7 +1140,7 @@ pub mod four_bar {
         Ok([loops_rank, loops_lambda_0, loops_lambda_1])
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `crank` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_crank(x: [f64; 6]) -> [f64; 1] {
         let [crank_g_hat_10, loops_lambda_0, crank_joint_loop_1, loops_lambda_1,
         crank_joint_bias, crank_nu_pivot_inv] = x;
@@ -1151,7 +1151,7 @@ pub mod four_bar {
         [crank_udot]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `coupler` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_coupler(x: [f64; 6]) -> [f64; 1] {
         let [coupler_rel_00, crank_udot, coupler_zeta_5_neg, coupler_g_hat_11,
         loops_lambda_1, coupler_x_hat_1_neg] = x;
@@ -1165,7 +1165,7 @@ pub mod four_bar {
         [coupler_udot]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `rocker` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_rocker(x: [f64; 5]) -> [f64; 1] {
         let [rocker_g_hat_10_neg, loops_lambda_0, rocker_g_hat_11_neg, loops_lambda_1,
         rocker_x_hat_1_neg] = x;
@@ -1176,7 +1176,7 @@ pub mod four_bar {
         [rocker_udot]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `coupler` (coordinate_rates).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_2(x: [f64; 2]) -> [f64; 1] {
         let [u_crank_pin_r, u_crank_pivot_r] = x;
         // coupler.angle_rate (Eq. 31)
@@ -1184,7 +1184,7 @@ pub mod four_bar {
         [coupler_angle_rate]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `coupler` (residual), `coupler` (loop_loads).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_3(x: [f64; 3]) -> [f64; 2] {
         let [q_angle, rel_00, rel_02_neg] = x;
         let [rel_02_neg_2, rel_00_2] = spatial::sin_cos(q_angle);
@@ -1195,7 +1195,7 @@ pub mod four_bar {
         [rotation_00, rotation_02_neg]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_2(x: [f64; 6]) -> [f64; 4] {
         let [coupler_rotation_00, coupler_rotation_02_neg, crank_rel_00,
         crank_rel_02_neg, rocker_rel_00, rocker_rel_02_neg] = x;
@@ -1218,7 +1218,7 @@ pub mod four_bar {
         ]
     }
     /// closure: loop closure p(q) and A_c U. For bodies `coupler_rocker` (residual), `coupler_rocker` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn closure_coupler_rocker(x: [f64; 6]) -> [f64; 2] {
         let [position_0, position_0_2, position_2, position_2_2, rotation_00,
         rotation_02_neg] = x;
@@ -1230,7 +1230,7 @@ pub mod four_bar {
         [residual_0, residual_1]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `coupler` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_4(x: [f64; 4]) -> [f64; 4] {
         let [q_crank_pin_angle, u_crank_pivot_r, crank_rel_00, crank_rel_02_neg] = x;
         let [coupler_rel_02_neg, coupler_rel_00] = spatial::sin_cos(q_crank_pin_angle);
@@ -1251,7 +1251,7 @@ pub mod four_bar {
         ]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_3(x: [f64; 8]) -> [f64; 4] {
         let [u_crank_pin_r, coupler_velocity_2, coupler_velocity_0, coupler_rotation_00,
         coupler_rotation_02_neg, u_rocker_pivot_r, rocker_rel_02_neg, rocker_rel_00] = x;
@@ -1275,7 +1275,7 @@ pub mod four_bar {
         ]
     }
     /// closure: loop closure p(q) and A_c U. For `coupler_rocker` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn closure_coupler_rocker_2(x: [f64; 6]) -> [f64; 2] {
         let [coupler_tip_velocity_0, rocker_tip_velocity_0_neg, rocker_tip_velocity_2,
         coupler_tip_velocity_2, coupler_rotation_00, coupler_rotation_02_neg] = x;
@@ -1287,7 +1287,7 @@ pub mod four_bar {
         [loops_velocity_0, loops_velocity_1]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `coupler` (constraints), `coupler` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_5(x: [f64; 3]) -> [f64; 4] {
         let [q_angle, rel_00, rel_02_neg] = x;
         let [rel_02_neg_2, rel_00_2] = spatial::sin_cos(q_angle);
@@ -1298,7 +1298,7 @@ pub mod four_bar {
         [rel_02_neg_2, rel_00_2, rotation_00, rotation_02_neg]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_4(x: [f64; 6]) -> [f64; 7] {
         let [coupler_rotation_00, coupler_rotation_02_neg, crank_rel_00,
         crank_rel_02_neg, rocker_rel_00, rocker_rel_02_neg] = x;
@@ -1324,7 +1324,7 @@ pub mod four_bar {
         ]
     }
     /// constraint_jacobian: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_nodes(x: [f64; 4]) -> [f64; 2] {
         let [coupler_rel_02_neg, coupler_rotation_00, coupler_rel_00,
         coupler_rotation_02_neg] = x;
@@ -1336,7 +1336,7 @@ pub mod four_bar {
         [coupler_tip_velocity_0_d_u0, coupler_tip_velocity_2_d_u0]
     }
     /// constraint_jacobian: loop closure p(q) and A_c U. For `coupler_rocker` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_coupler_rocker(x: [f64; 8]) -> [f64; 6] {
         let [coupler_rotation_00, coupler_tip_velocity_0_d_u0,
         coupler_tip_velocity_0_neg_d_u1, rocker_tip_position_2, coupler_rotation_02_neg,
@@ -1368,7 +1368,7 @@ pub mod four_bar {
         ]
     }
     /// kinematics: revolute joint `crank_pivot` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `crank` (nodes), `rocker` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_shared_2(x: [f64; 1]) -> [f64; 3] {
         let [q_angle] = x;
         let [rel_02_neg, rel_00] = spatial::sin_cos(q_angle);
@@ -1377,7 +1377,7 @@ pub mod four_bar {
         [rel_02_neg, rel_00, rel_02]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `coupler` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_6(x: [f64; 4]) -> [f64; 7] {
         let [u_crank_pivot_r, crank_rel_02_neg, crank_rel_00, q_crank_pin_angle] = x;
         // crank_tip.velocity (Eq. 5)
@@ -1406,7 +1406,7 @@ pub mod four_bar {
         ]
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_5(x: [f64; 10]) -> [f64; 10] {
         let [u_crank_pin_r, coupler_velocity_2, coupler_rotation_00,
         coupler_rotation_02_neg, crank_rel_00, crank_rel_02_neg, coupler_velocity_0,
@@ -1450,7 +1450,7 @@ pub mod four_bar {
         ]
     }
     /// kinematics: named nodes. For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_6(x: [f64; 5]) -> [f64; 2] {
         let [coupler_velocity_2, coupler_rotation_02_neg, coupler_origin_velocity_0_term,
         coupler_rotation_00, coupler_origin_velocity_2_term] = x;
@@ -1462,7 +1462,7 @@ pub mod four_bar {
         [coupler_origin_velocity_0, coupler_origin_velocity_2]
     }
     /// kinematics: revolute joint `crank_pin` from `crank.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `coupler` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_coupler_7(x: [f64; 4]) -> [f64; 3] {
         let [q_crank_pin_angle, u_crank_pivot_r, crank_rel_00, crank_rel_02_neg] = x;
         let [coupler_rel_02_neg, coupler_rel_00] = spatial::sin_cos(q_crank_pin_angle);
@@ -1476,7 +1476,7 @@ pub mod four_bar {
         [coupler_velocity_0, coupler_velocity_2, coupler_rotation_02_neg]
     }
     /// kinematics: revolute joint `rocker_pivot` from `ground.rocker_pivot`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `rocker` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_rocker(x: [f64; 1]) -> [f64; 1] {
         let [q_rocker_pivot_angle] = x;
         let [rocker_rel_02_neg, _] = spatial::sin_cos(q_rocker_pivot_angle);
@@ -1484,7 +1484,7 @@ pub mod four_bar {
         [rocker_rel_02_neg]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `crank` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_crank(x: [f64; 2]) -> [f64; 1] {
         let [u_crank_pivot_r, crank_rel_02_neg] = x;
         // crank.energy (energy)
@@ -1493,7 +1493,7 @@ pub mod four_bar {
         [crank_energy]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `coupler` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_coupler(x: [f64; 5]) -> [f64; 1] {
         let [u_crank_pin_r, coupler_velocity_0, coupler_velocity_2, crank_rel_02_neg,
         coupler_rotation_02_neg] = x;
@@ -1508,7 +1508,7 @@ pub mod four_bar {
         [coupler_energy]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `rocker` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_rocker(x: [f64; 2]) -> [f64; 1] {
         let [u_rocker_pivot_r, rocker_rel_02_neg] = x;
         // rocker.energy (energy)
@@ -1518,7 +1518,7 @@ pub mod four_bar {
         [rocker_energy]
     }
     /// energy: the sum. For `total` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_total(x: [f64; 3]) -> [f64; 1] {
         let [crank_energy, coupler_energy, rocker_energy] = x;
         // mechanism.energy (energy)
@@ -1526,7 +1526,7 @@ pub mod four_bar {
         [mechanism_energy]
     }
     /// kinematics: loop loads in ground axes. For `loops` (loop_loads).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_loops(x: [f64; 4]) -> [f64; 2] {
         let [coupler_rotation_00, lambda_coupler_rocker_force1, coupler_rotation_02_neg,
         lambda_coupler_rocker_force2] = x;
@@ -1538,7 +1538,7 @@ pub mod four_bar {
         [loops_loads_0, loops_loads_2]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `rocker` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_rocker_2(x: [f64; 4]) -> [f64; 2] {
         let [coupler_rotation_00, rocker_rel_00, coupler_rotation_02_neg,
         rocker_rel_02_neg] = x;
@@ -1552,7 +1552,7 @@ pub mod four_bar {
         [rocker_g_hat_10_neg, rocker_g_hat_11_neg]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `coupler` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_coupler_2(x: [f64; 2]) -> [f64; 4] {
         let [coupler_rotation_00, coupler_rotation_02_neg] = x;
         // coupler.g_hat (Eq. A8)
@@ -1566,7 +1566,7 @@ pub mod four_bar {
         [coupler_g_hat_30_neg, coupler_g_hat_11, coupler_b_11, coupler_b_51]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `crank` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_crank_2(x: [f64; 5]) -> Result<[f64; 3], SolverError> {
         let [coupler_rel_00, coupler_rel_02_neg, coupler_g_hat_30_neg, coupler_b_51,
         coupler_b_11] = x;
@@ -1590,7 +1590,7 @@ pub mod four_bar {
         Ok([crank_g_hat_10, crank_nu_pivot_inv, crank_joint_loop_1])
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `crank` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_crank_2(x: [f64; 2]) -> [f64; 2] {
         let [crank_g_hat_10, crank_nu_pivot_inv] = x;
         // crank.accel_lambda (Eq. 103)
@@ -1600,7 +1600,7 @@ pub mod four_bar {
         [crank_accel_lambda_10, crank_udot_d_lambda_0]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `coupler` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_coupler_2(x: [f64; 5]) -> [f64; 3] {
         let [crank_nu_pivot_inv, crank_joint_loop_1, coupler_rel_00,
         crank_accel_lambda_10, coupler_g_hat_11] = x;
@@ -1618,7 +1618,7 @@ pub mod four_bar {
         [crank_accel_lambda_11_neg, coupler_accel_lambda_10_neg, coupler_udot_d_lambda_1]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `rocker` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_rocker_2(x: [f64; 2]) -> [f64; 2] {
         let [rocker_g_hat_10_neg, rocker_g_hat_11_neg] = x;
         // rocker.accel_lambda (Eq. 103)

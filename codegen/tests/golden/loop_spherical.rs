@@ -50,7 +50,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x59182248f8ced7c1;
+    pub const DIGEST: u64 = 0x96e34abcf7adb735;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -2007,7 +2007,7 @@ pub mod loop_spherical {
         }
     }
     /// kinematics: spherical joint `ja` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `a` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_a(x: [f64; 7]) -> Result<[f64; 13], SolverError> {
         let [q_ja_qw, q_ja_qx, q_ja_qy, q_ja_qz, u_ja_wx, u_ja_wy, u_ja_wz] = x;
         let t1 = q_ja_qw * q_ja_qw;
@@ -2064,7 +2064,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b(x: [f64; 19]) -> Result<[f64; 25], SolverError> {
         let [u_ja_wz, u_ja_wy, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, u_ja_wx, u_jb_wx,
         u_jb_wy, u_jb_wz, a_rel_00, a_rel_01, a_rel_02, a_rel_10, a_rel_11, a_rel_12,
@@ -2179,7 +2179,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c(x: [f64; 22]) -> Result<[f64; 28], SolverError> {
         let [u_jb_wz, u_jb_wy, b_velocity_1, b_velocity_2, q_jc_qw, q_jc_qx, q_jc_qy,
         q_jc_qz, u_jb_wx, u_jc_wx, u_jc_wy, u_jc_wz, b_velocity_0, b_rotation_00,
@@ -2298,7 +2298,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes(x: [f64; 14]) -> [f64; 5] {
         let [u_jc_wz, u_jc_wy, c_velocity_1, c_velocity_2, c_velocity_0, c_rotation_00,
         c_rotation_01, c_rotation_02, c_rotation_10, c_rotation_11, c_rotation_12,
@@ -2322,7 +2322,7 @@ pub mod loop_spherical {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `c` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_c(x: [f64; 15]) -> [f64; 28] {
         let [c_rotation_10, c_rotation_20, c_rotation_11, c_rotation_21, c_rotation_12,
         c_rotation_22, c_velocity_0, c_velocity_1, u_jc_wx, u_jc_wy, u_jc_wz,
@@ -2425,7 +2425,7 @@ pub mod loop_spherical {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `b` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_b(x: [f64; 36]) -> Result<[f64; 36], SolverError> {
         let [b_rotation_10, b_rotation_20, b_rotation_11, b_rotation_21, b_rotation_12,
         b_rotation_22, b_velocity_0, b_velocity_1, u_jb_wx, u_jb_wy, u_jb_wz,
@@ -2609,7 +2609,7 @@ pub mod loop_spherical {
         ])
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `a` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_a(x: [f64; 36]) -> Result<[f64; 12], SolverError> {
         let [a_rel_10, a_rel_20, a_rel_11, a_rel_21, a_rel_12, a_rel_22, u_ja_wx,
         u_ja_wy, u_ja_wz, b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44,
@@ -2699,7 +2699,7 @@ pub mod loop_spherical {
         ])
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `a` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_a(x: [f64; 12]) -> [f64; 9] {
         let [a_x_hat_0, a_nu_pivot_inv_1, a_joint_bias_1, a_nu_pivot_inv_2,
         a_joint_bias_2, a_nu_l_21_neg, a_g_hat_10_neg, a_g_hat_11_neg, a_g_hat_12_neg,
@@ -2732,7 +2732,7 @@ pub mod loop_spherical {
         ]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `b` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_b(x: [f64; 34]) -> [f64; 20] {
         let [a_accel_free_2_neg, a_accel_free_1_neg, b_rel_10, b_rel_20, b_rel_11,
         b_rel_21, b_rel_12, b_rel_22, a_accel_lambda_20, a_accel_lambda_21,
@@ -2828,7 +2828,7 @@ pub mod loop_spherical {
         ]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `c` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_c(x: [f64; 40]) -> [f64; 20] {
         let [b_accel_free_2_neg, b_accel_free_4, b_accel_free_1_neg, b_accel_free_5,
         c_rel_00, b_accel_free_3, c_rel_10, c_rel_20, c_rel_01, c_rel_11, c_rel_21,
@@ -2914,7 +2914,7 @@ pub mod loop_spherical {
         ]
     }
     /// loop_forces: acceleration constraints (Eq. 115). For `close` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_close(x: [f64; 49]) -> Result<[f64; 4], SolverError> {
         let [u_jc_wz, c_rotation_01, u_jc_wy, c_rotation_02, c_rotation_00, u_jc_wx,
         c_rotation_11, c_rotation_12, c_rotation_10, c_rotation_21, c_rotation_22,
@@ -3027,7 +3027,7 @@ pub mod loop_spherical {
         Ok([loops_rank, loops_lambda_0, loops_lambda_1, loops_lambda_2])
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `a` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_a(x: [f64; 15]) -> [f64; 3] {
         let [a_g_hat_10_neg, loops_lambda_0, a_g_hat_11_neg, loops_lambda_1,
         a_g_hat_12_neg, loops_lambda_2, a_joint_loop_20, a_joint_loop_21,
@@ -3046,7 +3046,7 @@ pub mod loop_spherical {
         [a_udot_2, a_udot_1, a_udot_0]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `b` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_b(x: [f64; 32]) -> [f64; 6] {
         let [a_udot_2, a_udot_1, b_rel_10, b_rel_20, b_rel_11, b_rel_21, b_rel_12,
         b_rel_22, b_zeta_3, b_zeta_4, b_zeta_5, b_g_hat_10_neg, loops_lambda_0,
@@ -3078,7 +3078,7 @@ pub mod loop_spherical {
         [b_alpha_3, b_alpha_4, b_alpha_5, b_udot_2, b_udot_1, b_udot_0]
     }
     /// accelerations: U̇ and prescribed-dof loads (Eqs. 37, 53, 57). For `c` (derivatives).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accelerations_c(x: [f64; 28]) -> [f64; 3] {
         let [b_udot_2, b_alpha_4, b_udot_1, b_alpha_5, c_rel_00, b_alpha_3, c_rel_10,
         c_rel_20, c_rel_01, c_rel_11, c_rel_21, c_rel_02, c_rel_12, c_rel_22, c_zeta_3,
@@ -3110,7 +3110,7 @@ pub mod loop_spherical {
         [c_udot_1, c_udot_2, c_udot_0]
     }
     /// kinematics: spherical joint `ja` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `a` (coordinate_rates).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_a_2(x: [f64; 7]) -> [f64; 4] {
         let [q_ja_qw, u_ja_wx, u_ja_wy, u_ja_wz, q_ja_qy, q_ja_qz, q_ja_qx] = x;
         // a.joint_rates (Eq. 15)
@@ -3126,7 +3126,7 @@ pub mod loop_spherical {
         [a_joint_rates_0, a_joint_rates_1, a_joint_rates_2, a_joint_rates_3]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `b` (coordinate_rates), `c` (coordinate_rates).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_shared(x: [f64; 10]) -> Result<[f64; 4], SolverError> {
         let [q_qw, q_qx, q_qy, q_qz, u_wx, u_wy, u_wz, u_wx_2, u_wy_2, u_wz_2] = x;
         let t1 = q_qw * q_qw;
@@ -3173,7 +3173,7 @@ pub mod loop_spherical {
         Ok([joint_rates_0, joint_rates_1, joint_rates_2, joint_rates_3])
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `b` (rate_matrix), `c` (rate_matrix), `a` (residual), `a` (velocity_residual), `a` (constraints), `a` (nodes), `a` (loop_loads), `a` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_shared_2(x: [f64; 4]) -> Result<[f64; 9], SolverError> {
         let [q_qw, q_qx, q_qy, q_qz] = x;
         let t1 = q_qw * q_qw;
@@ -3206,7 +3206,7 @@ pub mod loop_spherical {
         Ok([rel_00, rel_01, rel_02, rel_10, rel_11, rel_12, rel_20, rel_21, rel_22])
     }
     /// rate_matrix: spherical joint `ja` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `a` (rate_matrix).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn rate_matrix_a(x: [f64; 4]) -> [f64; 7] {
         let [q_ja_qx, q_ja_qy, q_ja_qz, q_ja_qw] = x;
         // a.joint_rates (Eq. 15)
@@ -3228,7 +3228,7 @@ pub mod loop_spherical {
         ]
     }
     /// rate_matrix: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `b` (rate_matrix), `c` (rate_matrix).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn rate_matrix_shared(x: [f64; 13]) -> [f64; 19] {
         let [q_qw, rel_00, rel_10, rel_20, rel_01, rel_11, rel_21, rel_02, rel_12,
         rel_22, q_qy, q_qz, q_qx] = x;
@@ -3275,7 +3275,7 @@ pub mod loop_spherical {
         ]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_2(x: [f64; 13]) -> Result<[f64; 12], SolverError> {
         let [a_rel_00, a_rel_10, a_rel_20, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, a_rel_01,
         a_rel_02, a_rel_11, a_rel_12, a_rel_21, a_rel_22] = x;
@@ -3345,7 +3345,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_2(x: [f64; 16]) -> Result<[f64; 12], SolverError> {
         let [b_rotation_00, b_rotation_10, b_rotation_20, a_tip_position_0,
         a_tip_position_1, a_tip_position_2, q_jc_qw, q_jc_qx, q_jc_qy, q_jc_qz,
@@ -3417,7 +3417,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For bodies `nodes` (residual), `nodes` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_2(x: [f64; 6]) -> [f64; 3] {
         let [rotation_00, rotation_10, rotation_20, position_0, position_1, position_2,
         ] = x;
@@ -3428,7 +3428,7 @@ pub mod loop_spherical {
         [position_0_2, position_1_2, position_2_2]
     }
     /// closure: loop closure p(q) and A_c U. For bodies `close` (residual), `close` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn closure_close(x: [f64; 12]) -> [f64; 3] {
         let [position_0, position_1, position_2, rotation_00, rotation_10, rotation_20,
         rotation_01, rotation_11, rotation_21, rotation_02, rotation_12, rotation_22] = x;
@@ -3442,7 +3442,7 @@ pub mod loop_spherical {
         [residual_0, residual_1, residual_2]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_3(x: [f64; 15]) -> Result<[f64; 12], SolverError> {
         let [u_ja_wz, u_ja_wy, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, a_rel_00, a_rel_01,
         a_rel_02, a_rel_10, a_rel_11, a_rel_12, a_rel_20, a_rel_21, a_rel_22] = x;
@@ -3518,7 +3518,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_3(x: [f64; 18]) -> Result<[f64; 12], SolverError> {
         let [u_jb_wz, u_jb_wy, b_velocity_1, b_velocity_2, q_jc_qw, q_jc_qx, q_jc_qy,
         q_jc_qz, b_velocity_0, b_rotation_00, b_rotation_01, b_rotation_02,
@@ -3596,7 +3596,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_3(x: [f64; 14]) -> [f64; 3] {
         let [u_jc_wz, u_jc_wy, c_velocity_1, c_velocity_2, c_velocity_0, c_rotation_00,
         c_rotation_01, c_rotation_02, c_rotation_10, c_rotation_11, c_rotation_12,
@@ -3614,7 +3614,7 @@ pub mod loop_spherical {
         [c_tip_velocity_0, c_tip_velocity_1, c_tip_velocity_2]
     }
     /// closure: loop closure p(q) and A_c U. For `close` (velocity_residual).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn closure_close_2(x: [f64; 12]) -> [f64; 3] {
         let [c_rotation_00, c_tip_velocity_0, c_rotation_10, c_tip_velocity_1,
         c_rotation_20, c_tip_velocity_2, c_rotation_01, c_rotation_11, c_rotation_21,
@@ -3632,7 +3632,7 @@ pub mod loop_spherical {
         [loops_velocity_0, loops_velocity_1, loops_velocity_2]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_4(x: [f64; 13]) -> Result<[f64; 18], SolverError> {
         let [a_rel_00, a_rel_10, a_rel_20, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, a_rel_01,
         a_rel_02, a_rel_11, a_rel_12, a_rel_21, a_rel_22] = x;
@@ -3708,7 +3708,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_4(x: [f64; 16]) -> Result<[f64; 21], SolverError> {
         let [b_rotation_00, b_rotation_10, b_rotation_20, a_tip_position_0,
         a_tip_position_1, a_tip_position_2, q_jc_qw, q_jc_qx, q_jc_qy, q_jc_qz,
@@ -3789,7 +3789,7 @@ pub mod loop_spherical {
         ])
     }
     /// constraint_jacobian: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_b(x: [f64; 6]) -> [f64; 6] {
         let [b_rel_10, b_rel_20, b_rel_11, b_rel_21, b_rel_12, b_rel_22] = x;
         // b.velocity (Eq. 3)
@@ -3809,7 +3809,7 @@ pub mod loop_spherical {
         ]
     }
     /// constraint_jacobian: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_c(x: [f64; 15]) -> [f64; 12] {
         let [c_rel_00, b_velocity_0_neg_d_u1, b_velocity_0_d_u2, c_rel_10,
         b_velocity_1_neg_d_u1, b_velocity_1_d_u2, c_rel_20, b_velocity_2_neg_d_u1,
@@ -3849,7 +3849,7 @@ pub mod loop_spherical {
         ]
     }
     /// constraint_jacobian: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_nodes(x: [f64; 21]) -> [f64; 18] {
         let [c_rotation_00, c_velocity_0_neg_d_u1, c_velocity_0_d_u2,
         c_velocity_0_neg_d_u4, c_velocity_0_d_u5, c_rotation_01, c_velocity_1_neg_d_u1,
@@ -3916,7 +3916,7 @@ pub mod loop_spherical {
         ]
     }
     /// constraint_jacobian: loop closure p(q) and A_c U. For `close` (constraints).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn constraint_jacobian_close(x: [f64; 27]) -> [f64; 18] {
         let [c_rotation_00, c_tip_velocity_0_neg_d_u1, c_tip_velocity_0_d_u2,
         c_tip_velocity_0_neg_d_u4, c_tip_velocity_0_d_u5, c_tip_velocity_0_neg_d_u7,
@@ -4013,7 +4013,7 @@ pub mod loop_spherical {
         ]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_5(x: [f64; 15]) -> Result<[f64; 18], SolverError> {
         let [u_ja_wz, u_ja_wy, a_rel_00, a_rel_10, a_rel_20, a_rel_01, a_rel_02,
         a_rel_11, a_rel_12, a_rel_21, a_rel_22, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz] = x;
@@ -4106,7 +4106,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_5(x: [f64; 21]) -> Result<[f64; 21], SolverError> {
         let [u_jb_wz, u_jb_wy, b_velocity_1, b_velocity_2, b_rotation_00, b_rotation_10,
         b_rotation_20, a_tip_position_0, a_tip_position_1, a_tip_position_2,
@@ -4207,7 +4207,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: nodes of loops, springs and loads (Eqs. 5, 22). For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_4(x: [f64; 17]) -> [f64; 9] {
         let [u_jc_wz, u_jc_wy, c_velocity_1, c_velocity_2, c_rotation_00, c_rotation_10,
         c_rotation_20, b_tip_position_0, b_tip_position_1, b_tip_position_2,
@@ -4243,7 +4243,7 @@ pub mod loop_spherical {
         ]
     }
     /// kinematics: named nodes. For `nodes` (nodes).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_nodes_5(x: [f64; 22]) -> [f64; 6] {
         let [b_velocity_1, b_rotation_01, b_origin_velocity_0_term, b_velocity_2,
         b_rotation_02, b_rotation_11, b_origin_velocity_1_term, b_rotation_12,
@@ -4275,7 +4275,7 @@ pub mod loop_spherical {
         ]
     }
     /// kinematics: spherical joint `ja` from `ground`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `a` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_a_3(x: [f64; 4]) -> Result<[f64; 6], SolverError> {
         let [q_ja_qw, q_ja_qx, q_ja_qy, q_ja_qz] = x;
         let t1 = q_ja_qw * q_ja_qw;
@@ -4301,7 +4301,7 @@ pub mod loop_spherical {
         Ok([a_rel_10, a_rel_11, a_rel_12, a_rel_20, a_rel_21, a_rel_22])
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_6(x: [f64; 12]) -> Result<[f64; 11], SolverError> {
         let [u_ja_wz, u_ja_wy, a_rel_10, a_rel_20, q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz,
         a_rel_11, a_rel_12, a_rel_21, a_rel_22] = x;
@@ -4373,7 +4373,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_6(x: [f64; 17]) -> Result<[f64; 9], SolverError> {
         let [u_jb_wz, u_jb_wy, b_velocity_1, b_velocity_2, b_rotation_10, b_rotation_20,
         a_tip_position_1, a_tip_position_2, q_jc_qw, q_jc_qx, q_jc_qy, q_jc_qz,
@@ -4440,7 +4440,7 @@ pub mod loop_spherical {
         ])
     }
     /// energy: kinetic, elastic, spring and gravity energy. For `a` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_a(x: [f64; 7]) -> [f64; 1] {
         let [u_ja_wx, u_ja_wy, u_ja_wz, a_rel_10, a_rel_11, a_rel_20, a_rel_21] = x;
         let t1 = 0.5
@@ -4454,7 +4454,7 @@ pub mod loop_spherical {
         [a_energy]
     }
     /// energy: kinetic, elastic, spring and gravity energy. For bodies `b` (energy), `c` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_shared(x: [f64; 12]) -> [f64; 1] {
         let [u_wx, u_wy, u_wz, velocity_0, velocity_1, velocity_2, position_1,
         position_2, rotation_10, rotation_11, rotation_20, rotation_21] = x;
@@ -4472,7 +4472,7 @@ pub mod loop_spherical {
         [energy]
     }
     /// energy: the sum. For `total` (energy).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn energy_total(x: [f64; 3]) -> [f64; 1] {
         let [a_energy, b_energy, c_energy] = x;
         // mechanism.energy (energy)
@@ -4480,7 +4480,7 @@ pub mod loop_spherical {
         [mechanism_energy]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For bodies `b` (loop_loads), `c` (loop_loads).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_shared_3(x: [f64; 13]) -> Result<[f64; 9], SolverError> {
         let [q_qw, q_qx, q_qy, q_qz, rel_00, rel_01, rel_02, rel_10, rel_11, rel_12,
         rel_20, rel_21, rel_22] = x;
@@ -4534,7 +4534,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: loop loads in ground axes. For `loops` (loop_loads).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_loops(x: [f64; 12]) -> [f64; 3] {
         let [c_rotation_00, lambda_close_force1, c_rotation_01, lambda_close_force2,
         c_rotation_02, lambda_close_force3, c_rotation_10, c_rotation_11, c_rotation_12,
@@ -4549,7 +4549,7 @@ pub mod loop_spherical {
         [loops_loads_0, loops_loads_1, loops_loads_2]
     }
     /// kinematics: spherical joint `jb` from `a.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `b` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_b_7(x: [f64; 13]) -> Result<[f64; 15], SolverError> {
         let [q_jb_qw, q_jb_qx, q_jb_qy, q_jb_qz, a_rel_00, a_rel_01, a_rel_02, a_rel_10,
         a_rel_11, a_rel_12, a_rel_20, a_rel_21, a_rel_22] = x;
@@ -4618,7 +4618,7 @@ pub mod loop_spherical {
         ])
     }
     /// kinematics: spherical joint `jc` from `b.tip`: frame, velocity, q̇ (Eqs. 7, 15, 22–23, 30–35). For `c` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn kinematics_c_7(x: [f64; 13]) -> Result<[f64; 18], SolverError> {
         let [q_jc_qw, q_jc_qx, q_jc_qy, q_jc_qz, b_rotation_00, b_rotation_01,
         b_rotation_02, b_rotation_10, b_rotation_11, b_rotation_12, b_rotation_20,
@@ -4691,7 +4691,7 @@ pub mod loop_spherical {
         ])
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `c` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_c_2(x: [f64; 9]) -> [f64; 14] {
         let [c_rotation_00, c_rotation_10, c_rotation_20, c_rotation_01, c_rotation_11,
         c_rotation_21, c_rotation_02, c_rotation_12, c_rotation_22] = x;
@@ -4747,7 +4747,7 @@ pub mod loop_spherical {
         ]
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `b` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_b_2(x: [f64; 18]) -> Result<[f64; 30], SolverError> {
         let [c_rel_00, c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12, c_rel_20,
         c_rel_21, c_rel_22, c_b_30_neg, c_b_40, c_b_50, c_b_31_neg, c_b_41, c_b_51,
@@ -4882,7 +4882,7 @@ pub mod loop_spherical {
         ])
     }
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `a` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_a_2(x: [f64; 21]) -> Result<[f64; 9], SolverError> {
         let [b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44, b_p_45,
         b_p_55, b_rel_20, b_rel_21, b_rel_22, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41,
@@ -4949,7 +4949,7 @@ pub mod loop_spherical {
         ])
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `a` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_a_2(x: [f64; 9]) -> [f64; 9] {
         let [a_g_hat_10_neg, a_nu_pivot_inv_1, a_g_hat_11_neg, a_g_hat_12_neg,
         a_nu_pivot_inv_2, a_joint_loop_20, a_joint_loop_21, a_joint_loop_22,
@@ -4980,7 +4980,7 @@ pub mod loop_spherical {
         ]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `b` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_b_2(x: [f64; 27]) -> [f64; 18] {
         let [a_accel_lambda_20, a_accel_lambda_21, a_accel_lambda_22, a_accel_lambda_10,
         a_accel_lambda_11, a_accel_lambda_12, b_rel_10, b_rel_20, b_rel_11, b_rel_21,
@@ -5062,7 +5062,7 @@ pub mod loop_spherical {
         ]
     }
     /// loop_forces: accelerations as F + H λ (Eqs. 103–114). For `c` (constraint_response).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn loop_forces_c_2(x: [f64; 29]) -> [f64; 9] {
         let [b_accel_lambda_20, b_accel_lambda_40, b_accel_lambda_21, b_accel_lambda_41,
         b_accel_lambda_22, b_accel_lambda_42, b_accel_lambda_10, b_accel_lambda_50,

@@ -44,27 +44,10 @@ fn stacked<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
     m
 }
 
+/// On the test thread's own 2 MB stack, as a user's debug tests call it
+/// (this file's solvers' Jacobians and the reference's dual numbers
+/// measured to fit in 512 kB, not in 256 kB).
 fn check<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
-    file: &str,
-    solver: &S,
-    coordinates: &[&str],
-) where
-    S: Solver<NQ, NU, NC, NI, NP> + Sync,
-{
-    // Unoptimized, the unrolled Jacobian's calls of shared tangent steps
-    // keep each call's argument arrays in a slot of their own: more than a
-    // test thread's 2 MB of stack (loop_components_flexible).
-    std::thread::scope(|scope| {
-        std::thread::Builder::new()
-            .stack_size(64 << 20)
-            .spawn_scoped(scope, || check_here(file, solver, coordinates))
-            .expect("a thread")
-            .join()
-            .expect("no panic")
-    });
-}
-
-fn check_here<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, const NP: usize>(
     file: &str,
     solver: &S,
     coordinates: &[&str],
