@@ -181,14 +181,30 @@ pub struct Lu<const N: usize> {
 impl<const N: usize> Lu<N> {
     /// `None` when A is singular (a zero or non-finite pivot).
     pub fn factor(m: &SMatrix<f64, N, N>) -> Option<Self> {
-        let mut a = [[0.0; N]; N];
-        for (i, row) in a.iter_mut().enumerate() {
+        let mut lu = Self::storage();
+        lu.refactor(|i, j| m[(i, j)]).then_some(lu)
+    }
+
+    /// Room for [`Lu::refactor`], holding no factorization yet (solves with
+    /// it divide by its zero pivots).
+    pub fn storage() -> Self {
+        Lu {
+            a: [[0.0; N]; N],
+            rows: [0; N],
+        }
+    }
+
+    /// Factors in place the matrix whose entry (i, j) is `entry(i, j)`, with
+    /// no N × N temporary (a large N's factors live where their owner keeps
+    /// them, not on the stack); false when it is singular, and then this
+    /// holds no factorization.
+    pub fn refactor(&mut self, entry: impl Fn(usize, usize) -> f64) -> bool {
+        for (i, row) in self.a.iter_mut().enumerate() {
             for (j, x) in row.iter_mut().enumerate() {
-                *x = m[(i, j)];
+                *x = entry(i, j);
             }
         }
-        let mut rows = [0usize; N];
-        eliminate(a.as_flattened_mut(), N, &mut [], 0, &mut rows).then_some(Lu { a, rows })
+        eliminate(self.a.as_flattened_mut(), N, &mut [], 0, &mut self.rows)
     }
 
     /// A⁻¹ B.
@@ -677,6 +693,12 @@ mod tests {
         }
         let singular = nalgebra::SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 4.0);
         assert!(Lu::factor(&singular).is_none());
+        // Storage refactored in place (the Rosenbrock method's S), after a
+        // singular matrix: the same bits as a fresh factorization.
+        let mut lu = Lu::<5>::storage();
+        assert!(!lu.refactor(|i, j| if j == 3 { 0.0 } else { a[(i, j)] }));
+        assert!(lu.refactor(|i, j| a[(i, j)]));
+        assert_eq!(lu.solve(&b), x);
     }
 
     /// x and rank of A x = b by the rank-revealing routine.

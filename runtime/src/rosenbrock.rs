@@ -105,7 +105,9 @@ pub enum ErrorScope {
 
 /// A Rosenbrock–W integrator and its state: the step proposed, the
 /// Jacobian in use and its age, the factored S. Large (the Jacobian's
-/// blocks are inline): keep it in a static or a box.
+/// blocks and S are inline): keep it in a static or a box. A step holds
+/// no matrix of its own on the stack (`cargo run --release -p
+/// flexloop-benches --features stiff --bin stack`).
 #[derive(Debug, Clone)]
 pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
     pub options: AdaptiveOptions,
@@ -116,8 +118,9 @@ pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const N
     coupling: SMatrix<f64, NU, NU>,
     /// Accepted steps since the Jacobian was built; `None` without one.
     age: Option<u32>,
-    /// S factored, and the h it was factored for.
-    factored: Option<(f64, Lu<NU>)>,
+    /// S factored, valid for the h of `factored`.
+    lu: Lu<NU>,
+    factored: Option<f64>,
     pub stats: Stats,
     /// Jacobians built, how many of them by differences, and factorizations of S.
     pub jacobians: u64,
@@ -137,6 +140,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             jacobian: Jacobian::zeros(),
             coupling: SMatrix::zeros(),
             age: None,
+            lu: Lu::storage(),
             factored: None,
             stats: Stats::default(),
             jacobians: 0,
@@ -166,7 +170,9 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         self.factored = None;
         if solver.jacobian(y, inputs, &mut self.jacobian)? {
             self.stats.evaluations += (NQ + NU + NI) as u64;
-            self.coupling = self.jacobian.udot_q * self.jacobian.qdot_u;
+            self.jacobian
+                .udot_q
+                .mul_to(&self.jacobian.qdot_u, &mut self.coupling);
             return Ok(());
         }
         self.differenced += 1;
@@ -189,29 +195,33 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             }
         }
         self.stats.evaluations += (NQ + NU + 1) as u64;
-        self.coupling = j.udot_q * j.qdot_u;
+        j.udot_q.mul_to(&j.qdot_u, &mut self.coupling);
         Ok(())
     }
 
     /// S = I − hγJ_uu − (hγ)² J_uq W factored for `h` (reused while h is);
     /// false when S is singular.
     fn factor(&mut self, h: f64) -> bool {
-        if self.factored.as_ref().is_some_and(|(at, _)| *at == h) {
+        if self.factored == Some(h) {
             return true;
         }
         let hg = h * GAMMA;
-        let s = SMatrix::<f64, NU, NU>::identity() - self.jacobian.udot_u * hg - self.coupling * (hg * hg);
+        let (juu, coupling) = (&self.jacobian.udot_u, &self.coupling);
         self.factorizations += 1;
-        self.factored = Lu::factor(&s).map(|lu| (h, lu));
-        self.factored.is_some()
+        let regular = self.lu.refactor(|i, j| {
+            let identity = if i == j { 1.0 } else { 0.0 };
+            identity - juu[(i, j)] * hg - coupling[(i, j)] * (hg * hg)
+        });
+        self.factored = regular.then_some(h);
+        regular
     }
 
     /// k with (I − hγA) k = r, S factored.
     fn solve(&self, h: f64, r: &State<NQ, NU>) -> State<NQ, NU> {
         let hg = h * GAMMA;
         let j = &self.jacobian;
-        let u = match &self.factored {
-            Some((_, lu)) => lu.solve(&(r.u + j.udot_q * r.q * hg)),
+        let u = match self.factored {
+            Some(_) => self.lu.solve(&(r.u + j.udot_q * r.q * hg)),
             None => SVector::repeat(f64::NAN),
         };
         State {
