@@ -18,17 +18,7 @@ use flexloop_runtime::{
 use std::hint::black_box;
 use std::time::Duration;
 
-// Generated modules: their name tables and constants go unused here.
-#[allow(dead_code)]
-mod with_jacobian {
-    flexloop_runtime::include_solver!("whirling_chain_4_jacobian");
-    flexloop_runtime::include_solver!("whirling_chain_12_jacobian");
-    flexloop_runtime::include_solver!("multiloop_4_jacobian");
-    flexloop_runtime::include_solver!("multiloop_12_jacobian");
-    flexloop_runtime::include_solver!("chain_8_jacobian");
-    flexloop_runtime::include_solver!("chain_16_jacobian");
-    flexloop_runtime::include_solver!("chain_32_jacobian");
-}
+use flexloop_benches::with_jacobian;
 
 /// The simulation bench's whole-run options with another integrator and
 /// rows every 10 ms (the CLI's default), the error measured at each.

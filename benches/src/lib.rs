@@ -1,11 +1,26 @@
 //! Benchmarks live in `benches/`; run them with `cargo bench -p flexloop-benches`.
 //! This library holds what several of them share: the whole-run setup of
-//! the paper's CPU-time comparisons (`simulation`, `formulations`).
+//! the paper's CPU-time comparisons (`simulation`, `formulations`), and
+//! with feature `stiff` the solvers built with Jacobians (the `stiff`
+//! bench and the `stack` tool).
 
 use flexloop_reference::FixedSize;
 use flexloop_runtime::driver::{self, Columns, Integrator, Options, Projection};
 use flexloop_runtime::nalgebra::{DVector, SVector};
 use flexloop_runtime::{AdaptiveOptions, Inputs, NewtonOptions, Solver, State, Weighting, assemble};
+
+/// The paper mechanisms and the peer benchmark's chains with
+/// `.jacobian(true)` (`build.rs`).
+#[cfg(feature = "stiff")]
+pub mod with_jacobian {
+    flexloop_runtime::include_solver!("whirling_chain_4_jacobian");
+    flexloop_runtime::include_solver!("whirling_chain_12_jacobian");
+    flexloop_runtime::include_solver!("multiloop_4_jacobian");
+    flexloop_runtime::include_solver!("multiloop_12_jacobian");
+    flexloop_runtime::include_solver!("chain_8_jacobian");
+    flexloop_runtime::include_solver!("chain_16_jacobian");
+    flexloop_runtime::include_solver!("chain_32_jacobian");
+}
 
 /// `flexloop simulate`'s defaults over `span` s: Dormand–Prince, rtol 1e-8,
 /// atol 1e-10, projection onto the loops after every step.

@@ -13,21 +13,10 @@
 //! Jacobian (8 (NQ+NU)² bytes and more) that a controller holds in a
 //! `static` or its own state.
 
+use flexloop_benches::with_jacobian as solvers;
 use flexloop_runtime::{Adaptive, AdaptiveOptions, Embedded, Inputs, Jacobian, Rosenbrock, Solver, State};
 use std::hint::black_box;
 use std::process::Command;
-
-// Their names and sizes go unread here.
-#[allow(dead_code)]
-mod solvers {
-    flexloop_runtime::include_solver!("chain_8_jacobian");
-    flexloop_runtime::include_solver!("chain_16_jacobian");
-    flexloop_runtime::include_solver!("chain_32_jacobian");
-    flexloop_runtime::include_solver!("whirling_chain_4_jacobian");
-    flexloop_runtime::include_solver!("whirling_chain_12_jacobian");
-    flexloop_runtime::include_solver!("multiloop_4_jacobian");
-    flexloop_runtime::include_solver!("multiloop_12_jacobian");
-}
 
 /// What a probe calls once.
 const METHODS: [&str; 4] = [
