@@ -753,10 +753,15 @@ impl Calls<'_> {
             declared.join(", ")
         );
         let mut out = format!("let {PRIMAL} = {struct_name} {{ {} }};\n", given.join(", "));
+        // Zeroed only where an entry is structurally zero: the stores write
+        // every other entry (the state's constants here, each seed group's
+        // lane values in its function), so a dense block is written once
+        // (the 32-link chain's ∂U̇/∂q and ∂U̇/∂U: 170 of 400 kB a call).
         for (name, mat) in m
             .outputs
             .iter()
             .filter(|(n, _)| m.column_lanes.iter().any(|(c, _)| c == n))
+            .filter(|(_, x)| x.ids().contains(&Id::ZERO))
         {
             let (rows, cols) = mat.shape();
             let _ = writeln!(out, "{}.{name}.data.0 = [[0.0; {rows}]; {cols}];", sink.place);

@@ -44,6 +44,23 @@ fn stacked<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
     m
 }
 
+/// A Jacobian whose every entry is NaN: the solver must write each one
+/// (it zeroes only blocks with structural zeros), and one it missed fails
+/// the comparison.
+fn poisoned<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>()
+-> Box<Jacobian<NQ, NU, NC, NI>> {
+    let mut j = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
+    j.qdot_q.fill(f64::NAN);
+    j.qdot_u.fill(f64::NAN);
+    j.udot_q.fill(f64::NAN);
+    j.udot_u.fill(f64::NAN);
+    j.udot_inputs.fill(f64::NAN);
+    j.lambda_q.fill(f64::NAN);
+    j.lambda_u.fill(f64::NAN);
+    j.lambda_inputs.fill(f64::NAN);
+    j
+}
+
 /// On the test thread's own 2 MB stack, as a user's debug tests call it
 /// (this file's solvers' Jacobians and the reference's dual numbers
 /// measured to fit in 512 kB, not in 256 kB).
@@ -69,12 +86,12 @@ fn check<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usize, 
         done += 1;
         // The solver's own (unrolled where it is small enough) and the one
         // assembled from its directional derivatives.
-        let mut j = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
+        let mut j = poisoned::<NQ, NU, NC, NI>();
         assert!(
             solver.jacobian(&state, &inputs, &mut j).unwrap(),
             "{file}: built with the Jacobian"
         );
-        let mut columns = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
+        let mut columns = poisoned::<NQ, NU, NC, NI>();
         assert!(assemble(solver, &state, &inputs, &mut columns).unwrap());
         let at = At {
             q,
