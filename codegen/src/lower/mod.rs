@@ -753,30 +753,13 @@ impl Calls<'_> {
             declared.join(", ")
         );
         let mut out = format!("let {PRIMAL} = {struct_name} {{ {} }};\n", given.join(", "));
-        // Only the structurally zero entries are zeroed: the stores write
-        // every other one (the state's constants here, each seed group's
-        // lane values in its function). One by one where they are few (the
-        // chains' ∂U̇/∂q and ∂U̇/∂U, a fifth and an eighth of their
-        // entries at 8 links), else the whole block first (∂q̇/∂q, block-diagonal).
         for (name, mat) in m
             .outputs
             .iter()
             .filter(|(n, _)| m.column_lanes.iter().any(|(c, _)| c == n))
         {
             let (rows, cols) = mat.shape();
-            let zeros: Vec<(usize, usize)> = (0..cols)
-                .flat_map(|j| (0..rows).map(move |i| (i, j)))
-                .filter(|&(i, j)| mat.id(i, j) == Id::ZERO)
-                .collect();
-            if zeros.len() * ZEROED_ONE_BY_ONE > rows * cols {
-                let _ = writeln!(out, "{}.{name}.data.0 = [[0.0; {rows}]; {cols}];", sink.place);
-            } else if !zeros.is_empty() {
-                let entries: String = zeros
-                    .iter()
-                    .map(|(i, j)| format!(" dst[{j}][{i}] = 0.0;"))
-                    .collect();
-                let _ = writeln!(out, "{{ let dst = &mut {}.{name}.data.0;{entries} }}", sink.place);
-            }
+            let _ = writeln!(out, "{}.{name}.data.0 = [[0.0; {rows}]; {cols}];", sink.place);
         }
         let constants: HashMap<Id, String> = m
             .outputs
@@ -894,10 +877,6 @@ fn signature(params: &[Id], lane: &[bool], refs: &Refs) -> String {
     }
     list.join(", ")
 }
-
-/// A Jacobian block is zeroed entry by entry when at most one in this many
-/// of its entries is structurally zero, else as a whole before its stores.
-const ZEROED_ONE_BY_ONE: usize = 4;
 
 /// Steps of at most this many nodes are `#[inline(always)]` (see the
 /// module doc for the measurements behind the number).

@@ -45,8 +45,7 @@ fn stacked<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
 }
 
 /// A Jacobian whose every entry is NaN: the solver must write each one
-/// (it zeroes only blocks with structural zeros), and one it missed fails
-/// the comparison.
+/// (structural zeros included), and one it missed fails the comparison.
 fn poisoned<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>()
 -> Box<Jacobian<NQ, NU, NC, NI>> {
     let mut j = Box::new(Jacobian::<NQ, NU, NC, NI>::zeros());
