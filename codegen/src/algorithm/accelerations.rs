@@ -13,6 +13,8 @@ use crate::ir::{Field, Id, Mat, Pass, region};
 pub struct Accelerations {
     pub udot: Mat,
     pub prescribed_loads: Mat,
+    /// Each body's ẇ = (ν̇, σ̇) (empty in the standard formulation).
+    pub wdot: Vec<Option<Mat>>,
 }
 
 /// Σ_l X_l λ_l over the loops of `x` (rows of λ per loop).
@@ -91,5 +93,6 @@ pub fn accelerations(ctx: &Ctx, art: &Articulated, lambda: Option<&Mat>) -> Acce
     Accelerations {
         udot: Mat::from_ids(l.speeds, 1, udot),
         prescribed_loads: Mat::from_ids(l.prescribed.len(), 1, loads),
+        wdot,
     }
 }

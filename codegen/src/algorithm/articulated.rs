@@ -20,7 +20,7 @@ use super::kinematics::Kinematics;
 use super::loads::{NodeLoad, bias, node_loads, node_map};
 use super::loops::{Directions, directions};
 use super::schur::Schur;
-use crate::ir::{Field, Id, Mat, Pass, region};
+use crate::ir::{Field, Id, Mat, Pass, region, with};
 use flexloop_model::topology::InputSource;
 use flexloop_model::{BodyId, JointKind, Model, Plan};
 use nalgebra::DMatrix;
@@ -103,12 +103,44 @@ pub struct Articulated {
     pub bodies: Vec<Option<BodyArt>>,
     /// Constrained directions of each loop (ground axes).
     pub directions: Vec<Directions>,
+    /// Parents whose children's inertias Γ P S Γᵀ are held for
+    /// [`Self::redirect`]: the parent, its held 𝕄-bias b, the inertias.
+    held: Vec<(BodyId, Mat, Vec<Mat>)>,
 }
 
 impl Articulated {
     pub fn body(&self, b: BodyId) -> &BodyArt {
         self.bodies[b].as_ref().expect("processed")
     }
+
+    /// Moves the tangents of the held child inertias into their parents'
+    /// biases, times the parents' accelerations ẇ (`wdot`, by body):
+    /// 𝕄ẇ + b = [L; 0] + 𝔾λ (Eqs. 69, 72) is linear in 𝕄 and b together
+    /// and the outputs depend on 𝕄 only through its solution, so δ(ΓPSΓᵀ)
+    /// may enter as δb = δ(ΓPSΓᵀ) ẇ ([`crate::ir::redirect`]). A joint
+    /// coordinate's tangents then reach its ancestors through their biases
+    /// alone, not their articulated inertias and eliminations.
+    pub fn redirect(&self, wdot: &[Option<Mat>]) {
+        for (j, b, inertias) in &self.held {
+            let w = wdot[*j].as_ref().expect("every body's acceleration");
+            with(|g| {
+                for c in inertias {
+                    g.redirect(c.ids(), b.ids(), w.ids());
+                }
+            });
+        }
+    }
+}
+
+/// Whether body j's children's inertias are held for [`Articulated::redirect`]:
+/// in Jacobian traces of mechanisms without loops (whose λ, with redundant
+/// rows the minimum-norm solution, depends on 𝕄 beyond the solution), when
+/// each entry of the bias `b` is a node that can take a tangent.
+fn redirects_inertias(ctx: &Ctx, j: BodyId, b: &Mat) -> bool {
+    ctx.jacobian
+        && ctx.model.loops.is_empty()
+        && !ctx.plan.children[j].is_empty()
+        && with(|g| b.ids().iter().all(|&x| !g.op(x).is_constant()))
 }
 
 /// Bodies whose equations a loop's λ enters: its end bodies and all their
@@ -238,6 +270,7 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
         .map(|l| loop_bodies(model, plan, l))
         .collect();
     let mut art: Vec<Option<BodyArt>> = (0..model.bodies.len()).map(|_| None).collect();
+    let mut held = Vec::new();
     for &j in plan.order.iter().rev() {
         let body = &model.bodies[j];
         let p = body.name.as_str();
@@ -263,16 +296,31 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
             }
             g.push((l, acc));
         }
-        // Fold in the children.
+        // Fold in the children: biases and loop coefficients, then inertias.
         let mut symmetric = true;
         for &c in &plan.children[j] {
             let ca = art[c]
                 .as_ref()
                 .expect("children precede parents in reverse order");
             let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
-            let projected = prescribes_rotation(ctx, c);
-            symmetric &= ca.symmetric && !projected;
+            symmetric &= ca.symmetric && !prescribes_rotation(ctx, c);
             let (pc, zc) = (ca.p.as_ref().expect("P"), ca.z.as_ref().expect("z"));
+            b += gamma.apply(&(pc * &ca.zeta + zc));
+            for (l, bl) in &ca.b {
+                let slot = g
+                    .iter_mut()
+                    .find(|(x, _)| x == l)
+                    .expect("a child's loop is active at its parent");
+                slot.1 += gamma.apply(bl);
+            }
+        }
+        let redirect = redirects_inertias(ctx, j, &b);
+        let mut inertias = Vec::new();
+        for &c in &plan.children[j] {
+            let ca = art[c].as_ref().expect("folded above");
+            let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
+            let projected = prescribes_rotation(ctx, c);
+            let pc = ca.p.as_ref().expect("P");
             let ps = if projected {
                 // P S with S = diag(s_rot, I).
                 pc * &Mat::grid(&[
@@ -282,15 +330,18 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
             } else {
                 pc.clone()
             };
-            m += gamma.congruence(&ps, ca.symmetric && !projected);
-            b += gamma.apply(&(pc * &ca.zeta + zc));
-            for (l, bl) in &ca.b {
-                let slot = g
-                    .iter_mut()
-                    .find(|(x, _)| x == l)
-                    .expect("a child's loop is active at its parent");
-                slot.1 += gamma.apply(bl);
+            let inertia = gamma.congruence(&ps, ca.symmetric && !projected);
+            if redirect {
+                let held = inertia.map(|g, x| g.hold_below_sign(x));
+                m += &held;
+                inertias.push(held);
+            } else {
+                m += inertia;
             }
+        }
+        if redirect {
+            b = b.map(|g, x| g.hold_below_sign(x));
+            held.push((j, b.clone(), inertias));
         }
         debug_assert!(
             !symmetric || m.is_symmetric(),
@@ -441,5 +492,6 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
     Articulated {
         bodies: art,
         directions: dirs,
+        held,
     }
 }

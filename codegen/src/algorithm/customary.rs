@@ -74,6 +74,7 @@ pub fn speeds_of(model: &Model, plan: &Plan, point: &crate::eval::Point) -> DVec
         model,
         plan,
         formulation: Formulation::Recursive,
+        jacobian: false,
     };
     let (graph, ids) = trace(Settings::default(), || {
         let kin = super::kinematics::kinematics(&ctx);

@@ -38,6 +38,9 @@ pub struct Ctx<'a> {
     pub model: &'a Model,
     pub plan: &'a Plan,
     pub formulation: Formulation,
+    /// Whether the trace differentiates the derivatives lane-wise
+    /// ([`Settings::jacobian`]).
+    pub jacobian: bool,
 }
 
 impl Ctx<'_> {
@@ -256,6 +259,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         model,
         plan,
         formulation: settings.formulation,
+        jacobian: settings.jacobian,
     };
     let (graph, outputs) = trace_graph(settings, || -> Result<Outputs, NotDifferentiable> {
         let mut kin = kinematics::kinematics(&ctx);
@@ -266,6 +270,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
                 let lambda = (!model.loops.is_empty()).then(|| loop_forces::loop_forces(&ctx, &kin, &art));
                 let (lambda, rank) = lambda.unzip();
                 let acc = accelerations::accelerations(&ctx, &art, lambda.as_ref());
+                art.redirect(&acc.wdot);
                 (acc, lambda, rank)
             }
             Formulation::Standard => {
@@ -274,6 +279,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
                 let acc = accelerations::Accelerations {
                     udot: s.udot,
                     prescribed_loads: s.prescribed_loads,
+                    wdot: Vec::new(),
                 };
                 (acc, lambda, rank)
             }

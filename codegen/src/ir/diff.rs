@@ -112,6 +112,8 @@ fn sweep(
         let mut tangents: Vec<Option<Tangent>> = vec![None; n];
         // Tangents of the outputs of calls, by call node.
         let mut call_outputs: HashMap<Id, Vec<Tangent>> = HashMap::new();
+        // Tangents dropped from coefficients ([`super::redirect`]), by node.
+        let mut redirected: HashMap<Id, Tangent> = HashMap::new();
         let mut region = usize::MAX;
         for i in 0..n {
             if !needed[i] {
@@ -128,10 +130,16 @@ fn sweep(
                 }
                 continue;
             }
-            if op.operands().iter().all(|a| tangents[a.index()].is_none()) {
+            let id = Id::from_index(i);
+            let gains: Vec<(Tangent, Id, bool)> = g
+                .redirects
+                .gains(id)
+                .iter()
+                .filter_map(|&(c, x, negated)| redirected.get(&c).map(|t| (t.clone(), x, negated)))
+                .collect();
+            if gains.is_empty() && op.operands().iter().all(|a| tangents[a.index()].is_none()) {
                 continue;
             }
-            let id = Id::from_index(i);
             let r = g.region_of(id);
             if r != region {
                 region = r;
@@ -179,9 +187,22 @@ fn sweep(
                 }
                 other => return Err(NotDifferentiable(id, format!("{other:?}"))),
             };
+            // δr ± δC x for the coefficients redirected into this node.
+            let tangent = gains.iter().fold(tangent, |sum, (dc, x, negated)| {
+                let term = scale(g, dc, *x);
+                if *negated {
+                    merge(g, &sum, &term, |g, a, b| g.sub(a, b))
+                } else {
+                    merge(g, &sum, &term, |g, a, b| g.add(a, b))
+                }
+            });
             let tangent: Tangent = tangent.into_iter().filter(|(_, x)| *x != Id::ZERO).collect();
             for &(k, x) in &tangent {
                 g.name_derivative(x, id, wrt[k as usize]);
+            }
+            if g.redirects.drops(id) {
+                redirected.insert(id, tangent);
+                continue;
             }
             tangents[i] = Some(tangent);
         }

@@ -432,6 +432,8 @@ pub struct Graph {
     split: Option<SeedRegions>,
     pub values: Vec<Value>,
     pub guards: BTreeMap<Id, Guard>,
+    /// Tangents sweeps move from coefficients to right-hand sides.
+    pub redirects: super::redirect::Redirects,
 }
 
 /// A lane sweep's tangent regions: one per region it differentiates and
@@ -468,6 +470,7 @@ impl Graph {
             split: None,
             values: Vec::new(),
             guards: BTreeMap::new(),
+            redirects: Default::default(),
         };
         for x in [0.0, 1.0, -1.0] {
             g.intern(Op::Const(canonical(x)));
@@ -782,6 +785,29 @@ impl Graph {
             return a;
         }
         self.intern(Op::Un(Un::Hold, [a]))
+    }
+
+    /// `a` held below its sign (−x held is −(x held)), so that the rules
+    /// still fold the negation into sums: for values whose tangents
+    /// [`Self::redirect`] moves, not for seeds, which must be the held nodes.
+    pub fn hold_below_sign(&mut self, a: Id) -> Id {
+        match self.negated(a) {
+            Some(x) => {
+                let held = self.hold(x);
+                self.neg(held)
+            }
+            None => self.hold(a),
+        }
+    }
+
+    /// Redirects the tangents of `coefficients` into `rhs` (see
+    /// [`super::redirect::Redirects::add`]), both held by
+    /// [`Self::hold_below_sign`]: their held nodes, signs moved to the gains.
+    pub fn redirect(&mut self, coefficients: &[Id], rhs: &[Id], unknowns: &[Id]) {
+        let signed = |g: &Self, x: Id| g.negated(x).map_or((x, false), |h| (h, true));
+        let c: Vec<(Id, bool)> = coefficients.iter().map(|&x| signed(self, x)).collect();
+        let r: Vec<(Id, bool)> = rhs.iter().map(|&x| signed(self, x)).collect();
+        self.redirects.add(&c, &r, unknowns);
     }
 
     /// The outputs of a runtime helper; folded when every argument is a

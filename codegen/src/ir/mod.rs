@@ -7,6 +7,7 @@
 //! - [`mat`]: fixed-shape matrices of nodes with the algorithm's operators;
 //! - [`linalg`]: unrolled LDLᵀ, solves and runtime LU calls;
 //! - [`diff`]: forward-mode Jacobians of nodes with respect to nodes;
+//! - [`redirect`]: tangents moved from coefficients to right-hand sides;
 //! - [`eval`]: the interpreter (the generated code's exact numbers);
 //! - [`trace`]: the tracing context.
 
@@ -15,6 +16,7 @@ pub mod eval;
 pub mod graph;
 pub mod linalg;
 pub mod mat;
+pub mod redirect;
 pub mod trace;
 
 pub use graph::{Field, Formulation, Graph, Id, Pass, Settings, Test};
