@@ -133,12 +133,13 @@ impl Articulated {
 }
 
 /// Whether body j's children's inertias are held for [`Articulated::redirect`]:
-/// in Jacobian traces of mechanisms without loops (whose λ, with redundant
-/// rows the minimum-norm solution, depends on 𝕄 beyond the solution), when
-/// each entry of the bias `b` is a node that can take a tangent.
+/// in Jacobian traces, when each entry of the bias `b` is a node that can
+/// take a tangent. Loops keep the identity: at fixed λ the tree's
+/// accelerations are unique, and λ's tangent (the loop solve's,
+/// dλ = 𝒜⁺(dB − d𝒜 λ)) reads the tangents only through the constraint
+/// accelerations at fixed λ, redundant rows or not.
 fn redirects_inertias(ctx: &Ctx, j: BodyId, b: &Mat) -> bool {
     ctx.jacobian
-        && ctx.model.loops.is_empty()
         && !ctx.plan.children[j].is_empty()
         && with(|g| b.ids().iter().all(|&x| !g.op(x).is_constant()))
 }

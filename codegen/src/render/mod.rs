@@ -143,12 +143,14 @@ pub enum GenerateError {
 /// seed group, sparse (each body's kinematics depend on its ancestors'
 /// coordinates only), its steps shared between bodies, which overrides the
 /// runtime's assembly from `directional_derivatives`. Measured (release
-/// builds of the generated code alone): the 8-, 16- and 32-link spherical
-/// chains' are 21 k, 84 k and 332 k operations (the 32-link one builds in
-/// 14 s), whirling_chain_4's 102 k, multiloop_4's 488 k and
-/// whirling_chain_12's 565 k (builds in 64 s); unrolled, the last two take
-/// 0.65 and 0.62 of the time of the assembled Jacobian. multiloop_12's
-/// 2.6 M stay assembled.
+/// builds of the generated code alone, before children's inertias passed
+/// their tangents to the parents' biases): the 8-, 16- and 32-link
+/// spherical chains' were 21 k, 84 k and 332 k operations (the 32-link one
+/// built in 14 s), whirling_chain_4's 102 k, multiloop_4's 488 k and
+/// whirling_chain_12's 565 k (built in 64 s); unrolled, the last two took
+/// 0.65 and 0.62 of the time of the assembled Jacobian. With the redirect
+/// ([`crate::ir::redirect`]) they are 16 k, 58 k, 214 k, 83 k, 354 k and
+/// 386 k; multiloop_12's 1.6 M stay assembled.
 pub const UNROLLED_JACOBIAN: u64 = 600_000;
 
 /// The trace again with the unrolled Jacobian when it stays within
