@@ -170,6 +170,28 @@ impl MethodBody {
         )
     }
 
+    /// Statements writing `m` into `target`, a matrix place of the
+    /// generated code, in place: zeros first where it has any, then its
+    /// other entries one by one (a large block built as a value would be
+    /// moved through the stack: 3 × 24 kB per call for the 16-link chain's
+    /// W in the Jacobian).
+    pub fn store(&self, m: &Mat, target: &str) -> String {
+        let (rows, cols) = m.shape();
+        let mut s = String::new();
+        if m.ids().contains(&Id::ZERO) {
+            let _ = writeln!(s, "{target}.data.0 = [[0.0; {rows}]; {cols}];");
+        }
+        for j in 0..cols {
+            for i in 0..rows {
+                let id = m.id(i, j);
+                if id != Id::ZERO {
+                    let _ = writeln!(s, "{target}.data.0[{j}][{i}] = {};", self.root(id));
+                }
+            }
+        }
+        s
+    }
+
     /// [`Self::matrix`] of lane values, each entry's lane `lane` (an
     /// expression of the generated code).
     pub fn lane_matrix(&self, m: &Mat, lane: &str) -> String {

@@ -128,16 +128,16 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
              if !(state.is_finite() && finite(&inputs.loads) && finite(&inputs.prescribed)) {{ return Err(SolverError::NonFiniteState); }}\n{}",
             j.code()
         );
-        for (name, _) in &j.method.outputs {
-            if j.method.column_lanes.iter().any(|(n, _)| n == name) {
-                // Stored in place by the statements, seed group by group.
-                let _ = writeln!(
-                    code,
-                    "if !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}"
-                );
-            } else {
-                let _ = writeln!(code, "out.{name} = checked({})?;", j.value(name));
+        for (name, value) in &j.method.outputs {
+            // Lane blocks are stored in place by the statements, seed group
+            // by group; the others here.
+            if !j.method.column_lanes.iter().any(|(n, _)| n == name) {
+                code.push_str(&j.body.store(value, &format!("out.{name}")));
             }
+            let _ = writeln!(
+                code,
+                "if !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}"
+            );
         }
         code.push_str("Ok(true)\n}\n");
         code
