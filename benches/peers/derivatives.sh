@@ -10,7 +10,7 @@
 # machine's CPU (g++ -march=native, rustc -C target-cpu=native, in
 # target/peers/target as run.sh's builds).
 #
-#   benches/peers/derivatives.sh [ROUNDS] [native]
+#   [ALTERNATIONS=8] benches/peers/derivatives.sh [ROUNDS] [native]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 rounds=${1:-31}
@@ -32,24 +32,35 @@ g++ -std=c++17 -O3 "${march[@]}" -DNDEBUG -w "${defines[@]}" \
 echo "== building flexloop's stiff bench (the chains' Jacobians) ${RUSTFLAGS:-}"
 cargo bench -q -p flexloop-benches --features stiff --bench stiff --no-run
 
-echo "== timing: Pinocchio, flexloop, Pinocchio"
-"$work/pinocchio_derivatives" "$rounds" > "$work/derivatives_1.txt"
-cargo bench -q -p flexloop-benches --features stiff --bench stiff -- \
-    --warm-up-time 1 --measurement-time 3 chain_jacobian 2>&1 | tee "$work/derivatives_flexloop.txt" | grep -E "time:"
-"$work/pinocchio_derivatives" "$rounds" > "$work/derivatives_2.txt"
+# This VM's speed flips between phases up to 2x apart within minutes: the
+# two programs run alternately, ALTERNATIONS times, and each time is the
+# fastest of its runs (Pinocchio's a median over ROUNDS rounds per run,
+# flexloop's criterion's estimate per run).
+alternations=${ALTERNATIONS:-8}
+echo "== timing: Pinocchio and flexloop alternately, $alternations times"
+for i in $(seq 1 "$alternations"); do
+    "$work/pinocchio_derivatives" "$rounds" > "$work/derivatives_pinocchio_$i.txt"
+    cargo bench -q -p flexloop-benches --features stiff --bench stiff -- \
+        --warm-up-time 0.5 --measurement-time 2 chain_jacobian > /dev/null 2>&1
+    for what in derivatives jacobian; do
+        for n in 8 16 32; do
+            "$work/venv/bin/python" -c 'import json, sys; e = json.load(open(sys.argv[1])); print((e.get("slope") or e["mean"])["point_estimate"])' \
+                "$crit/$what/$n/new/estimates.json" > "$work/derivatives_flexloop_${what}_${n}_$i.txt"
+        done
+    done
+done
 
-"$work/venv/bin/python" - "$work" "$crit" <<'PY'
-import json, os, sys
-work, crit = sys.argv[1], sys.argv[2]
-runs = [dict((int(l.split()[0]), list(map(float, l.split()[1:]))) for l in open(f"{work}/derivatives_{k}.txt")) for k in (1, 2)]
-def median(what, n):
-    with open(os.path.join(crit, what, str(n), "new", "estimates.json")) as f:
-        return json.load(f)["median"]["point_estimate"]
+"$work/venv/bin/python" - "$work" "$alternations" <<'PY'
+import sys
+work, k = sys.argv[1], int(sys.argv[2])
+pin = [dict((int(l.split()[0]), list(map(float, l.split()[1:]))) for l in open(f"{work}/derivatives_pinocchio_{i}.txt")) for i in range(1, k + 1)]
+def flex(what, n):
+    return min(float(open(f"{work}/derivatives_flexloop_{what}_{n}_{i}.txt").read()) for i in range(1, k + 1))
 print("| links | flexloop derivatives | flexloop Jacobian | Pinocchio aba | Pinocchio computeABADerivatives | Jacobian / computeABADerivatives |")
 print("|---:|---:|---:|---:|---:|---:|")
 for n in (8, 16, 32):
-    aba = (runs[0][n][0] + runs[1][n][0]) / 2
-    der = (runs[0][n][1] + runs[1][n][1]) / 2
-    fd, fj = median("derivatives", n), median("jacobian", n)
-    print(f"| {n} | {fd/1e3:.2f} µs | {fj/1e3:.1f} µs | {aba/1e3:.2f} µs | {der/1e3:.2f} µs | {fj/der:.1f} |")
+    aba = min(r[n][0] for r in pin)
+    der = min(r[n][1] for r in pin)
+    fd, fj = flex("derivatives", n), flex("jacobian", n)
+    print(f"| {n} | {fd/1e3:.2f} µs | {fj/1e3:.1f} µs | {aba/1e3:.2f} µs | {der/1e3:.1f} µs | {fj/der:.2f} |")
 PY

@@ -1,5 +1,5 @@
-//! Operation counts of every bundled and test mechanism against a
-//! committed snapshot (`tests/golden/operation_counts.txt`): a count that
+//! Operation counts of every bundled and test mechanism (and of the
+//! smaller ones' unrolled Jacobians) against a committed snapshot (`tests/golden/operation_counts.txt`): a count that
 //! grows fails until re-blessed with
 //! `FLEXLOOP_BLESS=1 cargo test -p flexloop-codegen --test operation_counts`
 //! (a count that shrinks is reported, to be blessed as the new floor).
@@ -27,6 +27,10 @@ fn mechanisms() -> Vec<std::path::PathBuf> {
     files
 }
 
+/// Mechanisms up to this many `derivatives` operations also have their
+/// unrolled Jacobian's counted (tracing it is O(n) times the graph).
+const JACOBIAN_COUNTED: u64 = 3_000;
+
 #[test]
 fn operation_counts_never_grow_unnoticed() {
     let snapshot = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/operation_counts.txt");
@@ -48,25 +52,34 @@ fn operation_counts_never_grow_unnoticed() {
             continue;
         };
         let r = report_only(&model, &Options::default()).unwrap();
-        let counts: Vec<u64> = r.methods.iter().map(|(_, f)| *f).collect();
-        let labels: Vec<String> = r.methods.iter().map(|(m, f)| format!("{m}={f}")).collect();
-        text.push_str(&format!(
-            "{} {}  # {}\n",
-            model.name,
-            counts.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(" "),
-            labels.join(" ")
-        ));
-        match committed.get(&model.name) {
-            Some(old) => {
-                for ((m, new), old) in r.methods.iter().zip(old) {
-                    if new > old {
-                        grown.push(format!("{} {m}: {old} → {new}", model.name));
-                    } else if new < old {
-                        shrunk.push(format!("{} {m}: {old} → {new}", model.name));
+        let mut entries = vec![(model.name.clone(), r.methods.clone())];
+        // The unrolled Jacobians of the smaller mechanisms (a child's
+        // inertia passing its tangent to its parent's bias shows here).
+        if r.derivative_flops <= JACOBIAN_COUNTED {
+            let options = Options {
+                jacobian: true,
+                ..Options::default()
+            };
+            let j = report_only(&model, &options).unwrap();
+            let unrolled: Vec<_> = j.methods.into_iter().filter(|(m, _)| *m == "jacobian").collect();
+            entries.push((format!("{}:jacobian", model.name), unrolled));
+        }
+        for (name, methods) in &entries {
+            let counts: Vec<String> = methods.iter().map(|(_, f)| f.to_string()).collect();
+            let labels: Vec<String> = methods.iter().map(|(m, f)| format!("{m}={f}")).collect();
+            text.push_str(&format!("{name} {}  # {}\n", counts.join(" "), labels.join(" ")));
+            match committed.get(name) {
+                Some(old) => {
+                    for ((m, new), old) in methods.iter().zip(old) {
+                        if new > old {
+                            grown.push(format!("{name} {m}: {old} → {new}"));
+                        } else if new < old {
+                            shrunk.push(format!("{name} {m}: {old} → {new}"));
+                        }
                     }
                 }
+                None => grown.push(format!("{name}: not in the snapshot")),
             }
-            None => grown.push(format!("{}: not in the snapshot", model.name)),
         }
         // W(q) and A_c(q) straight from the graph's linear structure, not
         // one kinematics pass per speed.
