@@ -46,7 +46,7 @@ pub mod double_pendulum {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0xa9a334f88dfff0ef;
+    pub const DIGEST: u64 = 0xb56d47b0b414b9a1;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = ["shoulder.angle", "elbow.angle"];
     /// Names of the speeds U.
@@ -126,12 +126,12 @@ pub mod double_pendulum {
             // articulated `upper`
             let [upper_x_hat_1, upper_nu_pivot_inv] = articulated_upper([
                 upper_rel_00,
-                lower_rel_00,
-                lower_rel_02_neg,
                 lower_zeta_5_neg,
                 lower_zeta_3,
                 lower_x_hat_3,
                 lower_z_5,
+                lower_rel_02_neg,
+                lower_rel_00,
                 lower_z_1,
             ])?;
             // accelerations `upper`
@@ -411,8 +411,13 @@ pub mod double_pendulum {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `upper` (derivatives).
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_upper(x: [f64; 8]) -> Result<[f64; 2], SolverError> {
-        let [upper_rel_00, lower_rel_00, lower_rel_02_neg, lower_zeta_5_neg,
-        lower_zeta_3, lower_x_hat_3, lower_z_5, lower_z_1] = x;
+        let [upper_rel_00, lower_zeta_5_neg, lower_zeta_3, lower_x_hat_3, lower_z_5,
+        lower_rel_02_neg, lower_rel_00, lower_z_1] = x;
+        // upper.x_hat (Eq. 56)
+        let upper_x_hat_1 = lower_z_1
+            - (lower_rel_02_neg * (lower_zeta_3 + lower_x_hat_3)
+                + lower_rel_00 * (lower_z_5 - 0.2500554958933039 * lower_zeta_5_neg))
+            - 0.5 * (9.81 * upper_rel_00);
         // upper.m_hat (Eq. 56)
         let upper_m_hat_11 = 0.333358
             + (lower_rel_02_neg * lower_rel_02_neg
@@ -420,11 +425,6 @@ pub mod double_pendulum {
         if upper_m_hat_11.is_nan() || upper_m_hat_11 <= 0.0 {
             return Err(SolverError::SingularMassMatrix);
         }
-        // upper.x_hat (Eq. 56)
-        let upper_x_hat_1 = lower_z_1
-            - (lower_rel_02_neg * (lower_zeta_3 + lower_x_hat_3)
-                + lower_rel_00 * (lower_z_5 - 0.2500554958933039 * lower_zeta_5_neg))
-            - 0.5 * (9.81 * upper_rel_00);
         // upper.nu_pivot_inv (Eq. 57)
         let upper_nu_pivot_inv = 1.0 / upper_m_hat_11;
         Ok([upper_x_hat_1, upper_nu_pivot_inv])

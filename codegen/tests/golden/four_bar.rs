@@ -46,7 +46,7 @@ pub mod four_bar {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x1b2fed232806d229;
+    pub const DIGEST: u64 = 0xf63534488865df49;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "crank_pivot.angle",
@@ -175,13 +175,13 @@ pub mod four_bar {
             let [crank_g_hat_10, crank_nu_pivot_inv, crank_accel_free_1_neg_term,
             crank_joint_bias, crank_joint_loop_1] = articulated_crank([
                 crank_rel_00,
-                coupler_rel_00,
-                coupler_rel_02_neg,
                 coupler_zeta_5_neg,
                 coupler_zeta_3,
                 coupler_z_1,
                 coupler_x_hat_3,
                 coupler_z_5,
+                coupler_rel_02_neg,
+                coupler_rel_00,
                 coupler_g_hat_30_neg,
                 coupler_b_51,
                 inputs_crank_pivot_r,
@@ -559,9 +559,9 @@ pub mod four_bar {
             ]);
             // articulated `crank`
             let [crank_g_hat_10, crank_nu_pivot_inv, crank_joint_loop_1] = articulated_crank_2([
-                coupler_rel_00,
                 coupler_rel_02_neg,
                 coupler_g_hat_30_neg,
+                coupler_rel_00,
                 coupler_b_51,
                 coupler_b_11,
             ])?;
@@ -989,9 +989,12 @@ pub mod four_bar {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `crank` (derivatives).
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_crank(x: [f64; 12]) -> Result<[f64; 5], SolverError> {
-        let [crank_rel_00, coupler_rel_00, coupler_rel_02_neg, coupler_zeta_5_neg,
-        coupler_zeta_3, coupler_z_1, coupler_x_hat_3, coupler_z_5, coupler_g_hat_30_neg,
-        coupler_b_51, inputs_crank_pivot_r, coupler_b_11] = x;
+        let [crank_rel_00, coupler_zeta_5_neg, coupler_zeta_3, coupler_z_1,
+        coupler_x_hat_3, coupler_z_5, coupler_rel_02_neg, coupler_rel_00,
+        coupler_g_hat_30_neg, coupler_b_51, inputs_crank_pivot_r, coupler_b_11] = x;
+        // crank.g_hat (Eq. A8)
+        let crank_g_hat_10 = coupler_rel_02_neg * coupler_g_hat_30_neg;
+        let crank_g_hat_51 = coupler_rel_00 * coupler_b_51;
         let t1 = 8.881784197001252e-16 * coupler_rel_00;
         // crank.m_hat (Eq. 56)
         let crank_m_hat_11 = 0.333358
@@ -1002,9 +1005,6 @@ pub mod four_bar {
         if crank_m_hat_11.is_nan() || crank_m_hat_11 <= 0.0 {
             return Err(SolverError::SingularMassMatrix);
         }
-        // crank.g_hat (Eq. A8)
-        let crank_g_hat_10 = coupler_rel_02_neg * coupler_g_hat_30_neg;
-        let crank_g_hat_51 = coupler_rel_00 * coupler_b_51;
         // crank.nu_pivot_inv (Eq. 57)
         let crank_nu_pivot_inv = 1.0 / crank_m_hat_11;
         let crank_accel_free_1_neg_term = 0.5 * (9.81 * crank_rel_00)
@@ -1568,8 +1568,11 @@ pub mod four_bar {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `crank` (constraint_response).
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_crank_2(x: [f64; 5]) -> Result<[f64; 3], SolverError> {
-        let [coupler_rel_00, coupler_rel_02_neg, coupler_g_hat_30_neg, coupler_b_51,
+        let [coupler_rel_02_neg, coupler_g_hat_30_neg, coupler_rel_00, coupler_b_51,
         coupler_b_11] = x;
+        // crank.g_hat (Eq. A8)
+        let crank_g_hat_10 = coupler_rel_02_neg * coupler_g_hat_30_neg;
+        let crank_g_hat_51 = coupler_rel_00 * coupler_b_51;
         let t1 = 8.881784197001252e-16 * coupler_rel_00;
         // crank.m_hat (Eq. 56)
         let crank_m_hat_11 = 0.333358
@@ -1580,9 +1583,6 @@ pub mod four_bar {
         if crank_m_hat_11.is_nan() || crank_m_hat_11 <= 0.0 {
             return Err(SolverError::SingularMassMatrix);
         }
-        // crank.g_hat (Eq. A8)
-        let crank_g_hat_10 = coupler_rel_02_neg * coupler_g_hat_30_neg;
-        let crank_g_hat_51 = coupler_rel_00 * coupler_b_51;
         // crank.nu_pivot_inv (Eq. 57)
         let crank_nu_pivot_inv = 1.0 / crank_m_hat_11;
         // crank.joint_loop (Eq. A9)

@@ -50,7 +50,7 @@ pub mod loop_spherical {
     /// with this value zero; the first line names the file): equal to
     /// `flexloop_codegen::Generated::digest` of a mechanism file exactly
     /// when the file generates this solver.
-    pub const DIGEST: u64 = 0x96e34abcf7adb735;
+    pub const DIGEST: u64 = 0xded2d2c16160891b;
     /// Names of the coordinates q.
     pub const COORDINATES: [&str; NQ] = [
         "ja.qw",
@@ -268,8 +268,8 @@ pub mod loop_spherical {
                 c_rotation_02,
             ]);
             // articulated `b`
-            let [b_x_hat_0, b_m_hat_13_neg, b_m_hat_14_neg, b_g_hat_10_neg,
-            b_g_hat_11_neg, b_g_hat_12_neg, b_nu_pivot_inv_1, b_nu_l_21_neg,
+            let [b_x_hat_0, b_g_hat_10_neg, b_g_hat_11_neg, b_g_hat_12_neg,
+            b_m_hat_13_neg, b_m_hat_14_neg, b_nu_pivot_inv_1, b_nu_l_21_neg,
             b_nu_pivot_inv_2, b_nu_y_15, b_nu_y_23, b_nu_y_24, b_nu_y_25, b_joint_bias_1,
             b_joint_bias_2, b_joint_loop_20, b_joint_loop_21, b_joint_loop_22, b_p_33,
             b_p_34, b_p_35, b_p_44, b_p_45, b_p_55, b_z_3, b_z_4, b_z_5, b_b_30, b_b_31,
@@ -286,6 +286,12 @@ pub mod loop_spherical {
                 u_jb_wy,
                 u_jb_wz,
                 b_velocity_2,
+                c_zeta_3,
+                c_zeta_4,
+                c_zeta_5,
+                c_z_3,
+                c_z_4,
+                c_z_5,
                 c_rel_00,
                 c_rel_01,
                 c_rel_02,
@@ -295,12 +301,6 @@ pub mod loop_spherical {
                 c_rel_20,
                 c_rel_21,
                 c_rel_22,
-                c_zeta_3,
-                c_zeta_4,
-                c_zeta_5,
-                c_z_3,
-                c_z_4,
-                c_z_5,
                 c_b_30_neg,
                 c_b_40,
                 c_b_50,
@@ -324,24 +324,24 @@ pub mod loop_spherical {
                 u_ja_wx,
                 u_ja_wy,
                 u_ja_wz,
-                b_rel_10,
+                b_zeta_3,
                 b_p_33,
-                b_rel_11,
+                b_zeta_4,
                 b_p_34,
-                b_rel_12,
+                b_zeta_5,
                 b_p_35,
                 b_p_44,
                 b_p_45,
                 b_p_55,
-                b_rel_20,
-                b_rel_21,
-                b_rel_22,
-                b_zeta_3,
-                b_zeta_4,
-                b_zeta_5,
                 b_z_3,
                 b_z_4,
                 b_z_5,
+                b_rel_10,
+                b_rel_11,
+                b_rel_12,
+                b_rel_20,
+                b_rel_21,
+                b_rel_22,
                 b_b_30,
                 b_b_40,
                 b_b_50,
@@ -1412,22 +1412,16 @@ pub mod loop_spherical {
                 c_rotation_22,
             ]);
             // articulated `b`
-            let [b_m_hat_13_neg, b_m_hat_14_neg, b_g_hat_10_neg, b_g_hat_11_neg,
-            b_g_hat_12_neg, b_nu_pivot_inv_1, b_nu_l_21_neg, b_nu_pivot_inv_2, b_nu_y_15,
+            let [b_g_hat_10_neg, b_g_hat_11_neg, b_g_hat_12_neg, b_m_hat_13_neg,
+            b_m_hat_14_neg, b_nu_pivot_inv_1, b_nu_l_21_neg, b_nu_pivot_inv_2, b_nu_y_15,
             b_nu_y_23, b_nu_y_24, b_nu_y_25, b_joint_loop_20, b_joint_loop_21,
             b_joint_loop_22, b_p_33, b_p_34, b_p_35, b_p_44, b_p_45, b_p_55, b_b_30,
             b_b_31, b_b_32, b_b_40, b_b_41, b_b_42, b_b_50, b_b_51, b_b_52] = articulated_b_2([
                 c_rel_00,
-                c_rel_01,
-                c_rel_02,
-                c_rel_10,
-                c_rel_11,
-                c_rel_12,
-                c_rel_20,
-                c_rel_21,
-                c_rel_22,
                 c_b_30_neg,
+                c_rel_01,
                 c_b_40,
+                c_rel_02,
                 c_b_50,
                 c_b_31_neg,
                 c_b_41,
@@ -1435,25 +1429,22 @@ pub mod loop_spherical {
                 c_b_32_neg,
                 c_b_42,
                 c_b_52,
+                c_rel_10,
+                c_rel_11,
+                c_rel_12,
+                c_rel_20,
+                c_rel_21,
+                c_rel_22,
             ])?;
             // articulated `a`
             let [a_g_hat_10_neg, a_g_hat_11_neg, a_g_hat_12_neg, a_nu_pivot_inv_1,
             a_nu_l_21_neg, a_nu_pivot_inv_2, a_joint_loop_20, a_joint_loop_21,
             a_joint_loop_22] = articulated_a_2([
                 b_rel_10,
-                b_p_33,
-                b_rel_11,
-                b_p_34,
-                b_rel_12,
-                b_p_35,
-                b_p_44,
-                b_p_45,
-                b_p_55,
-                b_rel_20,
-                b_rel_21,
-                b_rel_22,
                 b_b_30,
+                b_rel_11,
                 b_b_40,
+                b_rel_12,
                 b_b_50,
                 b_b_31,
                 b_b_41,
@@ -1461,6 +1452,15 @@ pub mod loop_spherical {
                 b_b_32,
                 b_b_42,
                 b_b_52,
+                b_rel_20,
+                b_rel_21,
+                b_rel_22,
+                b_p_33,
+                b_p_34,
+                b_p_35,
+                b_p_44,
+                b_p_45,
+                b_p_55,
             ])?;
             // loop_forces `a`
             let [a_accel_lambda_20, a_accel_lambda_21, a_accel_lambda_22,
@@ -2429,8 +2429,8 @@ pub mod loop_spherical {
     fn articulated_b(x: [f64; 36]) -> Result<[f64; 36], SolverError> {
         let [b_rotation_10, b_rotation_20, b_rotation_11, b_rotation_21, b_rotation_12,
         b_rotation_22, b_velocity_0, b_velocity_1, u_jb_wx, u_jb_wy, u_jb_wz,
-        b_velocity_2, c_rel_00, c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12,
-        c_rel_20, c_rel_21, c_rel_22, c_zeta_3, c_zeta_4, c_zeta_5, c_z_3, c_z_4, c_z_5,
+        b_velocity_2, c_zeta_3, c_zeta_4, c_zeta_5, c_z_3, c_z_4, c_z_5, c_rel_00,
+        c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12, c_rel_20, c_rel_21, c_rel_22,
         c_b_30_neg, c_b_40, c_b_50, c_b_31_neg, c_b_41, c_b_51, c_b_32_neg, c_b_42,
         c_b_52] = x;
         let t1 = 2.0 * b_rotation_10 + 9.81 * b_rotation_20;
@@ -2447,50 +2447,21 @@ pub mod loop_spherical {
         // b.x_hat (Eq. 56)
         let b_x_hat_0 = u_jb_wx * t4 - b_velocity_0 * t5 + (u_jb_wy * t8 - u_jb_wz * t7)
             + 0.005 * t3;
-        let t12 = 0.4996214988644966 * c_rel_00 + 0.011355034065102196 * c_rel_01;
-        let t13 = 0.011355034065102196 * c_rel_00 + 0.1593489780469342 * c_rel_01;
-        let t14 = 0.1515151515151516 * c_rel_02;
-        let t15 = 0.4996214988644966 * c_rel_10 + 0.011355034065102196 * c_rel_11;
-        let t16 = 0.011355034065102196 * c_rel_10 + 0.1593489780469342 * c_rel_11;
-        let t17 = 0.1515151515151516 * c_rel_12;
-        // b.m_hat (Eq. 56)
-        let b_m_hat_34 = c_rel_10 * t12 + c_rel_11 * t13 + c_rel_12 * t14;
-        let b_m_hat_35 = c_rel_20 * t12 + c_rel_21 * t13 + c_rel_22 * t14;
-        let t18 = c_rel_10 * t15 + c_rel_11 * t16 + c_rel_12 * t17;
-        let b_m_hat_45 = c_rel_20 * t15 + c_rel_21 * t16 + c_rel_22 * t17;
-        let t19 = c_rel_20
-            * (0.4996214988644966 * c_rel_20 + 0.011355034065102196 * c_rel_21)
-            + c_rel_21
-                * (0.011355034065102196 * c_rel_20 + 0.1593489780469342 * c_rel_21)
-            + c_rel_22 * (0.1515151515151516 * c_rel_22);
-        let b_m_hat_13_neg = 0.7 * b_m_hat_35;
-        let b_m_hat_14_neg = 0.7 * b_m_hat_45;
-        let t20 = 0.7 * t19;
-        let t21 = 0.7 * t18;
-        let b_m_hat_12_neg = 0.7 * b_m_hat_14_neg;
-        let b_m_hat_11 = 0.065 + 0.7 * t20;
-        let b_m_hat_15 = -0.15 - t20;
-        let b_m_hat_22 = 0.06605 + 0.7 * t21;
-        let b_m_hat_23 = 0.7 * b_m_hat_34 - 0.005;
-        let b_m_hat_24 = 0.15 + t21;
-        let b_m_hat_33 = 0.5 + (c_rel_00 * t12 + c_rel_01 * t13 + c_rel_02 * t14);
-        let b_m_hat_44 = 0.5 + t18;
-        let b_m_hat_55 = 0.5 + t19;
-        let t22 = c_z_3
+        let t12 = c_z_3
             + (0.4996214988644966 * c_zeta_3 + 0.011355034065102196 * c_zeta_4);
-        let t23 = c_z_4
+        let t13 = c_z_4
             + (0.011355034065102196 * c_zeta_3 + 0.1593489780469342 * c_zeta_4);
-        let t24 = c_z_5 + 0.1515151515151516 * c_zeta_5;
-        let t25 = c_rel_10 * t22 + c_rel_11 * t23 + c_rel_12 * t24;
-        let t26 = c_rel_20 * t22 + c_rel_21 * t23 + c_rel_22 * t24;
+        let t14 = c_z_5 + 0.1515151515151516 * c_zeta_5;
+        let t15 = c_rel_10 * t12 + c_rel_11 * t13 + c_rel_12 * t14;
+        let t16 = c_rel_20 * t12 + c_rel_21 * t13 + c_rel_22 * t14;
         let b_x_hat_1 = u_jb_wy * t4 - b_velocity_1 * t5 + (u_jb_wz * t6 - u_jb_wx * t8)
-            - 0.15 * t3 - 0.7 * t26;
+            - 0.15 * t3 - 0.7 * t16;
         let b_x_hat_2 = u_jb_wz * t4 - b_velocity_2 * t5 + (u_jb_wx * t7 - u_jb_wy * t6)
-            - (0.005 * t1 - 0.15 * t2) + 0.7 * t25;
+            - (0.005 * t1 - 0.15 * t2) + 0.7 * t15;
         let b_x_hat_3 = u_jb_wy * t11 - u_jb_wz * t10 + 0.5 * t1
-            + (c_rel_00 * t22 + c_rel_01 * t23 + c_rel_02 * t24);
-        let b_x_hat_4 = u_jb_wz * t9 - u_jb_wx * t11 + 0.5 * t2 + t25;
-        let b_x_hat_5 = u_jb_wx * t10 - u_jb_wy * t9 + 0.5 * t3 + t26;
+            + (c_rel_00 * t12 + c_rel_01 * t13 + c_rel_02 * t14);
+        let b_x_hat_4 = u_jb_wz * t9 - u_jb_wx * t11 + 0.5 * t2 + t15;
+        let b_x_hat_5 = u_jb_wx * t10 - u_jb_wy * t9 + 0.5 * t3 + t16;
         // b.g_hat (Eq. A8)
         let b_g_hat_30 = c_rel_01 * c_b_40 - c_rel_00 * c_b_30_neg + c_rel_02 * c_b_50;
         let b_g_hat_31 = c_rel_01 * c_b_41 - c_rel_00 * c_b_31_neg + c_rel_02 * c_b_51;
@@ -2507,6 +2478,35 @@ pub mod loop_spherical {
         let b_g_hat_20 = 0.7 * b_g_hat_40;
         let b_g_hat_21 = 0.7 * b_g_hat_41;
         let b_g_hat_22 = 0.7 * b_g_hat_42;
+        let t17 = 0.4996214988644966 * c_rel_00 + 0.011355034065102196 * c_rel_01;
+        let t18 = 0.011355034065102196 * c_rel_00 + 0.1593489780469342 * c_rel_01;
+        let t19 = 0.1515151515151516 * c_rel_02;
+        let t20 = 0.4996214988644966 * c_rel_10 + 0.011355034065102196 * c_rel_11;
+        let t21 = 0.011355034065102196 * c_rel_10 + 0.1593489780469342 * c_rel_11;
+        let t22 = 0.1515151515151516 * c_rel_12;
+        // b.m_hat (Eq. 56)
+        let b_m_hat_34 = c_rel_10 * t17 + c_rel_11 * t18 + c_rel_12 * t19;
+        let b_m_hat_35 = c_rel_20 * t17 + c_rel_21 * t18 + c_rel_22 * t19;
+        let t23 = c_rel_10 * t20 + c_rel_11 * t21 + c_rel_12 * t22;
+        let b_m_hat_45 = c_rel_20 * t20 + c_rel_21 * t21 + c_rel_22 * t22;
+        let t24 = c_rel_20
+            * (0.4996214988644966 * c_rel_20 + 0.011355034065102196 * c_rel_21)
+            + c_rel_21
+                * (0.011355034065102196 * c_rel_20 + 0.1593489780469342 * c_rel_21)
+            + c_rel_22 * (0.1515151515151516 * c_rel_22);
+        let b_m_hat_13_neg = 0.7 * b_m_hat_35;
+        let b_m_hat_14_neg = 0.7 * b_m_hat_45;
+        let t25 = 0.7 * t24;
+        let t26 = 0.7 * t23;
+        let b_m_hat_12_neg = 0.7 * b_m_hat_14_neg;
+        let b_m_hat_11 = 0.065 + 0.7 * t25;
+        let b_m_hat_15 = -0.15 - t25;
+        let b_m_hat_22 = 0.06605 + 0.7 * t26;
+        let b_m_hat_23 = 0.7 * b_m_hat_34 - 0.005;
+        let b_m_hat_24 = 0.15 + t26;
+        let b_m_hat_33 = 0.5 + (c_rel_00 * t17 + c_rel_01 * t18 + c_rel_02 * t19);
+        let b_m_hat_44 = 0.5 + t23;
+        let b_m_hat_55 = 0.5 + t24;
         // b.nu_y (Eq. 57)
         let b_nu_y_11 = b_m_hat_11 - 0.00214285714285714;
         if b_nu_y_11.is_nan() || b_nu_y_11 <= 0.0 {
@@ -2571,11 +2571,11 @@ pub mod loop_spherical {
         let b_b_52 = b_g_hat_52 - (b_nu_y_25 * t38 - b_nu_y_15 * t35);
         Ok([
             b_x_hat_0,
-            b_m_hat_13_neg,
-            b_m_hat_14_neg,
             b_g_hat_10_neg,
             b_g_hat_11_neg,
             b_g_hat_12_neg,
+            b_m_hat_13_neg,
+            b_m_hat_14_neg,
             b_nu_pivot_inv_1,
             b_nu_l_21_neg,
             b_nu_pivot_inv_2,
@@ -2612,9 +2612,9 @@ pub mod loop_spherical {
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_a(x: [f64; 36]) -> Result<[f64; 12], SolverError> {
         let [a_rel_10, a_rel_20, a_rel_11, a_rel_21, a_rel_12, a_rel_22, u_ja_wx,
-        u_ja_wy, u_ja_wz, b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44,
-        b_p_45, b_p_55, b_rel_20, b_rel_21, b_rel_22, b_zeta_3, b_zeta_4, b_zeta_5,
-        b_z_3, b_z_4, b_z_5, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41, b_b_51, b_b_32,
+        u_ja_wy, u_ja_wz, b_zeta_3, b_p_33, b_zeta_4, b_p_34, b_zeta_5, b_p_35, b_p_44,
+        b_p_45, b_p_55, b_z_3, b_z_4, b_z_5, b_rel_10, b_rel_11, b_rel_12, b_rel_20,
+        b_rel_21, b_rel_22, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41, b_b_51, b_b_32,
         b_b_42, b_b_52] = x;
         let t1 = 2.0 * a_rel_12 + 9.81 * a_rel_22;
         let t2 = 0.0010500000000000015 * u_ja_wx - 0.0015 * u_ja_wy;
@@ -2625,30 +2625,12 @@ pub mod loop_spherical {
         let t5 = u_ja_wx * t3 - u_ja_wy * t2
             - (0.005 * (2.0 * a_rel_10 + 9.81 * a_rel_20)
                 - 0.15 * (2.0 * a_rel_11 + 9.81 * a_rel_21));
-        let t6 = b_rel_10 * b_p_33 + b_rel_11 * b_p_34 + b_rel_12 * b_p_35;
-        let t7 = b_rel_10 * b_p_34 + b_rel_11 * b_p_44 + b_rel_12 * b_p_45;
-        let t8 = b_rel_10 * b_p_35 + b_rel_11 * b_p_45 + b_rel_12 * b_p_55;
-        // a.m_hat (Eq. 56)
-        let a_m_hat_45 = b_rel_20 * t6 + b_rel_21 * t7 + b_rel_22 * t8;
-        let t9 = b_rel_20 * (b_rel_20 * b_p_33 + b_rel_21 * b_p_34 + b_rel_22 * b_p_35)
-            + b_rel_21 * (b_rel_20 * b_p_34 + b_rel_21 * b_p_44 + b_rel_22 * b_p_45);
-        let a_m_hat_14_neg = 0.7 * a_m_hat_45;
-        let a_m_hat_12_neg = 0.7 * a_m_hat_14_neg;
-        let a_m_hat_11 = 0.065
-            + 0.7
-                * (0.7
-                    * (t9
-                        + b_rel_22
-                            * (b_rel_20 * b_p_35 + b_rel_21 * b_p_45
-                                + b_rel_22 * b_p_55)));
-        let a_m_hat_22 = 0.06605
-            + 0.7 * (0.7 * (b_rel_10 * t6 + b_rel_11 * t7 + b_rel_12 * t8));
-        let t10 = b_z_3 + (b_zeta_3 * b_p_33 + b_zeta_4 * b_p_34 + b_zeta_5 * b_p_35);
-        let t11 = b_z_4 + (b_zeta_3 * b_p_34 + b_zeta_4 * b_p_44 + b_zeta_5 * b_p_45);
-        let t12 = b_z_5 + (b_zeta_3 * b_p_35 + b_zeta_4 * b_p_45 + b_zeta_5 * b_p_55);
+        let t6 = b_z_3 + (b_zeta_3 * b_p_33 + b_zeta_4 * b_p_34 + b_zeta_5 * b_p_35);
+        let t7 = b_z_4 + (b_zeta_3 * b_p_34 + b_zeta_4 * b_p_44 + b_zeta_5 * b_p_45);
+        let t8 = b_z_5 + (b_zeta_3 * b_p_35 + b_zeta_4 * b_p_45 + b_zeta_5 * b_p_55);
         let a_x_hat_1 = u_ja_wz * t2 - u_ja_wx * t4 - 0.15 * t1
-            - 0.7 * (b_rel_20 * t10 + b_rel_21 * t11 + b_rel_22 * t12);
-        let a_x_hat_2 = t5 + 0.7 * (b_rel_10 * t10 + b_rel_11 * t11 + b_rel_12 * t12);
+            - 0.7 * (b_rel_20 * t6 + b_rel_21 * t7 + b_rel_22 * t8);
+        let a_x_hat_2 = t5 + 0.7 * (b_rel_10 * t6 + b_rel_11 * t7 + b_rel_12 * t8);
         // a.g_hat (Eq. A8)
         let a_g_hat_40 = b_rel_10 * b_b_30 + b_rel_11 * b_b_40 + b_rel_12 * b_b_50;
         let a_g_hat_41 = b_rel_10 * b_b_31 + b_rel_11 * b_b_41 + b_rel_12 * b_b_51;
@@ -2662,6 +2644,24 @@ pub mod loop_spherical {
         let a_g_hat_20 = 0.7 * a_g_hat_40;
         let a_g_hat_21 = 0.7 * a_g_hat_41;
         let a_g_hat_22 = 0.7 * a_g_hat_42;
+        let t9 = b_rel_10 * b_p_33 + b_rel_11 * b_p_34 + b_rel_12 * b_p_35;
+        let t10 = b_rel_10 * b_p_34 + b_rel_11 * b_p_44 + b_rel_12 * b_p_45;
+        let t11 = b_rel_10 * b_p_35 + b_rel_11 * b_p_45 + b_rel_12 * b_p_55;
+        // a.m_hat (Eq. 56)
+        let a_m_hat_45 = b_rel_20 * t9 + b_rel_21 * t10 + b_rel_22 * t11;
+        let t12 = b_rel_20 * (b_rel_20 * b_p_33 + b_rel_21 * b_p_34 + b_rel_22 * b_p_35)
+            + b_rel_21 * (b_rel_20 * b_p_34 + b_rel_21 * b_p_44 + b_rel_22 * b_p_45);
+        let a_m_hat_14_neg = 0.7 * a_m_hat_45;
+        let a_m_hat_12_neg = 0.7 * a_m_hat_14_neg;
+        let a_m_hat_11 = 0.065
+            + 0.7
+                * (0.7
+                    * (t12
+                        + b_rel_22
+                            * (b_rel_20 * b_p_35 + b_rel_21 * b_p_45
+                                + b_rel_22 * b_p_55)));
+        let a_m_hat_22 = 0.06605
+            + 0.7 * (0.7 * (b_rel_10 * t9 + b_rel_11 * t10 + b_rel_12 * t11));
         // a.nu_y (Eq. 57)
         let a_nu_y_11 = a_m_hat_11 - 0.00214285714285714;
         if a_nu_y_11.is_nan() || a_nu_y_11 <= 0.0 {
@@ -4749,9 +4749,25 @@ pub mod loop_spherical {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `b` (constraint_response).
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_b_2(x: [f64; 18]) -> Result<[f64; 30], SolverError> {
-        let [c_rel_00, c_rel_01, c_rel_02, c_rel_10, c_rel_11, c_rel_12, c_rel_20,
-        c_rel_21, c_rel_22, c_b_30_neg, c_b_40, c_b_50, c_b_31_neg, c_b_41, c_b_51,
-        c_b_32_neg, c_b_42, c_b_52] = x;
+        let [c_rel_00, c_b_30_neg, c_rel_01, c_b_40, c_rel_02, c_b_50, c_b_31_neg,
+        c_b_41, c_b_51, c_b_32_neg, c_b_42, c_b_52, c_rel_10, c_rel_11, c_rel_12,
+        c_rel_20, c_rel_21, c_rel_22] = x;
+        // b.g_hat (Eq. A8)
+        let b_g_hat_30 = c_rel_01 * c_b_40 - c_rel_00 * c_b_30_neg + c_rel_02 * c_b_50;
+        let b_g_hat_31 = c_rel_01 * c_b_41 - c_rel_00 * c_b_31_neg + c_rel_02 * c_b_51;
+        let b_g_hat_32 = c_rel_01 * c_b_42 - c_rel_00 * c_b_32_neg + c_rel_02 * c_b_52;
+        let b_g_hat_40 = c_rel_11 * c_b_40 - c_rel_10 * c_b_30_neg + c_rel_12 * c_b_50;
+        let b_g_hat_41 = c_rel_11 * c_b_41 - c_rel_10 * c_b_31_neg + c_rel_12 * c_b_51;
+        let b_g_hat_42 = c_rel_11 * c_b_42 - c_rel_10 * c_b_32_neg + c_rel_12 * c_b_52;
+        let b_g_hat_50 = c_rel_21 * c_b_40 - c_rel_20 * c_b_30_neg + c_rel_22 * c_b_50;
+        let b_g_hat_51 = c_rel_21 * c_b_41 - c_rel_20 * c_b_31_neg + c_rel_22 * c_b_51;
+        let b_g_hat_52 = c_rel_21 * c_b_42 - c_rel_20 * c_b_32_neg + c_rel_22 * c_b_52;
+        let b_g_hat_10_neg = 0.7 * b_g_hat_50;
+        let b_g_hat_11_neg = 0.7 * b_g_hat_51;
+        let b_g_hat_12_neg = 0.7 * b_g_hat_52;
+        let b_g_hat_20 = 0.7 * b_g_hat_40;
+        let b_g_hat_21 = 0.7 * b_g_hat_41;
+        let b_g_hat_22 = 0.7 * b_g_hat_42;
         let t1 = 0.4996214988644966 * c_rel_00 + 0.011355034065102196 * c_rel_01;
         let t2 = 0.011355034065102196 * c_rel_00 + 0.1593489780469342 * c_rel_01;
         let t3 = 0.1515151515151516 * c_rel_02;
@@ -4781,22 +4797,6 @@ pub mod loop_spherical {
         let b_m_hat_33 = 0.5 + (c_rel_00 * t1 + c_rel_01 * t2 + c_rel_02 * t3);
         let b_m_hat_44 = 0.5 + t7;
         let b_m_hat_55 = 0.5 + t8;
-        // b.g_hat (Eq. A8)
-        let b_g_hat_30 = c_rel_01 * c_b_40 - c_rel_00 * c_b_30_neg + c_rel_02 * c_b_50;
-        let b_g_hat_31 = c_rel_01 * c_b_41 - c_rel_00 * c_b_31_neg + c_rel_02 * c_b_51;
-        let b_g_hat_32 = c_rel_01 * c_b_42 - c_rel_00 * c_b_32_neg + c_rel_02 * c_b_52;
-        let b_g_hat_40 = c_rel_11 * c_b_40 - c_rel_10 * c_b_30_neg + c_rel_12 * c_b_50;
-        let b_g_hat_41 = c_rel_11 * c_b_41 - c_rel_10 * c_b_31_neg + c_rel_12 * c_b_51;
-        let b_g_hat_42 = c_rel_11 * c_b_42 - c_rel_10 * c_b_32_neg + c_rel_12 * c_b_52;
-        let b_g_hat_50 = c_rel_21 * c_b_40 - c_rel_20 * c_b_30_neg + c_rel_22 * c_b_50;
-        let b_g_hat_51 = c_rel_21 * c_b_41 - c_rel_20 * c_b_31_neg + c_rel_22 * c_b_51;
-        let b_g_hat_52 = c_rel_21 * c_b_42 - c_rel_20 * c_b_32_neg + c_rel_22 * c_b_52;
-        let b_g_hat_10_neg = 0.7 * b_g_hat_50;
-        let b_g_hat_11_neg = 0.7 * b_g_hat_51;
-        let b_g_hat_12_neg = 0.7 * b_g_hat_52;
-        let b_g_hat_20 = 0.7 * b_g_hat_40;
-        let b_g_hat_21 = 0.7 * b_g_hat_41;
-        let b_g_hat_22 = 0.7 * b_g_hat_42;
         // b.nu_y (Eq. 57)
         let b_nu_y_11 = b_m_hat_11 - 0.00214285714285714;
         if b_nu_y_11.is_nan() || b_nu_y_11 <= 0.0 {
@@ -4849,11 +4849,11 @@ pub mod loop_spherical {
         let b_b_51 = b_g_hat_51 - (b_nu_y_25 * t19 - b_nu_y_15 * t16);
         let b_b_52 = b_g_hat_52 - (b_nu_y_25 * t20 - b_nu_y_15 * t17);
         Ok([
-            b_m_hat_13_neg,
-            b_m_hat_14_neg,
             b_g_hat_10_neg,
             b_g_hat_11_neg,
             b_g_hat_12_neg,
+            b_m_hat_13_neg,
+            b_m_hat_14_neg,
             b_nu_pivot_inv_1,
             b_nu_l_21_neg,
             b_nu_pivot_inv_2,
@@ -4884,9 +4884,22 @@ pub mod loop_spherical {
     /// articulated: articulated inertia, bias and loop coefficients (Eqs. 53–80, A6–A9). For `a` (constraint_response).
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn articulated_a_2(x: [f64; 21]) -> Result<[f64; 9], SolverError> {
-        let [b_rel_10, b_p_33, b_rel_11, b_p_34, b_rel_12, b_p_35, b_p_44, b_p_45,
-        b_p_55, b_rel_20, b_rel_21, b_rel_22, b_b_30, b_b_40, b_b_50, b_b_31, b_b_41,
-        b_b_51, b_b_32, b_b_42, b_b_52] = x;
+        let [b_rel_10, b_b_30, b_rel_11, b_b_40, b_rel_12, b_b_50, b_b_31, b_b_41,
+        b_b_51, b_b_32, b_b_42, b_b_52, b_rel_20, b_rel_21, b_rel_22, b_p_33, b_p_34,
+        b_p_35, b_p_44, b_p_45, b_p_55] = x;
+        // a.g_hat (Eq. A8)
+        let a_g_hat_40 = b_rel_10 * b_b_30 + b_rel_11 * b_b_40 + b_rel_12 * b_b_50;
+        let a_g_hat_41 = b_rel_10 * b_b_31 + b_rel_11 * b_b_41 + b_rel_12 * b_b_51;
+        let a_g_hat_42 = b_rel_10 * b_b_32 + b_rel_11 * b_b_42 + b_rel_12 * b_b_52;
+        let a_g_hat_50 = b_rel_20 * b_b_30 + b_rel_21 * b_b_40 + b_rel_22 * b_b_50;
+        let a_g_hat_51 = b_rel_20 * b_b_31 + b_rel_21 * b_b_41 + b_rel_22 * b_b_51;
+        let a_g_hat_52 = b_rel_20 * b_b_32 + b_rel_21 * b_b_42 + b_rel_22 * b_b_52;
+        let a_g_hat_10_neg = 0.7 * a_g_hat_50;
+        let a_g_hat_11_neg = 0.7 * a_g_hat_51;
+        let a_g_hat_12_neg = 0.7 * a_g_hat_52;
+        let a_g_hat_20 = 0.7 * a_g_hat_40;
+        let a_g_hat_21 = 0.7 * a_g_hat_41;
+        let a_g_hat_22 = 0.7 * a_g_hat_42;
         let t1 = b_rel_10 * b_p_33 + b_rel_11 * b_p_34 + b_rel_12 * b_p_35;
         let t2 = b_rel_10 * b_p_34 + b_rel_11 * b_p_44 + b_rel_12 * b_p_45;
         let t3 = b_rel_10 * b_p_35 + b_rel_11 * b_p_45 + b_rel_12 * b_p_55;
@@ -4905,19 +4918,6 @@ pub mod loop_spherical {
                                 + b_rel_22 * b_p_55)));
         let a_m_hat_22 = 0.06605
             + 0.7 * (0.7 * (b_rel_10 * t1 + b_rel_11 * t2 + b_rel_12 * t3));
-        // a.g_hat (Eq. A8)
-        let a_g_hat_40 = b_rel_10 * b_b_30 + b_rel_11 * b_b_40 + b_rel_12 * b_b_50;
-        let a_g_hat_41 = b_rel_10 * b_b_31 + b_rel_11 * b_b_41 + b_rel_12 * b_b_51;
-        let a_g_hat_42 = b_rel_10 * b_b_32 + b_rel_11 * b_b_42 + b_rel_12 * b_b_52;
-        let a_g_hat_50 = b_rel_20 * b_b_30 + b_rel_21 * b_b_40 + b_rel_22 * b_b_50;
-        let a_g_hat_51 = b_rel_20 * b_b_31 + b_rel_21 * b_b_41 + b_rel_22 * b_b_51;
-        let a_g_hat_52 = b_rel_20 * b_b_32 + b_rel_21 * b_b_42 + b_rel_22 * b_b_52;
-        let a_g_hat_10_neg = 0.7 * a_g_hat_50;
-        let a_g_hat_11_neg = 0.7 * a_g_hat_51;
-        let a_g_hat_12_neg = 0.7 * a_g_hat_52;
-        let a_g_hat_20 = 0.7 * a_g_hat_40;
-        let a_g_hat_21 = 0.7 * a_g_hat_41;
-        let a_g_hat_22 = 0.7 * a_g_hat_42;
         // a.nu_y (Eq. 57)
         let a_nu_y_11 = a_m_hat_11 - 0.00214285714285714;
         if a_nu_y_11.is_nan() || a_nu_y_11 <= 0.0 {
