@@ -132,16 +132,26 @@ impl Articulated {
     }
 }
 
-/// Whether body j's children's inertias are held for [`Articulated::redirect`]:
-/// in Jacobian traces, when each entry of the bias `b` is a node that can
-/// take a tangent. Loops keep the identity: at fixed λ the tree's
-/// accelerations are unique, and λ's tangent (the loop solve's,
-/// dλ = 𝒜⁺(dB − d𝒜 λ)) reads the tangents only through the constraint
-/// accelerations at fixed λ, redundant rows or not.
-fn redirects_inertias(ctx: &Ctx, j: BodyId, b: &Mat) -> bool {
+/// Whether a body's children's `inertias` are held for
+/// [`Articulated::redirect`]: in Jacobian traces, when each entry of the
+/// bias `b` is a node that can take a tangent and none is (up to its sign)
+/// an entry of an inertia, whose held node would then both drop and take
+/// tangents. Loops keep the identity: at fixed λ the tree's accelerations
+/// are unique, and λ's tangent (the loop solve's, dλ = 𝒜⁺(dB − d𝒜 λ))
+/// reads the tangents only through the constraint accelerations at fixed
+/// λ, redundant rows or not.
+fn redirects_inertias(ctx: &Ctx, b: &Mat, inertias: &[Mat]) -> bool {
     ctx.jacobian
-        && !ctx.plan.children[j].is_empty()
-        && with(|g| b.ids().iter().all(|&x| !g.op(x).is_constant()))
+        && !inertias.is_empty()
+        && with(|g| {
+            let coefficients: BTreeSet<Id> = inertias
+                .iter()
+                .flat_map(|c| c.ids().iter().map(|&x| g.unnegated(x)))
+                .collect();
+            b.ids()
+                .iter()
+                .all(|&x| !g.op(x).is_constant() && !coefficients.contains(&g.unnegated(x)))
+        })
 }
 
 /// Bodies whose equations a loop's λ enters: its end bodies and all their
@@ -315,30 +325,36 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
                 slot.1 += gamma.apply(bl);
             }
         }
-        let redirect = redirects_inertias(ctx, j, &b);
-        let mut inertias = Vec::new();
-        for &c in &plan.children[j] {
-            let ca = art[c].as_ref().expect("folded above");
-            let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
-            let projected = prescribes_rotation(ctx, c);
-            let pc = ca.p.as_ref().expect("P");
-            let ps = if projected {
-                // P S with S = diag(s_rot, I).
-                pc * &Mat::grid(&[
-                    vec![&ca.s_rot, &Mat::zeros(3, 3)],
-                    vec![&Mat::zeros(3, 3), &Mat::identity(3)],
-                ])
-            } else {
-                pc.clone()
-            };
-            let inertia = gamma.congruence(&ps, ca.symmetric && !projected);
-            if redirect {
-                let held = inertia.map(|g, x| g.hold_below_sign(x));
-                m += &held;
-                inertias.push(held);
-            } else {
-                m += inertia;
-            }
+        let inertias: Vec<Mat> = plan.children[j]
+            .iter()
+            .map(|&c| {
+                let ca = art[c].as_ref().expect("folded above");
+                let gamma = ca.gamma.as_ref().expect("a child of a body has Γ");
+                let projected = prescribes_rotation(ctx, c);
+                let pc = ca.p.as_ref().expect("P");
+                let ps = if projected {
+                    // P S with S = diag(s_rot, I).
+                    pc * &Mat::grid(&[
+                        vec![&ca.s_rot, &Mat::zeros(3, 3)],
+                        vec![&Mat::zeros(3, 3), &Mat::identity(3)],
+                    ])
+                } else {
+                    pc.clone()
+                };
+                gamma.congruence(&ps, ca.symmetric && !projected)
+            })
+            .collect();
+        let redirect = redirects_inertias(ctx, &b, &inertias);
+        let inertias: Vec<Mat> = if redirect {
+            inertias
+                .iter()
+                .map(|c| c.map(|g, x| g.hold_below_sign(x)))
+                .collect()
+        } else {
+            inertias
+        };
+        for c in &inertias {
+            m += c;
         }
         if redirect {
             b = b.map(|g, x| g.hold_below_sign(x));

@@ -800,11 +800,16 @@ impl Graph {
         }
     }
 
+    /// `id` without its negation (−x is x).
+    pub fn unnegated(&self, id: Id) -> Id {
+        self.negated(id).unwrap_or(id)
+    }
+
     /// Redirects the tangents of `coefficients` into `rhs` (see
     /// [`super::redirect::Redirects::add`]), both held by
     /// [`Self::hold_below_sign`]: their held nodes, signs moved to the gains.
     pub fn redirect(&mut self, coefficients: &[Id], rhs: &[Id], unknowns: &[Id]) {
-        let signed = |g: &Self, x: Id| g.negated(x).map_or((x, false), |h| (h, true));
+        let signed = |g: &Self, x: Id| (g.unnegated(x), g.negated(x).is_some());
         let c: Vec<(Id, bool)> = coefficients.iter().map(|&x| signed(self, x)).collect();
         let r: Vec<(Id, bool)> = rhs.iter().map(|&x| signed(self, x)).collect();
         self.redirects.add(&c, &r, unknowns);
