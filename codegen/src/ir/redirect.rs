@@ -11,7 +11,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 /// The coefficients whose tangents sweeps drop and the right-hand sides
 /// that take them instead.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default)]
 pub struct Redirects {
     dropped: FxHashSet<Id>,
     /// Right-hand-side entry → (dropped coefficient, primal unknown,
