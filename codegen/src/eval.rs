@@ -79,8 +79,9 @@ pub struct Evaluation {
     pub rate_matrix: DMatrix<f64>,
     pub constraint_jacobian: DMatrix<f64>,
     pub constraint_response: Option<DMatrix<f64>>,
-    /// ∂(q̇, U̇, λ)/∂(q, U, inputs) (rows q̇, U̇, λ; columns q, U, inputs),
-    /// when traced with [`Settings::jacobian`].
+    /// ∂(q̇, U̇, λ)/∂(θ, U, inputs) (rows q̇, U̇, λ; columns θ, U, inputs,
+    /// θ the tangent coordinates of q, one per speed:
+    /// `flexloop_runtime::tangent`), when traced with [`Settings::jacobian`].
     pub jacobian: Option<DMatrix<f64>>,
 }
 
@@ -147,17 +148,17 @@ impl Evaluator {
         };
         let (nq, nu) = (o.qdot.rows(), o.udot.rows());
         let (nc, ni) = (o.lambda.rows(), j.udot_inputs.cols());
-        let mut m = DMatrix::zeros(nq + nu + nc, nq + nu + ni);
-        m.view_mut((0, nq), (nq, nu))
+        let mut m = DMatrix::zeros(nq + nu + nc, nu + nu + ni);
+        m.view_mut((0, nu), (nq, nu))
             .copy_from(&matrix(lane0, &o.rate_matrix));
         let origin = |name: &str| match name {
             "qdot_q" => (0, 0),
             "udot_q" => (nq, 0),
-            "udot_u" => (nq, nq),
-            "udot_inputs" => (nq, nq + nu),
+            "udot_u" => (nq, nu),
+            "udot_inputs" => (nq, 2 * nu),
             "lambda_q" => (nq + nu, 0),
-            "lambda_u" => (nq + nu, nq),
-            _ => (nq + nu, nq + nu),
+            "lambda_u" => (nq + nu, nu),
+            _ => (nq + nu, 2 * nu),
         };
         for (name, b, block_lanes) in j.blocks() {
             let (r, c) = origin(name);

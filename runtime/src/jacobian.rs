@@ -7,6 +7,7 @@
 use crate::State;
 use crate::lanes::LANES;
 use crate::solver::{Inputs, Solver, SolverError};
+use crate::tangent;
 use nalgebra::{SMatrix, SVector};
 
 /// A direction in the state and inputs: (δq, δU, δinputs).
@@ -34,18 +35,19 @@ pub struct Tangent<const NQ: usize, const NU: usize, const NC: usize> {
     pub lambda: SVector<f64, NC>,
 }
 
-/// ∂(q̇, U̇, λ)/∂(q, U, inputs) by blocks. Derivatives in q are along every
-/// coordinate, quaternion entries included; on the unit sphere, multiply a
-/// quaternion's four columns by ½E(e) (ė = ½ e ⊗ (0, δθ)).
+/// ∂(q̇, U̇, λ)/∂(θ, U, inputs) by blocks, with θ the tangent coordinates
+/// of q ([`crate::tangent`]): one per speed, a quaternion's three its
+/// rotation in its own axes (δe = ½ e ⊗ (0, δθ)), so that every column is
+/// a direction a solver's states move in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Jacobian<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> {
-    pub qdot_q: SMatrix<f64, NQ, NQ>,
+    pub qdot_q: SMatrix<f64, NQ, NU>,
     /// W(q).
     pub qdot_u: SMatrix<f64, NQ, NU>,
-    pub udot_q: SMatrix<f64, NU, NQ>,
+    pub udot_q: SMatrix<f64, NU, NU>,
     pub udot_u: SMatrix<f64, NU, NU>,
     pub udot_inputs: SMatrix<f64, NU, NI>,
-    pub lambda_q: SMatrix<f64, NC, NQ>,
+    pub lambda_q: SMatrix<f64, NC, NU>,
     pub lambda_u: SMatrix<f64, NC, NU>,
     pub lambda_inputs: SMatrix<f64, NC, NI>,
 }
@@ -74,11 +76,16 @@ enum Column {
 }
 
 impl Column {
-    /// The unit direction of this column.
-    fn direction<const NQ: usize, const NU: usize, const NI: usize>(self) -> Direction<NQ, NU, NI> {
-        let mut d = Direction::zeros();
+    /// The direction of this column at q: a tangent coordinate's
+    /// ([`tangent::direction`]) or a unit one.
+    fn direction<const NQ: usize, const NU: usize, const NI: usize>(
+        self,
+        q: &SVector<f64, NQ>,
+        quaternions: &[usize],
+    ) -> Direction<NQ, NU, NI> {
+        let mut d = Direction::<NQ, NU, NI>::zeros();
         match self {
-            Column::Q(k) => d.q[k] = 1.0,
+            Column::Q(k) => tangent::direction(q.as_slice(), quaternions, k, d.q.as_mut_slice()),
             Column::U(k) => d.u[k] = 1.0,
             Column::Input(k) => d.inputs[k] = 1.0,
         }
@@ -109,16 +116,16 @@ impl Column {
         }
     }
 
-    /// Every column, in order: coordinates, speeds, inputs.
-    fn all(nq: usize, nu: usize, ni: usize) -> impl Iterator<Item = Column> {
-        (0..nq)
+    /// Every column, in order: tangent coordinates, speeds, inputs.
+    fn all(nu: usize, ni: usize) -> impl Iterator<Item = Column> {
+        (0..nu)
             .map(Column::Q)
             .chain((0..nu).map(Column::U))
             .chain((0..ni).map(Column::Input))
     }
 }
 
-/// The Jacobian from directional derivatives along the unit directions,
+/// The Jacobian from directional derivatives along its columns' directions,
 /// [`LANES`] columns per [`Solver::directional_derivatives`] call (or one
 /// per [`Solver::directional_derivative`] call, for a solver with only
 /// that), into `out`; `Ok(false)`, `out` untouched, when the solver has
@@ -135,8 +142,12 @@ where
     if by_lanes(solver, state, inputs, out)? {
         return Ok(true);
     }
-    for column in Column::all(NQ, NU, NI) {
-        match solver.directional_derivative(state, inputs, &column.direction())? {
+    for column in Column::all(NU, NI) {
+        match solver.directional_derivative(
+            state,
+            inputs,
+            &column.direction(&state.q, solver.quaternions()),
+        )? {
             Some(t) => column.store(&t, out),
             None => return Ok(false),
         }
@@ -155,14 +166,14 @@ fn by_lanes<S, const NQ: usize, const NU: usize, const NC: usize, const NI: usiz
 where
     S: Solver<NQ, NU, NC, NI, NP> + ?Sized,
 {
-    let mut columns = Column::all(NQ, NU, NI).peekable();
+    let mut columns = Column::all(NU, NI).peekable();
     while columns.peek().is_some() {
         let mut chunk = [None; LANES];
         let mut directions = [Direction::zeros(); LANES];
         for (slot, d) in chunk.iter_mut().zip(directions.iter_mut()) {
             if let Some(c) = columns.next() {
                 *slot = Some(c);
-                *d = c.direction();
+                *d = c.direction(&state.q, solver.quaternions());
             }
         }
         let Some(tangents) = solver.directional_derivatives(state, inputs, &directions)? else {

@@ -36,6 +36,7 @@ pub mod solver;
 pub mod spatial;
 mod state;
 pub mod tableau;
+pub mod tangent;
 
 pub use chord::{Chord, ChordReport};
 pub use integrate::{Adaptive, AdaptiveOptions, Embedded, Stats, StepError, fixed_step};

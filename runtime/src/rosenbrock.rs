@@ -6,8 +6,10 @@
 //! W-method it keeps its order for any matrix A, which is what makes it
 //! cheap here:
 //! - A is the Jacobian of (q̇, U̇) with ∂q̇/∂q dropped: A = [[0, W], [J_uq,
-//!   J_uu]]. The stiffness is in J_uq (modal stiffness) and J_uu (damping);
-//!   ∂(W U)/∂q is of the order of the angular speeds.
+//!   J_uu]], with J_uq = J_uθ Ξ(q) from the tangent columns J_uθ
+//!   ([`crate::tangent`]; Ξ maps δq to its tangent components). The
+//!   stiffness is in J_uq (modal stiffness) and J_uu (damping); ∂(W U)/∂q
+//!   is of the order of the angular speeds.
 //! - Then (I − hγA) k = r reduces to one NU × NU system: with
 //!   S = I − hγJ_uu − (hγ)² J_uq W, k_U = S⁻¹(r_U + hγ J_uq r_q) and
 //!   k_q = r_q + hγ W k_U. J_uq W is formed once per Jacobian, S factored
@@ -30,6 +32,7 @@ use crate::integrate::{AdaptiveOptions, Stats, StepError};
 use crate::jacobian::Jacobian;
 use crate::linalg::Lu;
 use crate::solver::{Inputs, Solver, SolverError};
+use crate::tangent;
 use nalgebra::{SMatrix, SVector};
 
 /// γ, the diagonal of Γ.
@@ -114,7 +117,9 @@ pub struct Rosenbrock<const NQ: usize, const NU: usize, const NC: usize, const N
     pub scope: ErrorScope,
     h: f64,
     jacobian: Jacobian<NQ, NU, NC, NI>,
-    /// J_uq W, of the Jacobian in use.
+    /// J_uq = J_uθ Ξ(q), of the Jacobian in use.
+    uq: SMatrix<f64, NU, NQ>,
+    /// J_uq W.
     coupling: SMatrix<f64, NU, NU>,
     /// Accepted steps since the Jacobian was built; `None` without one.
     age: Option<u32>,
@@ -138,6 +143,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
             scope: ErrorScope::All,
             h: options.h_initial,
             jacobian: Jacobian::zeros(),
+            uq: SMatrix::zeros(),
             coupling: SMatrix::zeros(),
             age: None,
             lu: Lu::storage(),
@@ -156,7 +162,8 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
     }
 
     /// Builds J at (y, inputs): the solver's, else forward differences of
-    /// `derivatives` with steps √ε·max(1, |x|) (the W-method needs no more).
+    /// `derivatives` with steps √ε·max(1, |x|) (√ε along a quaternion's
+    /// rotations; the W-method needs no more); then J_uq and J_uq W.
     fn build<S, const NP: usize>(
         &mut self,
         solver: &S,
@@ -169,34 +176,80 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         self.jacobians += 1;
         self.factored = None;
         if solver.jacobian(y, inputs, &mut self.jacobian)? {
-            self.stats.evaluations += (NQ + NU + NI) as u64;
-            self.jacobian
-                .udot_q
-                .mul_to(&self.jacobian.qdot_u, &mut self.coupling);
-            return Ok(());
+            self.stats.evaluations += (NU + NU + NI) as u64;
+        } else {
+            self.difference(solver, y, inputs)?;
         }
+        self.ambient(&y.q, solver.quaternions());
+        self.uq.mul_to(&self.jacobian.qdot_u, &mut self.coupling);
+        Ok(())
+    }
+
+    /// J by forward differences of `derivatives`.
+    fn difference<S, const NP: usize>(
+        &mut self,
+        solver: &S,
+        y: &State<NQ, NU>,
+        inputs: &Inputs<NI, NP>,
+    ) -> Result<(), SolverError>
+    where
+        S: Solver<NQ, NU, NC, NI, NP>,
+    {
         self.differenced += 1;
         let f0 = solver.derivatives(y, inputs)?.rate;
         let j = &mut self.jacobian;
-        for k in 0..NQ + NU {
+        let mut direction = SVector::<f64, NQ>::zeros();
+        for k in 0..NU + NU {
             let mut x = *y;
-            let value = if k < NQ { &mut x.q[k] } else { &mut x.u[k - NQ] };
-            let h = libm::sqrt(f64::EPSILON) * libm::fmax(1.0, libm::fabs(*value));
-            *value += h;
+            let h = if k < NU {
+                tangent::direction(y.q.as_slice(), solver.quaternions(), k, direction.as_mut_slice());
+                let scale = match tangent::slot(solver.quaternions(), k) {
+                    tangent::Slot::Coordinate(i) => {
+                        y.q.get(i).map_or(1.0, |v| libm::fmax(1.0, libm::fabs(*v)))
+                    }
+                    tangent::Slot::Rotation { .. } => 1.0,
+                };
+                let h = libm::sqrt(f64::EPSILON) * scale;
+                x.q += direction * h;
+                h
+            } else {
+                let value = &mut x.u[k - NU];
+                let h = libm::sqrt(f64::EPSILON) * libm::fmax(1.0, libm::fabs(*value));
+                *value += h;
+                h
+            };
             let f = solver.derivatives(&x, inputs)?.rate;
             let dq = (f.q - f0.q) / h;
             let du = (f.u - f0.u) / h;
-            if k < NQ {
+            if k < NU {
                 j.qdot_q.set_column(k, &dq);
                 j.udot_q.set_column(k, &du);
             } else {
-                j.qdot_u.set_column(k - NQ, &dq);
-                j.udot_u.set_column(k - NQ, &du);
+                j.qdot_u.set_column(k - NU, &dq);
+                j.udot_u.set_column(k - NU, &du);
             }
         }
-        self.stats.evaluations += (NQ + NU + 1) as u64;
-        j.udot_q.mul_to(&j.qdot_u, &mut self.coupling);
+        self.stats.evaluations += (NU + NU + 1) as u64;
         Ok(())
+    }
+
+    /// J_uq = J_uθ Ξ(q), column by column: Ξ's column of coordinate m has
+    /// one entry, or a quaternion entry's three.
+    fn ambient(&mut self, q: &SVector<f64, NQ>, quaternions: &[usize]) {
+        let mut unit = SVector::<f64, NQ>::zeros();
+        let mut c = SVector::<f64, NU>::zeros();
+        for m in 0..NQ {
+            unit[m] = 1.0;
+            tangent::components(q.as_slice(), quaternions, unit.as_slice(), c.as_mut_slice());
+            unit[m] = 0.0;
+            let mut column = self.uq.column_mut(m);
+            column.fill(0.0);
+            for (k, &ck) in c.iter().enumerate() {
+                if ck != 0.0 {
+                    column.axpy(ck, &self.jacobian.udot_q.column(k), 1.0);
+                }
+            }
+        }
     }
 
     /// S = I − hγJ_uu − (hγ)² J_uq W factored for `h` (reused while h is);
@@ -221,7 +274,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
         let hg = h * GAMMA;
         let j = &self.jacobian;
         let u = match self.factored {
-            Some(_) => self.lu.solve(&(r.u + j.udot_q * r.q * hg)),
+            Some(_) => self.lu.solve(&(r.u + self.uq * r.q * hg)),
             None => SVector::repeat(f64::NAN),
         };
         State {
@@ -315,7 +368,7 @@ impl<const NQ: usize, const NU: usize, const NC: usize, const NI: usize> Rosenbr
     fn secant(&mut self, k1: &State<NQ, NU>, f1: &State<NQ, NU>, f2: &State<NQ, NU>) {
         let j = &self.jacobian;
         let dx = k1.scaled(ALPHA[1][0]);
-        let predicted = j.udot_q * dx.q + j.udot_u * dx.u;
+        let predicted = self.uq * dx.q + j.udot_u * dx.u;
         let change = f2.u - f1.u;
         if (change - predicted).norm() > SECANT * predicted.norm() {
             self.stale = true;

@@ -266,7 +266,8 @@ pub trait Solver<const NQ: usize, const NU: usize, const NC: usize, const NI: us
             .map(|t| t[0]))
     }
 
-    /// The Jacobian of q̇, U̇ and λ in q, U and the inputs, into `out`.
+    /// The Jacobian of q̇, U̇ and λ in the tangent coordinates of q
+    /// ([`crate::tangent`]), U and the inputs, into `out`.
     /// `Ok(false)`, `out` untouched, when the solver has none. By default
     /// [`assemble`]d from directional derivatives; a generated solver small
     /// enough has it unrolled instead.

@@ -1,10 +1,10 @@
 //! Central differences of the reference formulation (feature `check`): the
 //! independent source the generated Jacobians are tested against.
 //!
-//! Quaternion coordinates are differenced along the unit sphere: a
-//! Jacobian's four columns of a quaternion e times ½E(e) (ė = ½ e ⊗ (0, δθ))
-//! against differences along e ⊗ exp(δθ/2), the directions a solver's
-//! states move in.
+//! A Jacobian's columns are the tangent coordinates θ of q, the speeds and
+//! the inputs (`flexloop_runtime::tangent`): a quaternion's three columns
+//! are differenced along e ⊗ exp(δθ/2), the directions a solver's states
+//! move in.
 
 use flexloop_model::Plan;
 use flexloop_reference::{Reference, State};
@@ -48,7 +48,8 @@ pub enum Direction {
     Input(usize),
 }
 
-/// Every direction of the state, with its difference step.
+/// Every direction of the state, with its difference step, in the order
+/// of a Jacobian's columns.
 pub fn directions(plan: &Plan) -> Vec<(Direction, f64)> {
     let l = &plan.layout;
     let modal = |i: usize| l.bodies.iter().any(|b| b.modal_coordinates.contains(&i));
@@ -87,29 +88,6 @@ fn moved(p: &At, d: Direction, h: f64) -> At {
     p
 }
 
-/// Column `d` of a Jacobian whose columns are (q, U, inputs): ambient for
-/// a coordinate, times ½E(e) for a quaternion's rotation.
-pub fn column(j: &DMatrix<f64>, p: &At, d: Direction) -> DVector<f64> {
-    let (nq, nu) = (p.q.len(), p.u.len());
-    match d {
-        Direction::Coordinate(i) => j.column(i).into(),
-        Direction::Rotation { offset, axis } => {
-            let e = p.q.rows(offset, 4);
-            let [w, x, y, z] = [e[0], e[1], e[2], e[3]];
-            #[rustfmt::skip]
-            let rate = nalgebra::Matrix4x3::new(
-                -x, -y, -z,
-                w, -z, y,
-                z, w, -x,
-                -y, x, w,
-            ) * 0.5;
-            j.columns(offset, 4) * rate.column(axis)
-        }
-        Direction::Speed(i) => j.column(nq + i).into(),
-        Direction::Input(i) => j.column(nq + nu + i).into(),
-    }
-}
-
 /// (q̇, U̇, λ) of the reference, stacked.
 fn outputs(reference: &Reference, p: &At) -> DVector<f64> {
     let e = reference
@@ -128,7 +106,7 @@ fn outputs(reference: &Reference, p: &At) -> DVector<f64> {
     DVector::from_vec(v)
 }
 
-/// The relative error of `jacobian` (rows q̇, U̇, λ; columns q, U, inputs)
+/// The relative error of `jacobian` (rows q̇, U̇, λ; columns θ, U, inputs)
 /// per row block against the reference's fourth-order central differences
 /// at `p`, over every direction.
 pub fn errors(reference: &Reference, jacobian: &DMatrix<f64>, p: &At) -> [f64; 3] {
@@ -137,9 +115,9 @@ pub fn errors(reference: &Reference, jacobian: &DMatrix<f64>, p: &At) -> [f64; 3
     let (nq, nu, nc) = (l.coordinates, l.speeds, l.constraint_rows);
     let dirs = directions(plan);
     let rows = nq + nu + nc;
-    let (mut got, mut want) = (DMatrix::zeros(rows, dirs.len()), DMatrix::zeros(rows, dirs.len()));
+    assert_eq!(jacobian.shape(), (rows, dirs.len()), "a column per direction");
+    let mut want = DMatrix::zeros(rows, dirs.len());
     for (k, &(d, h)) in dirs.iter().enumerate() {
-        got.set_column(k, &column(jacobian, p, d));
         let f = |x: f64| outputs(reference, &moved(p, d, x));
         want.set_column(
             k,
@@ -149,7 +127,7 @@ pub fn errors(reference: &Reference, jacobian: &DMatrix<f64>, p: &At) -> [f64; 3
     let mut errs = [0.0; 3];
     for (b, (r0, n)) in [(0, nq), (nq, nu), (nq + nu, nc)].into_iter().enumerate() {
         if n > 0 {
-            let (g, w) = (got.rows(r0, n), want.rows(r0, n));
+            let (g, w) = (jacobian.rows(r0, n), want.rows(r0, n));
             errs[b] = (g - w).norm() / w.norm().max(1e-12);
         }
     }

@@ -1,16 +1,18 @@
 //! The linearized dynamics in minimal coordinates, and the Newton
 //! iterations that put a state on the loops and at rest.
 //!
-//! A state perturbation is written δq = W N δα, δU = N δβ: W(q) maps speeds
-//! to coordinate rates (so a quaternion moves on the unit sphere) and the
-//! columns of N span the speeds the loops allow (null(A_c)), prescribed
-//! speeds excluded. With J the Jacobian of (q̇, U̇) in (q, U, inputs):
+//! A state perturbation is written δθ = W_θ N δα, δU = N δβ, in the tangent
+//! coordinates θ of q ([`super::tangent`]): W_θ = Ξ W maps speeds to their
+//! rates, and the columns of N span the speeds the loops allow (null(A_c)),
+//! prescribed speeds excluded. With A_θθ = ∂θ̇/∂θ and J the Jacobian of U̇
+//! in (θ, U, inputs):
 //!
-//! δα̇ = (WN)⁺ J_qq WN δα + δβ,  δβ̇ = Nᵀ (J_uq WN δα + J_uu N δβ + J_ui δinputs).
+//! δα̇ = (W_θN)⁺ (A_θθ W_θN δα + W_θN δβ),
+//! δβ̇ = Nᵀ (J_uθ W_θN δα + J_uu N δβ + J_ui δinputs).
 //!
-//! The first row uses ∂(Wu)/∂q·δq = Ẇδv, which vanishes at rest; at a moving
-//! state the form is the instantaneous one.
+//! At a moving state the form is the instantaneous one.
 
+use super::tangent;
 use flexloop_codegen::eval::{Evaluation, Evaluator, Point};
 use nalgebra::{DMatrix, DVector};
 
@@ -37,24 +39,47 @@ pub struct Minimal {
     pub b: DMatrix<f64>,
 }
 
-/// The blocks of the evaluator's Jacobian.
+/// The linear dynamics in (θ, U): A = [[θθ, θu], [uθ, uu]], B = [0; ui].
 pub struct Blocks {
-    pub qq: DMatrix<f64>,
-    pub qu: DMatrix<f64>,
-    pub uq: DMatrix<f64>,
+    pub theta_theta: DMatrix<f64>,
+    /// W_θ.
+    pub theta_u: DMatrix<f64>,
+    pub u_theta: DMatrix<f64>,
     pub uu: DMatrix<f64>,
     pub ui: DMatrix<f64>,
 }
 
 impl Blocks {
-    pub fn new(j: &DMatrix<f64>, nq: usize, nu: usize, ni: usize) -> Self {
+    /// From an evaluation with its Jacobian `j` at `point`.
+    pub fn new(j: &DMatrix<f64>, e: &Evaluation, point: &Point, quaternions: &[usize]) -> Self {
+        let (nq, nu) = (point.q.len(), point.u.len());
+        let ni = j.ncols() - 2 * nu;
         Blocks {
-            qq: j.view((0, 0), (nq, nq)).into(),
-            qu: j.view((0, nq), (nq, nu)).into(),
-            uq: j.view((nq, 0), (nu, nq)).into(),
-            uu: j.view((nq, nq), (nu, nu)).into(),
-            ui: j.view((nq, nq + nu), (nu, ni)).into(),
+            theta_theta: tangent::rates(&point.q, &e.qdot, quaternions, &j.view((0, 0), (nq, nu)).into()),
+            theta_u: tangent::of(&point.q, quaternions, &e.rate_matrix, nu),
+            u_theta: j.view((nq, 0), (nu, nu)).into(),
+            uu: j.view((nq, nu), (nu, nu)).into(),
+            ui: j.view((nq, 2 * nu), (nu, ni)).into(),
         }
+    }
+
+    /// A, rows and columns (θ, U).
+    pub fn a(&self) -> DMatrix<f64> {
+        let nu = self.uu.nrows();
+        let mut a = DMatrix::zeros(2 * nu, 2 * nu);
+        a.view_mut((0, 0), (nu, nu)).copy_from(&self.theta_theta);
+        a.view_mut((0, nu), (nu, nu)).copy_from(&self.theta_u);
+        a.view_mut((nu, 0), (nu, nu)).copy_from(&self.u_theta);
+        a.view_mut((nu, nu), (nu, nu)).copy_from(&self.uu);
+        a
+    }
+
+    /// B, rows (θ, U).
+    pub fn b(&self) -> DMatrix<f64> {
+        let (nu, ni) = self.ui.shape();
+        let mut b = DMatrix::zeros(2 * nu, ni);
+        b.view_mut((nu, 0), (nu, ni)).copy_from(&self.ui);
+        b
     }
 }
 
@@ -85,17 +110,17 @@ pub fn allowed_speeds(a_c: &DMatrix<f64>, free: &[bool]) -> DMatrix<f64> {
 /// The minimal-coordinate A and B at an evaluation with its Jacobian.
 pub fn reduce(blocks: &Blocks, basis: &DMatrix<f64>) -> Minimal {
     let m = basis.ncols();
-    let wn = &blocks.qu * basis;
+    let wn = &blocks.theta_u * basis;
     let wn_plus = wn
         .clone()
         .pseudo_inverse(f64::EPSILON)
         .unwrap_or_else(|_| DMatrix::zeros(m, wn.nrows()));
     let mut a = DMatrix::zeros(2 * m, 2 * m);
     a.view_mut((0, 0), (m, m))
-        .copy_from(&(&wn_plus * &blocks.qq * &wn));
+        .copy_from(&(&wn_plus * &blocks.theta_theta * &wn));
     a.view_mut((0, m), (m, m)).copy_from(&(&wn_plus * &wn));
     a.view_mut((m, 0), (m, m))
-        .copy_from(&(basis.transpose() * &blocks.uq * &wn));
+        .copy_from(&(basis.transpose() * &blocks.u_theta * &wn));
     a.view_mut((m, m), (m, m))
         .copy_from(&(basis.transpose() * &blocks.uu * basis));
     let ni = blocks.ui.ncols();
@@ -194,7 +219,7 @@ pub fn close(
 }
 
 /// A state at rest (U = 0) near the given one where U̇ = 0 on the loops,
-/// by Newton on [A_c; ∂U̇/∂q W] δv = −[p; U̇] over the free speeds (joint
+/// by Newton on [A_c; ∂U̇/∂θ W_θ] δv = −[p; U̇] over the free speeds (joint
 /// and modal: a flexible body settles in its static deflection).
 pub fn rest(
     ev: &Evaluator,
@@ -224,7 +249,7 @@ pub fn rest(
         if nc > 0 {
             rows.view_mut((0, 0), (nc, nu)).copy_from(&e.constraint_jacobian);
         }
-        let mut uq = j.view((nq, 0), (nu, nq)) * &e.rate_matrix;
+        let mut uq = j.view((nq, 0), (nu, nu)) * tangent::of(&point.q, quaternions, &e.rate_matrix, nu);
         for i in (0..nu).filter(|&i| !free[i]) {
             uq.row_mut(i).fill(0.0);
         }

@@ -7,6 +7,7 @@
 
 mod minimal;
 mod modes;
+mod tangent;
 
 use crate::choice::Mechanism;
 use crate::state_file::Point;
@@ -41,9 +42,11 @@ struct Linearization<'a> {
     mechanism: &'a str,
     /// The state linearized about: itself a valid state file.
     state: State<'a>,
-    /// x = (q, U), ẋ = A x + B inputs: the solver's own coordinates.
+    /// x = (θ, U), ẋ = A x + B inputs: θ the tangent coordinates of q
+    /// (each coordinate, but a quaternion's rotation in its own axes, e ⊗
+    /// exp(θ/2)), one per speed.
     coordinates: Coordinates<'a>,
-    /// (δα, δβ): δq = W N δα, δU = N δβ, with N's columns (`basis`, one row
+    /// (δα, δβ): δθ = W_θ N δα, δU = N δβ, with N's columns (`basis`, one row
     /// per speed) spanning the speeds the loops allow.
     minimal: Minimal,
     modes: Vec<Mode>,
@@ -59,12 +62,13 @@ struct State<'a> {
 
 #[derive(Serialize)]
 struct Coordinates<'a> {
-    /// Names of x: the coordinates, then the speeds.
-    state: Vec<&'a str>,
+    /// Names of x: the tangent coordinates (`joint.rx`… for a quaternion's
+    /// rotation), then the speeds.
+    state: Vec<String>,
     inputs: &'a [String],
     a: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
-    /// ∂λ/∂(q, U) and ∂λ/∂inputs (loops only), rows named by `constraints`.
+    /// ∂λ/∂(θ, U) and ∂λ/∂inputs (loops only), rows named by `constraints`.
     constraints: &'a [String],
     lambda_x: Vec<Vec<f64>>,
     lambda_inputs: Vec<Vec<f64>>,
@@ -151,7 +155,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
     }
     let e = minimal::evaluate(&evaluator, &point)?;
     let j = e.jacobian.as_ref().ok_or(minimal::UNTRACED)?;
-    let blocks = Blocks::new(j, nq, nu, ni);
+    let blocks = Blocks::new(j, &e, &point, &layout.quaternions);
     let basis = allowed_speeds(&e.constraint_jacobian, &free);
     let linear = reduce(&blocks, &basis);
     let modes = modes::modes(&linear.a, &basis, &names.speeds);
@@ -165,8 +169,7 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
     }
     let text = table(&model.name, &basis, &modes, &notes);
     if let Some(path) = &args.json {
-        let a: DMatrix<f64> = j.view((0, 0), (nq + nu, nq + nu)).into();
-        let b: DMatrix<f64> = j.view((0, nq + nu), (nq + nu, ni)).into();
+        let (a, b) = (blocks.a(), blocks.b());
         let nc = e.residual.len();
         let out = Linearization {
             mechanism: &model.name,
@@ -177,18 +180,16 @@ pub fn run(args: &LinearizeArgs) -> crate::Outcome {
                 prescribed_accelerations: point.prescribed.as_slice(),
             },
             coordinates: Coordinates {
-                state: names
-                    .coordinates
-                    .iter()
-                    .chain(&names.speeds)
-                    .map(String::as_str)
+                state: tangent::names(&names.coordinates, &layout.quaternions, nu)
+                    .into_iter()
+                    .chain(names.speeds.iter().cloned())
                     .collect(),
                 inputs: &names.inputs,
                 a: rows(&a),
                 b: rows(&b),
                 constraints: &names.constraints,
-                lambda_x: rows(&j.view((nq + nu, 0), (nc, nq + nu)).into()),
-                lambda_inputs: rows(&j.view((nq + nu, nq + nu), (nc, ni)).into()),
+                lambda_x: rows(&j.view((nq + nu, 0), (nc, 2 * nu)).into()),
+                lambda_inputs: rows(&j.view((nq + nu, 2 * nu), (nc, ni)).into()),
             },
             minimal: Minimal {
                 basis: rows(&linear.basis),

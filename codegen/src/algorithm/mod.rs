@@ -28,9 +28,9 @@ pub mod rotation;
 pub mod schur;
 pub mod standard;
 
-use crate::ir::diff::{NotDifferentiable, directional, jacobian, lanes};
+use crate::ir::diff::{NotDifferentiable, Seed, directional, jacobian, lanes};
 use crate::ir::graph::LANES;
-use crate::ir::{Field, Formulation, Graph, Id, Mat, Pass, Settings, trace as trace_graph};
+use crate::ir::{Field, Formulation, Graph, Id, Mat, Pass, Settings, region, trace as trace_graph};
 use flexloop_model::{Model, Plan};
 
 /// Everything the algorithm reads, shared by the passes.
@@ -92,8 +92,10 @@ pub struct Outputs {
 
 /// The blocks of the Jacobian of the derivatives: ∂q̇/∂q, ∂U̇/∂q, ∂U̇/∂U,
 /// ∂U̇/∂inputs and λ's (∂q̇/∂U is W, [`Outputs::rate_matrix`]; q̇ reads no
-/// inputs). Derivatives in q are along every coordinate, quaternion
-/// entries included (the caller restricts them to the unit sphere).
+/// inputs). Derivatives in q are along its tangent coordinates θ, one per
+/// speed: a quaternion's rotation in its own axes, δe = ½ e ⊗ (0, δθ)
+/// (`flexloop_runtime::tangent`), so that every column moves along the
+/// unit sphere (the part of δe along e changes no output but q̇).
 ///
 /// Entries are lane values ([`crate::ir::diff::lanes`]): column j of a
 /// block is lane `lanes[j]` of its nodes, one node serving the columns of
@@ -129,58 +131,108 @@ impl Jacobian {
     }
 }
 
-/// Groups of at most [`LANES`] consecutive seeds whose tangents have nearly
-/// the same sparsity: (first seed's index, length) in the stacked (q, U,
-/// inputs). The joint coordinates (and apart from them the joint speeds) of
-/// a run of rigid bodies each the child of the one before; a flexible
-/// body's joint and modal blocks each on their own; the inputs. A rigid
-/// body's variables reach its descendants' kinematics and, through the
-/// articulated inertias and biases, its ancestors: a child's reach within
-/// its parent's but for the parent itself, so a group spanning a parent
-/// and its child costs about what the parent's alone does (a chain of
-/// 1-dof joints fills every lane, a spherical chain's speeds three groups
-/// in four). Modal variables also reach their own body's mass matrix, and
-/// measured on whirling_chain_4 a group mixing them with the next body's
-/// joint speeds cost more than it saved.
-fn lane_groups(plan: &Plan) -> Vec<(usize, usize)> {
+/// Groups of at most [`LANES`] seeds whose tangents have nearly the same
+/// sparsity, as indices in the stacked (θ, U, inputs) (θ the tangent
+/// coordinates, indexed as the speeds). A rigid body's variables reach its
+/// descendants' kinematics and, through the articulated biases, its
+/// ancestors: a child's reach within its parent's but for the parent
+/// itself. So the joint coordinates of a run of rigid bodies, each the
+/// child of the one before, share groups (a chain of 1-dof joints fills
+/// every lane), and so do their speeds; a flexible body's joint and modal
+/// blocks each have their own (measured on whirling_chain_4, a group mixing
+/// modal variables with the next body's joint speeds cost more than it
+/// saved). A quaternion's three rotation tangents take their joint's first
+/// speed into their group: on the spherical chains that is 10–12 % fewer
+/// operations than groups of the next joint's tangents, whose own terms
+/// (its rotation's and its articulated inertia's tangents) would then be
+/// made twice.
+fn lane_groups(plan: &Plan) -> Vec<Vec<usize>> {
     let l = &plan.layout;
+    let nu = l.speeds;
     let mut groups = Vec::new();
-    let mut chunk = |r: &std::ops::Range<usize>, offset: usize| {
-        for start in r.clone().step_by(LANES) {
-            groups.push((offset + start, LANES.min(r.end - start)));
-        }
+    let flush = |groups: &mut Vec<Vec<usize>>, stream: &mut Vec<usize>| {
+        groups.extend(stream.chunks(LANES).map(<[usize]>::to_vec));
+        stream.clear();
     };
-    // The open run of rigid bodies: its coordinates and speeds so far.
-    let (mut q, mut u) = (0..0, 0..0);
+    // The open run of rigid bodies: its tangent coordinates and speeds so far.
+    let (mut q, mut u) = (Vec::new(), Vec::new());
     let mut previous = None;
     for &b in &plan.order {
         let s = &l.bodies[b];
         let rigid = s.modal_coordinates.is_empty() && s.modal_speeds.is_empty();
-        if rigid && previous.is_some() && plan.parent[b] == previous {
-            q.end = s.joint_coordinates.end;
-            u.end = s.joint_speeds.end;
+        if !(rigid && previous.is_some() && plan.parent[b] == previous) {
+            flush(&mut groups, &mut q);
+            flush(&mut groups, &mut u);
+        }
+        let joint: Vec<usize> = s.joint_speeds.clone().collect();
+        // A spherical joint (a free one's rotation, in a group of its own
+        // with a speed, cost more than it saved on satellite_boom).
+        let rotation = l.quaternions.contains(&s.joint_coordinates.start) && joint.len() == 3;
+        let (own, rest) = if rotation {
+            groups.push(vec![joint[0], joint[1], joint[2], nu + joint[0]]);
+            (&joint[3..], &joint[1..])
+        } else {
+            (&joint[..], &joint[..])
+        };
+        q.extend_from_slice(own);
+        u.extend(rest.iter().map(|k| nu + k));
+        if rigid {
             previous = Some(b);
             continue;
         }
-        chunk(&q, 0);
-        chunk(&u, l.coordinates);
-        if rigid {
-            (q, u, previous) = (s.joint_coordinates.clone(), s.joint_speeds.clone(), Some(b));
-        } else {
-            for r in [&s.joint_coordinates, &s.modal_coordinates] {
-                chunk(r, 0);
-            }
-            for r in [&s.joint_speeds, &s.modal_speeds] {
-                chunk(r, l.coordinates);
-            }
-            (q, u, previous) = (0..0, 0..0, None);
-        }
+        flush(&mut groups, &mut q);
+        q.extend(s.modal_speeds.clone());
+        flush(&mut groups, &mut q);
+        flush(&mut groups, &mut u);
+        u.extend(s.modal_speeds.clone().map(|k| nu + k));
+        flush(&mut groups, &mut u);
+        previous = None;
     }
-    chunk(&q, 0);
-    chunk(&u, l.coordinates);
-    chunk(&(0..l.inputs.len()), l.coordinates + l.speeds);
+    flush(&mut groups, &mut q);
+    flush(&mut groups, &mut u);
+    let mut inputs: Vec<usize> = (0..l.inputs.len()).map(|k| 2 * nu + k).collect();
+    flush(&mut groups, &mut inputs);
     groups.sort_unstable();
     groups
+}
+
+/// The seed direction of each tangent coordinate, speed and input, stacked
+/// (θ, U, inputs): a unit coordinate, or along a quaternion's rotation axis
+/// a the direction δe = ½ e ⊗ (0, ê_a) ([`flexloop_runtime::tangent`]).
+fn tangent_seeds(ctx: &Ctx) -> Vec<Seed> {
+    let l = &ctx.plan.layout;
+    let q = Mat::input(Field::Q, 0, l.coordinates);
+    let unit = |id: Id| vec![(id, Id::ONE)];
+    let mut seeds = Vec::new();
+    let mut i = 0;
+    while i < l.coordinates {
+        if !l.quaternions.contains(&i) {
+            seeds.push(unit(q.id(i, 0)));
+            i += 1;
+            continue;
+        }
+        if let Some(b) = l.bodies.iter().position(|s| s.joint_coordinates.start == i) {
+            region(
+                Pass::Kinematics,
+                ctx.prefix(b),
+                "the quaternion's rotation directions δe = ½ e ⊗ (0, ê) (the Jacobian's tangent columns)",
+            );
+        }
+        let e = Mat::input(Field::Q, i, 4);
+        let [w, x, y, z] = [0, 1, 2, 3].map(|k| e.el(k));
+        let half = |m: &Mat| (m * 0.5).s();
+        for d in [
+            [-&x, w.clone(), z.clone(), -&y],
+            [-&y, -&z, w.clone(), x.clone()],
+            [-&z, y.clone(), -&x, w.clone()],
+        ] {
+            seeds.push((0..4).map(|k| (e.id(k, 0), half(&d[k]))).collect());
+        }
+        i += 4;
+    }
+    seeds.extend((0..l.speeds).map(|k| unit(Mat::input(Field::U, k, 1).s())));
+    seeds.extend((0..l.inputs.len()).map(|k| unit(Mat::input(Field::Inputs, k, 1).s())));
+    seeds
 }
 
 /// The state and inputs (q, U, inputs), stacked: the seeds of the derivatives.
@@ -206,42 +258,43 @@ fn directional_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<M
     Ok(directional(&outputs, &seeds(plan), &direction, Pass::Jacobian)?.name("mechanism", "tangent", "dx"))
 }
 
-/// Differentiates q̇, U̇ and λ in q, U and the inputs in one forward sweep
-/// of lane values, a group of seeds per lane value (the tangents of a
-/// body's kinematics are those of its ancestors' coordinates alone).
-fn jacobian_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
-    let l = &plan.layout;
+/// Differentiates q̇, U̇ and λ along the tangent coordinates, the speeds
+/// and the inputs in one forward sweep of lane values, a group of seeds per
+/// lane value (the tangents of a body's kinematics are those of its
+/// ancestors' coordinates alone).
+fn jacobian_of(ctx: &Ctx, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
+    let l = &ctx.plan.layout;
     let (nq, nu, ni, nc) = (l.coordinates, l.speeds, l.inputs.len(), lambda.rows());
-    let seeds = seeds(plan);
-    let groups = lane_groups(plan);
-    let seed_groups: Vec<Vec<Id>> = groups
+    let seeds = tangent_seeds(ctx);
+    let groups = lane_groups(ctx.plan);
+    let seed_groups: Vec<Vec<Seed>> = groups
         .iter()
-        .map(|&(start, len)| seeds.ids()[start..start + len].to_vec())
+        .map(|group| group.iter().map(|&k| seeds[k].clone()).collect())
         .collect();
     let j = lanes(&Mat::vstack(&[qdot, udot, lambda]), &seed_groups, Pass::Jacobian)?;
-    // Column c of the state: its group's lane value, in lane c − start.
-    let mut group_of = vec![0; nq + nu + ni];
-    let mut lane_of = vec![0; nq + nu + ni];
-    for (g, &(start, len)) in groups.iter().enumerate() {
-        for k in 0..len {
-            group_of[start + k] = g;
-            lane_of[start + k] = k;
+    // Column c of (θ, U, inputs): its group's lane value, in lane lane_of[c].
+    let mut group_of = vec![0; nu + nu + ni];
+    let mut lane_of = vec![0; nu + nu + ni];
+    for (g, group) in groups.iter().enumerate() {
+        for (k, &c) in group.iter().enumerate() {
+            group_of[c] = g;
+            lane_of[c] = k;
         }
     }
     let block = |r0: usize, rows: usize, c0: usize, cols: usize, role: &str| {
         Mat::build(rows, cols, |_, i, c| j.id(r0 + i, group_of[c0 + c])).name("mechanism", role, "")
     };
     Ok(Jacobian {
-        qdot_q: block(0, nq, 0, nq, "dqdot_dq"),
-        udot_q: block(nq, nu, 0, nq, "dudot_dq"),
-        udot_u: block(nq, nu, nq, nu, "dudot_du"),
-        udot_inputs: block(nq, nu, nq + nu, ni, "dudot_dinputs"),
-        lambda_q: block(nq + nu, nc, 0, nq, "dlambda_dq"),
-        lambda_u: block(nq + nu, nc, nq, nu, "dlambda_du"),
-        lambda_inputs: block(nq + nu, nc, nq + nu, ni, "dlambda_dinputs"),
-        q_lanes: lane_of[..nq].to_vec(),
-        u_lanes: lane_of[nq..nq + nu].to_vec(),
-        input_lanes: lane_of[nq + nu..].to_vec(),
+        qdot_q: block(0, nq, 0, nu, "dqdot_dq"),
+        udot_q: block(nq, nu, 0, nu, "dudot_dq"),
+        udot_u: block(nq, nu, nu, nu, "dudot_du"),
+        udot_inputs: block(nq, nu, 2 * nu, ni, "dudot_dinputs"),
+        lambda_q: block(nq + nu, nc, 0, nu, "dlambda_dq"),
+        lambda_u: block(nq + nu, nc, nu, nu, "dlambda_du"),
+        lambda_inputs: block(nq + nu, nc, 2 * nu, ni, "dlambda_dinputs"),
+        q_lanes: lane_of[..nu].to_vec(),
+        u_lanes: lane_of[nu..2 * nu].to_vec(),
+        input_lanes: lane_of[2 * nu..].to_vec(),
     })
 }
 
@@ -300,7 +353,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         let lambda = lambda.unwrap_or_else(|| Mat::zeros(0, 1));
         let jacobian = settings
             .jacobian
-            .then(|| jacobian_of(plan, &kin.qdot, &acc.udot, &lambda))
+            .then(|| jacobian_of(&ctx, &kin.qdot, &acc.udot, &lambda))
             .transpose()?;
         let directional = settings
             .directional

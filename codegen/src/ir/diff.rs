@@ -16,6 +16,22 @@ pub struct NotDifferentiable(pub Id, pub String);
 
 type Tangent = Vec<(u32, Id)>;
 
+/// A seed direction of a lane sweep: Σ coefficient · ∂/∂node over its
+/// (node, coefficient) pairs, the coefficients primal nodes (a unit
+/// coordinate is `[(node, Id::ONE)]`).
+pub type Seed = Vec<(Id, Id)>;
+
+/// Per seed group c, the (coefficient, unit lane input) terms of a seed
+/// node's starting lane value Σ coefficient · unit.
+type LaneTerms = Vec<(u32, Vec<(Id, Id)>)>;
+
+/// The tangent a seed node starts with: given, or its [`LaneTerms`]' lane
+/// values, made where the sweep reaches the node.
+enum Start {
+    Given(Tangent),
+    Lanes(LaneTerms),
+}
+
 /// ∂outputs/∂seeds: row i, column k is ∂outputs[i]/∂seeds[k]. The nodes it
 /// makes belong to regions of `pass`, one per region of the nodes they
 /// differentiate.
@@ -24,34 +40,40 @@ pub fn jacobian(outputs: &Mat, seeds: &Mat, pass: Pass) -> Result<Mat, NotDiffer
         .ids()
         .iter()
         .enumerate()
-        .map(|(k, &s)| (s, vec![(k as u32, Id::ONE)]))
+        .map(|(k, &s)| (s, Start::Given(vec![(k as u32, Id::ONE)])))
         .collect();
     sweep(outputs, initial, seeds.ids(), pass)
 }
 
-/// ∂outputs/∂seeds with the seeds in groups, lane-wise: entry (i, g) is a
-/// lane value whose lane k is ∂outputs[i]/∂groups[g][k] (lane input
-/// g·LANES + k, [`Field::Lane`], is the unit vector of lane k). The seeds of a group
-/// share their tangents' sparsity (one body's block), so each node made
-/// serves all of them at once.
-pub fn lanes(outputs: &Mat, groups: &[Vec<Id>], pass: Pass) -> Result<Mat, NotDifferentiable> {
+/// ∂outputs along seed directions in groups, lane-wise: entry (i, g) is a
+/// lane value whose lane k is the derivative of outputs[i] along
+/// groups[g][k] (lane input g·LANES + k, [`Field::Lane`], is the unit
+/// vector of lane k). The seeds of a group share their tangents' sparsity
+/// (one body's block), so each node made serves all of them at once.
+pub fn lanes(outputs: &Mat, groups: &[Vec<Seed>], pass: Pass) -> Result<Mat, NotDifferentiable> {
     // Units of their own for each group (lane input c·LANES + k), so that
     // no node serves two groups: each group's tangents stay in its regions.
-    let initial = with(|g| {
-        groups
-            .iter()
-            .enumerate()
-            .flat_map(|(c, group)| {
-                assert!(group.len() <= LANES, "a group of at most LANES seeds");
-                group
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &s)| (s, vec![(c as u32, g.input(Field::Lane, c * LANES + k))]))
-                    .collect::<Vec<_>>()
-            })
-            .collect()
+    let mut starts: HashMap<Id, LaneTerms> = HashMap::new();
+    with(|g| {
+        for (c, group) in groups.iter().enumerate() {
+            assert!(group.len() <= LANES, "a group of at most LANES seeds");
+            for (k, seed) in group.iter().enumerate() {
+                let unit = g.input(Field::Lane, c * LANES + k);
+                for &(node, coefficient) in seed {
+                    let terms = starts.entry(node).or_default();
+                    match terms.last_mut() {
+                        Some((last, t)) if *last == c as u32 => t.push((coefficient, unit)),
+                        _ => terms.push((c as u32, vec![(coefficient, unit)])),
+                    }
+                }
+            }
+        }
     });
-    let wrt: Vec<Id> = groups.iter().map(|group| group[0]).collect();
+    let initial = starts
+        .into_iter()
+        .map(|(node, t)| (node, Start::Lanes(t)))
+        .collect();
+    let wrt: Vec<Id> = groups.iter().map(|group| group[0][0].0).collect();
     with(|g| g.split_by_seed(true));
     let j = sweep(outputs, initial, &wrt, pass);
     with(|g| g.split_by_seed(false));
@@ -77,7 +99,7 @@ pub fn directional(
         .iter()
         .zip(direction.ids())
         .filter(|(_, d)| **d != Id::ZERO)
-        .map(|(&s, &d)| (s, vec![(0, d)]))
+        .map(|(&s, &d)| (s, Start::Given(vec![(0, d)])))
         .collect();
     let along = direction.ids().first().map_or(Vec::new(), |&d| vec![d]);
     sweep(outputs, initial, &along, pass)
@@ -86,12 +108,7 @@ pub fn directional(
 /// Forward mode from the seeds' tangents (`initial`); column k of the
 /// result is tangent k, whose nodes are named derivatives with respect to
 /// `wrt[k]`.
-fn sweep(
-    outputs: &Mat,
-    initial: Vec<(Id, Tangent)>,
-    wrt: &[Id],
-    pass: Pass,
-) -> Result<Mat, NotDifferentiable> {
+fn sweep(outputs: &Mat, initial: Vec<(Id, Start)>, wrt: &[Id], pass: Pass) -> Result<Mat, NotDifferentiable> {
     with(|g| {
         let n = g.len();
         let mut needed = vec![false; n];
@@ -105,7 +122,7 @@ fn sweep(
                 }
             }
         }
-        let mut seeded: Vec<Option<Tangent>> = vec![None; n];
+        let mut seeded: Vec<Option<Start>> = (0..n).map(|_| None).collect();
         for (s, t) in initial {
             seeded[s.index()] = Some(t);
         }
@@ -119,8 +136,26 @@ fn sweep(
             if !needed[i] {
                 continue;
             }
-            if let Some(t) = seeded[i].take() {
-                tangents[i] = Some(t);
+            let id = Id::from_index(i);
+            if let Some(start) = seeded[i].take() {
+                tangents[i] = Some(match start {
+                    Start::Given(t) => t,
+                    Start::Lanes(groups) => {
+                        enter_region(g, id, &mut region, pass);
+                        groups
+                            .into_iter()
+                            .map(|(c, terms)| {
+                                let g = in_seed(g, c);
+                                let sum = terms.into_iter().fold(Id::ZERO, |sum, (coefficient, unit)| {
+                                    let term = g.mul(coefficient, unit);
+                                    g.add(sum, term)
+                                });
+                                (c, sum)
+                            })
+                            .filter(|(_, x)| *x != Id::ZERO)
+                            .collect()
+                    }
+                });
                 continue;
             }
             let op = g.ops()[i].clone();
@@ -130,7 +165,6 @@ fn sweep(
                 }
                 continue;
             }
-            let id = Id::from_index(i);
             let gains: Vec<(Tangent, Id, bool)> = g
                 .redirects
                 .gains(id)
@@ -140,12 +174,7 @@ fn sweep(
             if gains.is_empty() && op.operands().iter().all(|a| tangents[a.index()].is_none()) {
                 continue;
             }
-            let r = g.region_of(id);
-            if r != region {
-                region = r;
-                let primal = g.regions[r].clone();
-                g.begin_region(pass, &primal.label, &primal.doc);
-            }
+            enter_region(g, id, &mut region, pass);
             let t = |a: &Id| tangents[a.index()].clone().unwrap_or_default();
             g.leave_seed();
             let tangent = match &op {
@@ -215,6 +244,17 @@ fn sweep(
         }
         Ok(Mat::from_ids(outputs.ids().len(), cols, e))
     })
+}
+
+/// New nodes in a tangent region of `pass` for the region of `id`, begun
+/// when it is not the one `region` holds (the last begun).
+fn enter_region(g: &mut Graph, id: Id, region: &mut usize, pass: Pass) {
+    let r = g.region_of(id);
+    if r != *region {
+        *region = r;
+        let primal = g.regions[r].clone();
+        g.begin_region(pass, &primal.label, &primal.doc);
+    }
 }
 
 /// The seeds any of `args` has a tangent in, ascending.

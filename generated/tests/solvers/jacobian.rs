@@ -11,34 +11,35 @@ use flexloop_testkit::check::random_state;
 use flexloop_testkit::differences::{At, TOLERANCE, errors};
 use nalgebra::{DMatrix, DVector};
 
-/// The Jacobian's blocks as one matrix: rows (q̇, U̇, λ), columns (q, U, inputs).
+/// The Jacobian's blocks as one matrix: rows (q̇, U̇, λ), columns (θ, U,
+/// inputs), θ the tangent coordinates (one per speed).
 fn stacked<const NQ: usize, const NU: usize, const NC: usize, const NI: usize>(
     j: &Jacobian<NQ, NU, NC, NI>,
 ) -> DMatrix<f64> {
-    let mut m = DMatrix::zeros(NQ + NU + NC, NQ + NU + NI);
+    let mut m = DMatrix::zeros(NQ + NU + NC, NU + NU + NI);
     let mut put = |r: usize, c: usize, b: DMatrix<f64>| m.view_mut((r, c), b.shape()).copy_from(&b);
-    put(0, 0, DMatrix::from_column_slice(NQ, NQ, j.qdot_q.as_slice()));
-    put(0, NQ, DMatrix::from_column_slice(NQ, NU, j.qdot_u.as_slice()));
-    put(NQ, 0, DMatrix::from_column_slice(NU, NQ, j.udot_q.as_slice()));
-    put(NQ, NQ, DMatrix::from_column_slice(NU, NU, j.udot_u.as_slice()));
+    put(0, 0, DMatrix::from_column_slice(NQ, NU, j.qdot_q.as_slice()));
+    put(0, NU, DMatrix::from_column_slice(NQ, NU, j.qdot_u.as_slice()));
+    put(NQ, 0, DMatrix::from_column_slice(NU, NU, j.udot_q.as_slice()));
+    put(NQ, NU, DMatrix::from_column_slice(NU, NU, j.udot_u.as_slice()));
     put(
         NQ,
-        NQ + NU,
+        NU + NU,
         DMatrix::from_column_slice(NU, NI, j.udot_inputs.as_slice()),
     );
     put(
         NQ + NU,
         0,
-        DMatrix::from_column_slice(NC, NQ, j.lambda_q.as_slice()),
+        DMatrix::from_column_slice(NC, NU, j.lambda_q.as_slice()),
     );
     put(
         NQ + NU,
-        NQ,
+        NU,
         DMatrix::from_column_slice(NC, NU, j.lambda_u.as_slice()),
     );
     put(
         NQ + NU,
-        NQ + NU,
+        NU + NU,
         DMatrix::from_column_slice(NC, NI, j.lambda_inputs.as_slice()),
     );
     m
