@@ -62,3 +62,29 @@ pub fn names(coordinates: &[String], quaternions: &[usize], nu: usize) -> Vec<St
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Quaternion, UnitQuaternion};
+
+    /// A body spinning at a constant body rate w: e' = e ⊗ exp(δθ/2)
+    /// moves with δθ̇ = −w × δθ (closed form), whatever e.
+    #[test]
+    fn constant_spin_rotates_the_perturbation_back() {
+        let e = UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0).into_inner();
+        let w = Vector3::new(0.7, -0.2, 1.3);
+        let rate = |e: &Quaternion<f64>| e * Quaternion::from_parts(0.0, w) * 0.5;
+        let wxyz = |e: Quaternion<f64>| [e.w, e.i, e.j, e.k];
+        let q = DVector::from_column_slice(&wxyz(e));
+        let qdot = DVector::from_column_slice(&wxyz(rate(&e)));
+        // ∂q̇/∂θ: q̇ is linear in e, along δe = ½ e ⊗ (0, ê).
+        let columns: Vec<f64> = (0..3)
+            .flat_map(|axis| wxyz(rate(&(e * Quaternion::from_parts(0.0, Vector3::ith(axis, 0.5))))))
+            .collect();
+        let a = rates(&q, &qdot, &[0], &DMatrix::from_column_slice(4, 3, &columns));
+        let want = -w.cross_matrix();
+        // A few roundings of unit-size products.
+        assert!((&a - want).norm() < 1e-14, "{a}");
+    }
+}
