@@ -39,6 +39,21 @@ impl Lanes {
     }
 }
 
+/// Whether every lane of every value is finite: x · 0 is 0 for a finite x
+/// and NaN for an infinite or NaN one, summed over four partial sums (no
+/// branch per value, vector instructions).
+pub fn all_finite(values: &[Lanes]) -> bool {
+    let zero = Lanes::default();
+    let mut sums = [zero; 4];
+    for chunk in values.chunks(4) {
+        for (s, v) in sums.iter_mut().zip(chunk) {
+            *s = *s + *v * 0.0;
+        }
+    }
+    let total = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+    (0..LANES).all(|k| total.lane(k) == 0.0)
+}
+
 /// The lane values of `LANES` vectors, entry by entry: lane k of entry i
 /// is `columns[k][i]` (the directions of a generated solver's
 /// `directional_derivatives`).
@@ -92,5 +107,28 @@ impl Div<f64> for Lanes {
     #[inline(always)]
     fn div(self, b: f64) -> Lanes {
         Lanes(self.0 / f64x4::splat(b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One infinite or NaN lane anywhere makes the values non-finite; huge
+    /// finite ones do not (x · 0 does not overflow).
+    #[test]
+    fn all_finite_finds_any_lane() {
+        let values = [Lanes::new([1.0, -2.0, f64::MAX, 0.0]); 7];
+        assert!(all_finite(&values));
+        assert!(all_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            for (i, k) in [(0, 0), (4, 2), (6, 3)] {
+                let mut v = values;
+                let mut lanes = [1.0; LANES];
+                lanes[k] = bad;
+                v[i] = Lanes::new(lanes);
+                assert!(!all_finite(&v), "{bad} in value {i}, lane {k}");
+            }
+        }
     }
 }

@@ -740,7 +740,7 @@ impl Calls<'_> {
                     &mut bound_k,
                 );
             }
-            let stores = self.stores(m, sink, |id| {
+            let stores = self.stores(m, sink, true, |id| {
                 (!bound.contains_key(&id)).then(|| bound_k.get(&id)).flatten()
             });
             let name = format!("{}_seeds_{k}", m.name);
@@ -775,10 +775,13 @@ impl Calls<'_> {
             declared.join(", ")
         );
         let mut out = format!("let {PRIMAL} = {struct_name} {{ {} }};\n", given.join(", "));
+        // Zeros where no group or constant stores an entry (a dense block,
+        // such as a chain's ∂U̇/∂θ, has none: every entry is stored).
         for (name, mat) in m
             .outputs
             .iter()
             .filter(|(n, _)| m.column_lanes.iter().any(|(c, _)| c == n))
+            .filter(|(_, mat)| mat.ids().contains(&Id::ZERO))
         {
             let (rows, cols) = mat.shape();
             let _ = writeln!(out, "{}.{name}.data.0 = [[0.0; {rows}]; {cols}];", sink.place);
@@ -799,15 +802,24 @@ impl Calls<'_> {
                 (id, e)
             })
             .collect();
-        out.push_str(&self.stores(m, sink, |id| constants.get(&id)));
+        out.push_str(&self.stores(m, sink, false, |id| constants.get(&id)));
         out.push_str(&group_calls);
         out
     }
 
     /// Statements storing the entries of `m`'s outputs that `value` gives
-    /// (column j of an output from lane `column_lanes[j]` of lane values).
-    fn stores<'v>(&self, m: &Method, sink: &Sink, value: impl Fn(Id) -> Option<&'v String>) -> String {
+    /// (column j of an output from lane `column_lanes[j]` of lane values),
+    /// and when `check`, returning `NonFiniteResult` unless every value
+    /// stored is finite (zeros and the generator's constants are).
+    fn stores<'v>(
+        &self,
+        m: &Method,
+        sink: &Sink,
+        check: bool,
+        value: impl Fn(Id) -> Option<&'v String>,
+    ) -> String {
         let mut s = String::new();
+        let (mut lane_values, mut scalars) = (Vec::new(), Vec::new());
         for (name, mat) in &m.outputs {
             let Some((_, lanes)) = m.column_lanes.iter().find(|(n, _)| n == name) else {
                 continue;
@@ -819,13 +831,41 @@ impl Calls<'_> {
                     let Some(e) = value(id) else { continue };
                     if self.lane[id.index()] {
                         let _ = write!(entries, " dst[{j}][{i}] = {e}.lane({lane_j});");
+                        lane_values.push(e.as_str());
                     } else {
                         let _ = write!(entries, " dst[{j}][{i}] = {e};");
+                        scalars.push(e.as_str());
                     }
                 }
             }
             if !entries.is_empty() {
                 let _ = writeln!(s, "{{ let dst = &mut {}.{name}.data.0;{entries} }}", sink.place);
+            }
+        }
+        if check {
+            lane_values.sort_unstable();
+            lane_values.dedup();
+            scalars.sort_unstable();
+            scalars.dedup();
+            let mut tests = Vec::new();
+            if !lane_values.is_empty() {
+                tests.push(format!(
+                    "::flexloop_runtime::lanes::all_finite(&[{}])",
+                    lane_values.join(", ")
+                ));
+            }
+            if !scalars.is_empty() {
+                tests.push(format!(
+                    "::flexloop_runtime::all_finite(&[{}])",
+                    scalars.join(", ")
+                ));
+            }
+            if !tests.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "if !({}) {{ return Err(SolverError::NonFiniteResult); }}",
+                    tests.join(" && ")
+                );
             }
         }
         s

@@ -130,14 +130,15 @@ pub fn solver_impl(out: &mut String, lowered: &Lowered, methods: &[&Method]) {
         );
         for (name, value) in &j.method.outputs {
             // Lane blocks are stored in place by the statements, seed group
-            // by group; the others here.
+            // by group, each group checking the values it stores; the
+            // others here.
             if !j.method.column_lanes.iter().any(|(n, _)| n == name) {
                 code.push_str(&j.body.store(value, &format!("out.{name}")));
+                let _ = writeln!(
+                    code,
+                    "if !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}"
+                );
             }
-            let _ = writeln!(
-                code,
-                "if !finite(&out.{name}) {{ return Err(SolverError::NonFiniteResult); }}"
-            );
         }
         code.push_str("Ok(true)\n}\n");
         code

@@ -140,3 +140,23 @@ fn a_solver_built_without_it_has_no_jacobian() {
     assert!(!m::Solver.jacobian(&state, &inputs, &mut j).unwrap());
     assert_eq!(j, Jacobian::zeros());
 }
+
+/// Speeds of 1e200 overflow U̇'s derivatives (they grow as U²): the
+/// Jacobian says so, in every seed group's check, and does not hand back
+/// infinities.
+#[test]
+fn an_overflowing_jacobian_is_an_error() {
+    use crate::zoo_rigid_jacobian as m;
+    let (mut state, inputs) = random_state::<{ m::NQ }, { m::NU }, { m::NI }, { m::NP }>(
+        &mut Rng::new(5),
+        &m::COORDINATES,
+        m::Solver.quaternions(),
+    );
+    let mut j = Box::new(Jacobian::<{ m::NQ }, { m::NU }, { m::NC }, { m::NI }>::zeros());
+    assert!(m::Solver.jacobian(&state, &inputs, &mut j).unwrap());
+    state.u *= 1e200;
+    assert_eq!(
+        m::Solver.jacobian(&state, &inputs, &mut j),
+        Err(flexloop_runtime::SolverError::NonFiniteResult)
+    );
+}
