@@ -198,8 +198,10 @@ fn lane_groups(plan: &Plan) -> Vec<Vec<usize>> {
 
 /// The seed direction of each tangent coordinate, speed and input, stacked
 /// (θ, U, inputs): a unit coordinate, or along a quaternion's rotation axis
-/// a the direction δe = ½ e ⊗ (0, ê_a) ([`flexloop_runtime::tangent`]).
-fn tangent_seeds(ctx: &Ctx) -> Vec<Seed> {
+/// a the direction δe = ½ e ⊗ (0, ê_a) ([`flexloop_runtime::tangent`]),
+/// with its rotation R's tangent δR = R ê_a~ given too (exact: R is that
+/// of e/|e|), so that the sweep skips R's formula in e.
+fn tangent_seeds(ctx: &Ctx, kin: &kinematics::Kinematics) -> Vec<Seed> {
     let l = &ctx.plan.layout;
     let q = Mat::input(Field::Q, 0, l.coordinates);
     let unit = |id: Id| vec![(id, Id::ONE)];
@@ -211,22 +213,46 @@ fn tangent_seeds(ctx: &Ctx) -> Vec<Seed> {
             i += 1;
             continue;
         }
-        if let Some(b) = l.bodies.iter().position(|s| s.joint_coordinates.start == i) {
+        // The body whose joint's coordinates begin with it (not a weld's
+        // empty range there).
+        let body = l
+            .bodies
+            .iter()
+            .position(|s| s.joint_coordinates.start == i && !s.joint_coordinates.is_empty());
+        if let Some(b) = body {
             region(
                 Pass::Kinematics,
                 ctx.prefix(b),
-                "the quaternion's rotation directions δe = ½ e ⊗ (0, ê) (the Jacobian's tangent columns)",
+                "the quaternion's rotation directions δe = ½ e ⊗ (0, ê) and δR = R ê~ (the Jacobian's tangent columns)",
             );
         }
+        let rel = body.map(|b| &kin.body(b).hinge.rel);
         let e = Mat::input(Field::Q, i, 4);
         let [w, x, y, z] = [0, 1, 2, 3].map(|k| e.el(k));
         let half = |m: &Mat| (m * 0.5).s();
-        for d in [
+        let directions = [
             [-&x, w.clone(), z.clone(), -&y],
             [-&y, -&z, w.clone(), x.clone()],
             [-&z, y.clone(), -&x, w.clone()],
-        ] {
-            seeds.push((0..4).map(|k| (e.id(k, 0), half(&d[k]))).collect());
+        ];
+        for (a, d) in directions.iter().enumerate() {
+            let mut seed: Seed = (0..4).map(|k| (e.id(k, 0), half(&d[k]))).collect();
+            // (R ê_a~)_rc = ε_mac R_rm, m the axis that is neither a nor c.
+            for (r, c) in (0..3).flat_map(|r| (0..3).map(move |c| (r, c))) {
+                let Some(rel) = rel else { break };
+                let entry = if c == a {
+                    Mat::zeros(1, 1)
+                } else {
+                    let m = 3 - a - c;
+                    if (m + 1) % 3 == a {
+                        rel.entry(r, m)
+                    } else {
+                        -rel.entry(r, m)
+                    }
+                };
+                seed.push((rel.id(r, c), entry.s()));
+            }
+            seeds.push(seed);
         }
         i += 4;
     }
@@ -262,10 +288,16 @@ fn directional_of(plan: &Plan, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<M
 /// and the inputs in one forward sweep of lane values, a group of seeds per
 /// lane value (the tangents of a body's kinematics are those of its
 /// ancestors' coordinates alone).
-fn jacobian_of(ctx: &Ctx, qdot: &Mat, udot: &Mat, lambda: &Mat) -> Result<Jacobian, NotDifferentiable> {
+fn jacobian_of(
+    ctx: &Ctx,
+    kin: &kinematics::Kinematics,
+    udot: &Mat,
+    lambda: &Mat,
+) -> Result<Jacobian, NotDifferentiable> {
     let l = &ctx.plan.layout;
     let (nq, nu, ni, nc) = (l.coordinates, l.speeds, l.inputs.len(), lambda.rows());
-    let seeds = tangent_seeds(ctx);
+    let qdot = &kin.qdot;
+    let seeds = tangent_seeds(ctx, kin);
     let groups = lane_groups(ctx.plan);
     let seed_groups: Vec<Vec<Seed>> = groups
         .iter()
@@ -353,7 +385,7 @@ pub fn trace(model: &Model, plan: &Plan, settings: Settings) -> Result<Traced, N
         let lambda = lambda.unwrap_or_else(|| Mat::zeros(0, 1));
         let jacobian = settings
             .jacobian
-            .then(|| jacobian_of(&ctx, &kin.qdot, &acc.udot, &lambda))
+            .then(|| jacobian_of(&ctx, &kin, &acc.udot, &lambda))
             .transpose()?;
         let directional = settings
             .directional
