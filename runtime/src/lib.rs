@@ -11,7 +11,9 @@
 //! - [`projection`]: Newton projection onto the loop-closure constraints,
 //!   velocity projection, and assembly of consistent initial states;
 //! - [`relax`]: a quasi-static start for flexible bodies (modes deflected
-//!   and at rest under the rigid-body motion), where stiff runs begin.
+//!   and at rest under the rigid-body motion), where stiff runs begin;
+//! - [`tangent`]: the tangent coordinates of q (a quaternion's rotation in
+//!   its own axes) that [`Jacobian`]s are taken in, and their map to δq.
 //!
 //! Quaternion coordinates are renormalized after every step and every
 //! projection iterate.

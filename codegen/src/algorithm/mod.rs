@@ -444,10 +444,12 @@ mod tests {
 
     /// Ground → a (spherical) → b (revolute) → c (spherical), and a second
     /// branch d (revolute, a beam of 2 modes) off `a`, then e (revolute)
-    /// under d. By hand from the rule: the rigid run a–b–c has q 0..9 and
-    /// U 0..7 (stacked after NQ = 13), chunked four at a time; d is
-    /// flexible, so its joint and modal blocks are groups of their own and
-    /// e, though d's child, starts a run again.
+    /// under d. By hand from the rule, in the stacked (θ, U) (NU = 11 each):
+    /// a's and c's rotations each take their joint's first speed; the rest
+    /// of the rigid run a–b–c (b's angle; a's and c's other speeds and b's)
+    /// is chunked four at a time; d is flexible, so its joint and modal
+    /// blocks are groups of their own, and e, though d's child, starts a
+    /// run again.
     #[test]
     fn groups_follow_chains_of_rigid_bodies() {
         let body = |name: &str| {
@@ -486,21 +488,19 @@ mod tests {
         let plan = Plan::new(&model);
         let l = &plan.layout;
         assert_eq!((l.coordinates, l.speeds), (13, 11));
-        let u = l.coordinates;
-        let expected = vec![
-            // q: a–b–c (4 + 1 + 4), then d's joint, d's modes, e.
-            (0, 4),
-            (4, 4),
-            (8, 1),
-            (9, 1),
-            (10, 2),
-            (12, 1),
-            // U: a–b–c (3 + 1 + 3), then d's joint, d's modes, e.
-            (u, 4),
-            (u + 4, 3),
-            (u + 7, 1),
-            (u + 8, 2),
-            (u + 10, 1),
+        let u = l.speeds;
+        let expected: Vec<Vec<usize>> = vec![
+            vec![0, 1, 2, u],
+            vec![3],
+            vec![4, 5, 6, u + 4],
+            vec![7],
+            vec![8, 9],
+            vec![10],
+            vec![u + 1, u + 2, u + 3, u + 5],
+            vec![u + 6],
+            vec![u + 7],
+            vec![u + 8, u + 9],
+            vec![u + 10],
         ];
         assert_eq!(lane_groups(&plan), expected);
     }
