@@ -428,6 +428,13 @@ pub fn articulated(ctx: &Ctx, kin: &Kinematics) -> Articulated {
                 .collect();
             zeta += rp * &Mat::from_ids(accel.len(), 1, accel);
         }
+        // A body on ground: the ground's acceleration −g in its joint's
+        // axes, S Dᵀ(0, −g) = (0, −Tᵀg) ([`Ctx::ground_falls`]).
+        let g = Mat::konst(&model.gravity);
+        if ctx.ground_falls() && plan.parent[j].is_none() && !g.is_zero() {
+            let fall = -(kin.body(j).transfer.t() * &g);
+            zeta += Mat::vstack(&[&Mat::zeros(3, 1), &fall]);
+        }
         let zeta = zeta.name(p, "zeta_prescribed", "Eqs. 42–48");
         let joint = r_free.map(|rf| {
             let rft = rf.t();

@@ -101,9 +101,10 @@ pub fn node_loads(ctx: &Ctx, kin: &Kinematics) -> Vec<NodeLoad> {
 /// elastic and damping forces (Eqs. 16–20) and node loads, as a column
 /// [rotation; translation; modes] in the body's speeds.
 pub fn bias(ctx: &Ctx, kin: &Kinematics, j: BodyId, loads: &[NodeLoad]) -> Mat {
-    // Gravity in body axes, g_b = Cᵀ g.
+    // Gravity in body axes, g_b = Cᵀ g (unless it is the ground's
+    // acceleration, [`Ctx::ground_falls`]).
     let g = Mat::konst(&ctx.model.gravity);
-    let gb = (!g.is_zero()).then(|| kin.body(j).rotation.t() * &g);
+    let gb = (!g.is_zero() && !ctx.ground_falls()).then(|| kin.body(j).rotation.t() * &g);
     let mut out = floating::bias(ctx, kin, j, gb.as_ref()).unwrap_or_else(|| {
         let b = paper_bias(ctx, kin, j, gb.as_ref());
         match customary::shear(ctx, kin, j) {

@@ -50,6 +50,19 @@ impl Ctx<'_> {
         self.formulation == Formulation::RecursiveCustomary
     }
 
+    /// Whether gravity is the ground's acceleration −g instead of a load on
+    /// each body: every body's accelerations then hold −g, and the speeds'
+    /// rates, relative to the parent's, do not change (Featherstone's
+    /// device). So on trees in the recursive passes: the Jacobian's
+    /// tangents then do not carry each body's gravity direction (8 % fewer
+    /// operations on the spherical chains, 2 % fewer in `derivatives`).
+    /// With loops, the λ pass's affine accelerations of every body would
+    /// all carry it (the four-bar's `derivatives` 10 % more operations);
+    /// the standard formulation has no parent accelerations.
+    pub fn ground_falls(&self) -> bool {
+        self.formulation != Formulation::Standard && self.model.loops.is_empty()
+    }
+
     /// The name of a body in generated identifiers.
     pub fn prefix(&self, body: usize) -> &str {
         &self.model.bodies[body].name
