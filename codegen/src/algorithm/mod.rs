@@ -55,7 +55,7 @@ impl Ctx<'_> {
     /// rates, relative to the parent's, do not change (Featherstone's
     /// device). So on trees in the recursive passes: the Jacobian's
     /// tangents then do not carry each body's gravity direction (8 % fewer
-    /// operations on the spherical chains, 2 % fewer in `derivatives`).
+    /// operations on the spherical chains' Jacobians, 5 % in `derivatives`).
     /// With loops, the λ pass's affine accelerations of every body would
     /// all carry it (the four-bar's `derivatives` 10 % more operations);
     /// the standard formulation has no parent accelerations.
@@ -154,11 +154,12 @@ impl Jacobian {
 /// every lane), and so do their speeds; a flexible body's joint and modal
 /// blocks each have their own (measured on whirling_chain_4, a group mixing
 /// modal variables with the next body's joint speeds cost more than it
-/// saved). A quaternion's three rotation tangents take their joint's first
-/// speed into their group: on the spherical chains that is 10–12 % fewer
-/// operations than groups of the next joint's tangents, whose own terms
-/// (its rotation's and its articulated inertia's tangents) would then be
-/// made twice.
+/// saved). A spherical joint's three rotation tangents take its first
+/// speed into their group (7.7 % fewer lane operations than the
+/// quaternion's four entries on the 8-link chain, 10.3 % on 16); groups of
+/// four tangents across joints instead saved nothing, each joint's own
+/// terms (its rotation's and its articulated inertia's tangents) then
+/// being made in two groups.
 fn lane_groups(plan: &Plan) -> Vec<Vec<usize>> {
     let l = &plan.layout;
     let nu = l.speeds;
@@ -251,19 +252,15 @@ fn tangent_seeds(ctx: &Ctx, kin: &kinematics::Kinematics) -> Vec<Seed> {
         for (a, d) in directions.iter().enumerate() {
             let mut seed: Seed = (0..4).map(|k| (e.id(k, 0), half(&d[k]))).collect();
             // (R ê_a~)_rc = ε_mac R_rm, m the axis that is neither a nor c.
-            for (r, c) in (0..3).flat_map(|r| (0..3).map(move |c| (r, c))) {
-                let Some(rel) = rel else { break };
-                let entry = if c == a {
-                    Mat::zeros(1, 1)
-                } else {
-                    let m = 3 - a - c;
-                    if (m + 1) % 3 == a {
-                        rel.entry(r, m)
-                    } else {
-                        -rel.entry(r, m)
-                    }
-                };
-                seed.push((rel.id(r, c), entry.s()));
+            if let Some(rel) = rel {
+                for (r, c) in (0..3).flat_map(|r| (0..3).map(move |c| (r, c))) {
+                    let entry = match c {
+                        _ if c == a => Mat::zeros(1, 1),
+                        _ if (3 - a - c + 1) % 3 == a => rel.entry(r, 3 - a - c),
+                        _ => -rel.entry(r, 3 - a - c),
+                    };
+                    seed.push((rel.id(r, c), entry.s()));
+                }
             }
             seeds.push(seed);
         }
